@@ -1,0 +1,549 @@
+"""The brake-system parameter set: one typed, validated model, grouped, with units and sources.
+
+Values are stored in the *engineering* unit of each field (mm, bar, N, N/m, mm³/bar, ...) so
+that workbooks, messages and round trips show the numbers an engineer writes; the physics
+works in SI and gets its numbers from :meth:`BrakeSystem.to_si`.
+
+Every field carries, in its metadata, a unit, an allowed range (``ge``/``le``), a description
+and the source of its default. The defaults are the thesis car (Honda Accord 1.8 diesel,
+Tables 3.2 and 3.3 of [1]_) and the thesis rig (Tables 5.1-5.3), with the corrected loss
+coefficients of ``shared/reference/coefficients.md`` instead of the unit-garbled printed ones.
+
+References
+----------
+.. [1] H. P. Ho, "The influence of braking system component design parameters on pedal force
+   and displacement characteristics", PhD thesis, University of Bradford, 2009.
+"""
+
+from __future__ import annotations
+
+import difflib
+from dataclasses import dataclass
+from types import SimpleNamespace
+from typing import Any, Literal, Optional
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from brakecalc.errors import ParameterError
+
+# SI factor of each unit used by a parameter field (value_SI = value * factor). The test suite
+# checks every entry against pint through brakecalc.units, so this table cannot drift; it is
+# kept here because to_si() runs inside fits thousands of times and must not call pint.
+SI_FACTOR: dict[str, float] = {
+    "-": 1.0,
+    "N": 1.0,
+    "N/m": 1.0,
+    "N·s/m": 1.0,
+    "kg": 1.0,
+    "m": 1.0,
+    "mm": 1e-3,
+    "bar": 1e5,
+    "GPa": 1e9,
+    "cm³": 1e-6,
+    "mm³": 1e-9,
+    "mm³/bar": 1e-9 / 1e5,
+    "mm³/(bar·m)": 1e-9 / 1e5,
+    "µm/bar": 1e-6 / 1e5,
+    "s": 1.0,
+}
+# The SI unit each engineering unit converts to (for documentation and the pint cross-check).
+SI_UNIT: dict[str, str] = {
+    "-": "-", "N": "N", "N/m": "N/m", "N·s/m": "N·s/m", "kg": "kg", "m": "m", "mm": "m",
+    "bar": "Pa", "GPa": "Pa", "cm³": "m³", "mm³": "m³", "mm³/bar": "m³/Pa",
+    "mm³/(bar·m)": "m³/(Pa·m)", "µm/bar": "m/Pa", "s": "s",
+}
+
+THESIS = "Ho 2009 thesis"
+CORRECTED = "coefficients.md (corrected SI value)"
+
+
+def P(default: Any, unit: str, ge: float | None, le: float | None, description: str,
+      source: str, gt: float | None = None) -> Any:
+    """Declare a parameter field: default, unit, allowed range, description and source."""
+    if unit not in SI_FACTOR:
+        raise KeyError(f"unit {unit!r} has no SI factor in brakecalc.params.SI_FACTOR")
+    return Field(default, ge=ge, le=le, gt=gt, description=description,
+                 json_schema_extra={"unit": unit, "source": source})
+
+
+class Group(BaseModel):
+    """Base of a parameter group: unknown names are refused, assignments validated."""
+
+    model_config = ConfigDict(extra="forbid", validate_assignment=True, frozen=True,
+                              allow_inf_nan=False)
+
+
+class Vehicle(Group):
+    front_axle_load: float = P(9205.0, "N", 500, 40000, "Static front axle load of the test mass",
+                               f"{THESIS}, Table 3.2")
+    rear_axle_load: float = P(7575.0, "N", 500, 40000, "Static rear axle load of the test mass",
+                              f"{THESIS}, Table 3.2")
+    wheelbase: float = P(2754.0, "mm", 1500, 4500, "Wheelbase", f"{THESIS}, Table 3.2")
+    cg_height: float = P(450.0, "mm", 150, 1500, "Height of the centre of gravity above ground",
+                         f"{THESIS}, Table 3.2")
+    tyre_radius: float = P(307.0, "mm", 150, 550, "Effective (dynamic rolling) tyre radius",
+                           f"{THESIS}, Table 3.2")
+
+
+class Pedal(Group):
+    ratio: Optional[float] = P(None, "-", 1.5, 10.0,
+                               "Pedal lever ratio; leave empty to take it from the lever lengths",
+                               f"{THESIS}, Eq. 3.14 (levers give 2.60; Table 5.2 says 2.6; "
+                               "dead weights gave 2.545, section 4.3.3)")
+    lever_pedal: float = P(311.5, "mm", 50, 600, "Lever length, pivot to pedal pad (d_app)",
+                           f"{THESIS}, section 3.3.1")
+    lever_pushrod: float = P(119.7, "mm", 10, 300, "Lever length, pivot to pushrod (d_in)",
+                             f"{THESIS}, section 3.3.1")
+    return_spring_rate: float = P(1500.0, "N/m", 0, 50000, "Pedal return spring rate, at the pad",
+                                  f"{THESIS}, Table 5.2")
+    return_spring_preload: float = P(0.0, "N", 0, 200, "Pedal return spring preload, at the pad",
+                                     "assumed: not given in the thesis")
+    mass: float = P(0.5, "kg", 0.01, 5, "Pedal and pushrod mass referred to the pushrod",
+                    "assumed: typical pressed-steel pedal")
+
+    @model_validator(mode="after")
+    def _levers_make_a_lever(self) -> "Pedal":
+        if self.lever_pedal <= self.lever_pushrod:
+            raise ValueError(
+                f"pedal.lever_pedal ({self.lever_pedal:g} mm) must be longer than "
+                f"pedal.lever_pushrod ({self.lever_pushrod:g} mm): a brake pedal multiplies force")
+        return self
+
+    @property
+    def effective_ratio(self) -> float:
+        """Pedal ratio in use: the given ratio, else d_app / d_in (Eq. 3.14)."""
+        return self.ratio if self.ratio is not None else self.lever_pedal / self.lever_pushrod
+
+
+class Booster(Group):
+    boost_ratio: float = P(6.0, "-", 1.0, 15.0,
+                           "Boost ratio B = output force / input force below the knee (Eq. 3.15)",
+                           f"{THESIS}, Fig 6.1 (ratios 4 and 6 compared); the rig's 20 bar at 50 N "
+                           "and 70 bar at 150 N pedal force give a slope of about 6")
+    threshold_force: float = P(70.0, "N", 0, 500,
+                               "Input (pushrod) force at which the booster starts to assist",
+                               f"{THESIS}, section 4.5.4: 25-30 N at the pedal × ratio 2.6")
+    jump_in_pressure: float = P(15.0, "bar", 0, 60,
+                                "Line pressure jump when the boost starts (plunger air gap)",
+                                f"{THESIS}, sections 4.5.4, 6.2.3: jump-in to 12-18 bar")
+    diaphragm_diameter: float = P(255.0, "mm", 100, 400, "Diaphragm diameter",
+                                  f"{THESIS}, Table 5.3")
+    diaphragm_area_factor: float = P(0.92, "-", 0.5, 1.0,
+                                     "Effective pressure area / full diaphragm disc area",
+                                     "chosen so that 0.7 bar gives the ≈3.3 kN maximum assist implied "
+                                     "by the Fig 6.1 knee points (coefficients.md section 2)")
+    vacuum: float = P(0.7, "bar", 0, 1.1, "Depression (vacuum below atmospheric) in the vacuum chamber",
+                      f"{THESIS}, Table 5.3 (engine depression 0.7 bar)")
+    atmospheric_pressure: float = P(1.0, "bar", 0.5, 1.1, "Atmospheric (absolute) pressure",
+                                    f"{THESIS}, Table 5.3")
+    return_spring_rate: float = P(3456.0, "N/m", 0, 50000, "Diaphragm return spring rate",
+                                  f"{THESIS}, Table 5.3")
+    return_spring_preload: float = P(200.0, "N", 0, 2000, "Diaphragm return spring preload",
+                                     f"{THESIS}, Table 5.3")
+    vacuum_valve_spring_rate: float = P(1000.0, "N/m", 0, 50000, "Vacuum valve spring rate",
+                                        f"{THESIS}, Table 5.3")
+    vacuum_valve_clearance: float = P(3.0, "mm", 0, 20, "Vacuum valve travel from open to closed",
+                                      f"{THESIS}, Table 5.3")
+    air_valve_spring_rate: float = P(1500.0, "N/m", 0, 50000, "Air valve spring rate",
+                                     f"{THESIS}, Table 5.3; section 6.6.1.1 studies 1000-1800 N/m")
+    air_valve_clearance: float = P(5.0, "mm", 0, 20, "Air valve travel from closed to open",
+                                   f"{THESIS}, Table 5.3")
+    reaction_disc_diameter: float = P(27.0, "mm", 5, 80, "Rubber reaction disc diameter",
+                                      f"{THESIS}, Table 5.3")
+    plunger_diameter: float = P(10.0, "mm", 2, 40, "Valve plunger diameter at the reaction disc",
+                                f"{THESIS}, Table 5.3")
+    reaction_disc_stiffness: float = P(2000.0, "N/m", 0, 1e7, "Reaction disc rubber stiffness",
+                                       f"{THESIS}, Table 5.3")
+
+    @model_validator(mode="after")
+    def _vacuum_below_atmosphere(self) -> "Booster":
+        if self.vacuum >= self.atmospheric_pressure:
+            raise ValueError(
+                f"booster.vacuum = {self.vacuum:g} bar must be below booster.atmospheric_pressure "
+                f"= {self.atmospheric_pressure:g} bar (the depression cannot exceed the atmosphere)")
+        if self.plunger_diameter >= self.reaction_disc_diameter:
+            raise ValueError(
+                f"booster.plunger_diameter = {self.plunger_diameter:g} mm must be smaller than "
+                f"booster.reaction_disc_diameter = {self.reaction_disc_diameter:g} mm")
+        return self
+
+
+class MasterCylinder(Group):
+    type: Literal["centre_valve", "standard_tandem"] = Field(
+        "centre_valve", description="Tandem master cylinder type: centre_valve or standard_tandem",
+        json_schema_extra={"unit": "-", "source": f"{THESIS}, section 4.5 (the full-system rig "
+                                                  "used a centre-valve MC)"})
+    bore: float = P(20.64, "mm", 10, 40, "Master cylinder bore (13/16 in)", f"{THESIS}, section 3.3.5")
+    efficiency: float = P(1.0, "-", 0.5, 1.0, "Mechanical efficiency η of pedal, booster and MC",
+                          f"{THESIS}, Eq. 3.18 (the spreadsheet assumes 100 %)")
+    primary_spring_rate: float = P(2400.0, "N/m", 0, 50000, "Primary (chamber 1) spring rate",
+                                   f"{THESIS}, Table 5.1")
+    primary_spring_preload: float = P(70.0, "N", 0, 500, "Primary spring preload",
+                                      f"{THESIS}, Table 5.1")
+    secondary_spring_rate: float = P(2960.0, "N/m", 0, 50000, "Secondary (chamber 2) spring rate",
+                                     f"{THESIS}, Table 5.1")
+    secondary_spring_preload: float = P(30.0, "N", 0, 500, "Secondary spring preload",
+                                        f"{THESIS}, Table 5.1")
+    primary_stiction: float = P(40.0, "N", 0, 500, "Primary piston seal stiction (breakaway) force",
+                                f"{THESIS}, Table 5.1")
+    primary_coulomb: float = P(38.0, "N", 0, 500, "Primary piston seal Coulomb (sliding) force",
+                               f"{THESIS}, Table 5.1")
+    secondary_stiction: float = P(10.0, "N", 0, 500, "Secondary piston seal stiction force",
+                                  f"{THESIS}, Table 5.1")
+    secondary_coulomb: float = P(8.0, "N", 0, 500, "Secondary piston seal Coulomb force",
+                                 f"{THESIS}, Table 5.1")
+    damping: float = P(150.0, "N·s/m", 0, 5000, "Viscous damping of the piston motion",
+                       f"{THESIS}, Table 5.1 (MC alone; Appendix C gives 20-60 N·s/m with calipers)")
+    dead_stroke: float = P(2.0, "mm", 0, 10,
+                           "Lost stroke before the compensation port / centre valve closes",
+                           f"{CORRECTED}: s0 ≈ 1.5-3 mm")
+    compliance: float = P(1.0, "mm³/bar", 0, 100, "Master cylinder volume loss coefficient K_mc",
+                          f"{CORRECTED}: 0.5e-14 … 2e-14 m³/Pa (printed 1.82e-12 is garbled)")
+    seal_count: int = Field(2, ge=0, le=4, description="Number of pressure seals in the MC",
+                            json_schema_extra={"unit": "-", "source": f"{THESIS}, Appendix C-1"})
+    seal_volume_initial: float = P(8.42, "mm³", 0, 100,
+                                   "Seal deformation volume taken up to 1 bar, per seal",
+                                   f"{THESIS}, Table C1 (FEA): 8.42 mm³ at 1 bar")
+    seal_volume_rate: float = P(0.0425, "mm³/bar", 0, 10, "Seal deformation volume rate, per seal",
+                                f"{THESIS}, Table C1: 8.42 mm³ at 1 bar to 10.52 mm³ at 50 bar")
+
+    @model_validator(mode="after")
+    def _coulomb_below_stiction(self) -> "MasterCylinder":
+        for seal in ("primary", "secondary"):
+            mu_s, mu_c = getattr(self, f"{seal}_stiction"), getattr(self, f"{seal}_coulomb")
+            if mu_c > mu_s:
+                raise ValueError(
+                    f"master_cylinder.{seal}_coulomb = {mu_c:g} N must not exceed "
+                    f"master_cylinder.{seal}_stiction = {mu_s:g} N (breakaway ≥ sliding friction)")
+        return self
+
+
+def _brake(axle: str, piston: float, mu: float, radius: float, threshold: float,
+           k_caliper: float) -> type[Group]:
+    """Build the front or rear brake group with the axle's defaults (Table 3.3)."""
+    table = f"{THESIS}, Table 3.3 ({axle})"
+
+    class Brake(Group):
+        pistons_per_caliper: int = Field(1, ge=1, le=8, description="Pistons per caliper (one side "
+                                         "for a floating caliper)",
+                                         json_schema_extra={"unit": "-", "source": table})
+        piston_diameter: float = P(piston, "mm", 15, 100, "Caliper piston diameter",
+                                   f"{table}; chosen over Table 5.2's 32 mm (the single AMESim rig "
+                                   "caliper) because 57/38 mm reproduce the car's 199.5/73.0 N/bar")
+        pad_friction: float = P(mu, "-", 0.05, 1.0, "Pad-disc friction coefficient μ", table)
+        effective_radius: float = P(radius, "mm", 50, 300, "Effective friction radius of the disc",
+                                    table)
+        threshold_pressure: float = P(threshold, "bar", 0, 20,
+                                      "Pressure needed before the brake produces torque", table)
+        running_clearance: float = P(0.15, "mm", 0, 3, "Pad-disc running clearance per piston",
+                                     f"{CORRECTED}: 0.1-0.3 mm per piston is typical (the "
+                                     "thesis AMESim 3 mm would swallow the whole pedal travel)")
+        pad_compressibility: float = P(1.8, "µm/bar", 0, 20,
+                                       "Pad compressibility C: piston travel per pressure",
+                                       f"{CORRECTED}: 1.1-2.6 µm/bar; 44 MN/m on a 32 mm piston "
+                                       f"(Table 5.2) is 1.8 µm/bar")
+        caliper_compliance: float = P(k_caliper, "mm³/bar", 0, 100,
+                                      "Caliper deformation volume loss coefficient K_c",
+                                      f"{CORRECTED}: 57 mm piston 3.6-15 mm³/bar, 38 mm 1.5-6")
+        seal_volume_initial: float = P(0.07, "mm³", 0, 100,
+                                       "Caliper seal deformation volume up to 1 bar, per piston",
+                                       f"{THESIS}, Table C1: 1.78 mm³ at 55 bar at 0.0316 mm³/bar")
+        seal_volume_rate: float = P(0.0316, "mm³/bar", 0, 10,
+                                    "Caliper seal deformation volume rate, per piston",
+                                    f"{THESIS}, Table C1")
+        seal_stiction: float = P(13.0, "N", 0, 500, "Caliper piston seal stiction force",
+                                 f"{THESIS}, Table 5.2")
+        seal_coulomb: float = P(12.0, "N", 0, 500, "Caliper piston seal Coulomb force",
+                                f"{THESIS}, Table 5.2")
+        piston_mass: float = P(0.3, "kg", 0.01, 5, "Caliper piston mass", f"{THESIS}, Table 5.2")
+
+        @model_validator(mode="after")
+        def _coulomb_below_stiction(self) -> "Brake":
+            if self.seal_coulomb > self.seal_stiction:
+                raise ValueError(
+                    f"{axle}.seal_coulomb = {self.seal_coulomb:g} N must not exceed "
+                    f"{axle}.seal_stiction = {self.seal_stiction:g} N")
+            return self
+
+    Brake.__name__ = Brake.__qualname__ = f"{axle.capitalize()}Brake"
+    return Brake
+
+
+FrontBrake = _brake("front", 57.0, 0.40, 150.0, 0.75, 8.0)
+RearBrake = _brake("rear", 38.0, 0.38, 130.0, 1.5, 3.5)
+
+
+class Lines(Group):
+    split: Literal["diagonal", "front_rear"] = Field(
+        "diagonal", description="Circuit split: diagonal (X) or front_rear (II)",
+        json_schema_extra={"unit": "-", "source": f"{THESIS}, section 2 (the diagonal split is "
+                                                  "usual for passenger cars; the Accord's is not stated)"})
+    pipe_outer_diameter: float = P(4.75, "mm", 2, 12, "Steel pipe outer diameter", CORRECTED)
+    pipe_wall: float = P(0.7, "mm", 0.2, 3, "Steel pipe wall thickness", CORRECTED)
+    pipe_length: float = P(7.5, "m", 0, 30, "Total steel pipe length", f"{CORRECTED}: 7-8 m")
+    pipe_modulus: float = P(207.0, "GPa", 50, 400, "Pipe material elastic modulus", CORRECTED)
+    hose_length: float = P(1.6, "m", 0, 10, "Total flexible hose length (4 hoses × 0.4 m)",
+                           "assumed: typical passenger car")
+    hose_expansion: float = P(15.0, "mm³/(bar·m)", 0, 100, "Hose volume expansion coefficient K_BH",
+                              f"{CORRECTED}: 1e-13 … 4e-13 m³/(Pa·m); FMVSS 106 low-expansion "
+                              "hose ≈ 16 mm³/(bar·m)")
+
+    @model_validator(mode="after")
+    def _wall_fits(self) -> "Lines":
+        if 2 * self.pipe_wall >= self.pipe_outer_diameter:
+            raise ValueError(
+                f"lines.pipe_wall = {self.pipe_wall:g} mm leaves no bore in a pipe of "
+                f"lines.pipe_outer_diameter = {self.pipe_outer_diameter:g} mm")
+        return self
+
+
+class Fluid(Group):
+    bulk_modulus: float = P(1.6, "GPa", 0.3, 3.0, "Brake fluid bulk modulus",
+                            f"{CORRECTED}: C_FL = 6.3e-10 1/Pa (glycol fluid, cold)")
+    volume: float = P(60.0, "cm³", 1, 1000, "Pressurised (active) fluid volume V_o",
+                      "assumed: MC chambers, pipes and calipers of a compact car (Eq. 3.26)")
+    entrained_air: float = P(0.1, "cm³", 0, 20, "Entrained air volume at atmospheric pressure",
+                             "assumed: a well-bled system; the thesis gives no value")
+
+
+EFFECT_IDS: tuple[str, ...] = (
+    "dead_travel", "pad_clearance", "seal_deformation", "residual_air", "line_compliance",
+    "seal_friction", "viscous_damping", "booster_jump_in", "booster_knee", "booster_hysteresis",
+)
+
+
+class Effects(Group):
+    """Which physical effects are in the model (see brakecalc.effects for the catalogue)."""
+
+    dead_travel: bool = Field(True, description="MC dead stroke before the port closes",
+                              json_schema_extra={"unit": "-", "source": "catalogue default: on"})
+    pad_clearance: bool = Field(True, description="Pad running clearance",
+                                json_schema_extra={"unit": "-", "source": "catalogue default: on"})
+    seal_deformation: bool = Field(True, description="MC and caliper seal deformation volume",
+                                   json_schema_extra={"unit": "-", "source": "catalogue default: on"})
+    residual_air: bool = Field(True, description="Entrained air in the fluid",
+                               json_schema_extra={"unit": "-", "source": "catalogue default: on"})
+    line_compliance: bool = Field(True, description="Hose, pipe, caliper and pad compliance",
+                                  json_schema_extra={"unit": "-", "source": "catalogue default: on"})
+    seal_friction: bool = Field(True, description="MC and caliper seal stiction/Coulomb friction",
+                                json_schema_extra={"unit": "-", "source": "catalogue default: on"})
+    viscous_damping: bool = Field(True, description="Viscous damping of the MC pistons",
+                                  json_schema_extra={"unit": "-", "source": "catalogue default: on"})
+    booster_jump_in: bool = Field(True, description="Booster jump-in (plunger air gap)",
+                                  json_schema_extra={"unit": "-", "source": "catalogue default: on"})
+    booster_knee: bool = Field(True, description="Booster saturation at the available depression",
+                               json_schema_extra={"unit": "-", "source": "catalogue default: on"})
+    booster_hysteresis: bool = Field(True, description="Booster valve re-opening and return spring",
+                                     json_schema_extra={"unit": "-", "source": "catalogue default: on"})
+
+
+class BrakeSystem(BaseModel):
+    """A complete passenger-car hydraulic brake system (the thesis car by default).
+
+    Examples
+    --------
+    >>> p = BrakeSystem()
+    >>> round(p.pedal.effective_ratio, 3)
+    2.602
+    >>> p.to_si().master_cylinder.bore
+    0.02064
+    """
+
+    model_config = ConfigDict(extra="forbid", validate_assignment=True, frozen=True,
+                              allow_inf_nan=False)
+
+    name: str = Field("Honda Accord 1.8 diesel (thesis car)", description="Name of this parameter set")
+    vehicle: Vehicle = Vehicle()
+    pedal: Pedal = Pedal()
+    booster: Booster = Booster()
+    master_cylinder: MasterCylinder = MasterCylinder()
+    front: FrontBrake = FrontBrake()  # type: ignore[valid-type]
+    rear: RearBrake = RearBrake()  # type: ignore[valid-type]
+    lines: Lines = Lines()
+    fluid: Fluid = Fluid()
+    effects: Effects = Effects()
+
+    def to_si(self) -> SimpleNamespace:
+        """All numeric parameters converted to SI, as ``si.group.field`` floats.
+
+        Non-numeric fields (type, split, effect flags) are passed through unchanged; the
+        pedal ratio in use is ``si.pedal.ratio``.
+        """
+        groups = {}
+        for group_name in GROUPS:
+            group = getattr(self, group_name)
+            values = {}
+            for field_name, info in type(group).model_fields.items():
+                value = getattr(group, field_name)
+                if isinstance(value, (int, float)) and not isinstance(value, bool):
+                    value = float(value) * SI_FACTOR[info.json_schema_extra["unit"]]
+                values[field_name] = value
+            groups[group_name] = SimpleNamespace(**values)
+        groups["pedal"].ratio = self.pedal.effective_ratio
+        return SimpleNamespace(name=self.name, **groups)
+
+    def get(self, path: str) -> Any:
+        """The value at ``group.field`` (engineering unit)."""
+        group_name, field_name = _split_path(path)
+        return getattr(getattr(self, group_name), field_name)
+
+    def with_values(self, values: dict[str, Any]) -> "BrakeSystem":
+        """A validated copy with ``{"group.field": value}`` replaced (engineering units)."""
+        return build(_nested(self.model_dump(), values))
+
+
+GROUPS: tuple[str, ...] = ("vehicle", "pedal", "booster", "master_cylinder", "front", "rear",
+                           "lines", "fluid", "effects")
+
+
+@dataclass(frozen=True)
+class FieldSpec:
+    """What the workbook, the app and error messages need to know about one parameter."""
+
+    path: str
+    group: str
+    name: str
+    unit: str
+    ge: float | None
+    le: float | None
+    description: str
+    source: str
+    kind: str  # "float", "int", "optional_float", "bool" or "choice"
+    choices: tuple[str, ...] = ()
+
+    @property
+    def allowed(self) -> str:
+        """The allowed values in words, e.g. ``10 … 40 mm``."""
+        if self.kind == "bool":
+            return "true or false"
+        if self.kind == "choice":
+            return " or ".join(self.choices)
+        unit = "" if self.unit == "-" else f" {self.unit}"
+        text = f"{self.ge:g} … {self.le:g}{unit}"
+        return text + (" (or empty)" if self.kind == "optional_float" else "")
+
+
+def _spec(group: str, name: str, info: Any) -> FieldSpec:
+    extra = info.json_schema_extra or {}
+    ge = le = None
+    for meta in info.metadata:
+        ge = getattr(meta, "ge", ge) if getattr(meta, "ge", None) is not None else ge
+        ge = getattr(meta, "gt", ge) if getattr(meta, "gt", None) is not None else ge
+        le = getattr(meta, "le", le) if getattr(meta, "le", None) is not None else le
+    annotation = info.annotation
+    choices: tuple[str, ...] = ()
+    if annotation is bool:
+        kind = "bool"
+    elif annotation is int:
+        kind = "int"
+    elif annotation is float:
+        kind = "float"
+    elif getattr(annotation, "__origin__", None) is Literal:
+        kind, choices = "choice", tuple(annotation.__args__)
+    else:
+        kind = "optional_float"
+    return FieldSpec(f"{group}.{name}", group, name, extra.get("unit", "-"), ge, le,
+                     info.description or "", extra.get("source", ""), kind, choices)
+
+
+def field_specs() -> dict[str, FieldSpec]:
+    """Every parameter of :class:`BrakeSystem`, keyed by path ``group.field``, in order."""
+    specs: dict[str, FieldSpec] = {}
+    for group_name in GROUPS:
+        model = BrakeSystem.model_fields[group_name].annotation
+        for name, info in model.model_fields.items():
+            specs[f"{group_name}.{name}"] = _spec(group_name, name, info)
+    return specs
+
+
+_SPECS = field_specs()
+
+
+def _split_path(path: str) -> tuple[str, str]:
+    if path.count(".") != 1 or path not in _SPECS:
+        raise ParameterError(unknown_parameter_message(path))
+    group_name, field_name = path.split(".")
+    return group_name, field_name
+
+
+def unknown_parameter_message(path: str) -> str:
+    """'unknown parameter ...; did you mean ...?' with the closest known paths."""
+    name = path.rsplit(".", 1)[-1]
+    close = difflib.get_close_matches(path, list(_SPECS), n=3, cutoff=0.6)
+    if not close:
+        by_name = {spec.name: p for p, spec in _SPECS.items()}
+        close = [p for p, spec in _SPECS.items() if spec.name == name] or [
+            by_name[n] for n in difflib.get_close_matches(name, list(by_name), n=3, cutoff=0.7)]
+    hint = f"; did you mean {' or '.join(repr(c) for c in close)}?" if close else (
+        "; parameters are named group.field, e.g. 'master_cylinder.bore' "
+        "(run `brakecalc params --out params.xlsx` to see them all)")
+    return f"unknown parameter {path!r}{hint}"
+
+
+def _nested(base: dict[str, Any], values: dict[str, Any]) -> dict[str, Any]:
+    data = {k: (dict(v) if isinstance(v, dict) else v) for k, v in base.items()}
+    for path, value in values.items():
+        if path == "name":
+            data["name"] = value
+            continue
+        group_name, field_name = _split_path(path)
+        data[group_name][field_name] = value
+    return data
+
+
+def _describe_error(err: dict[str, Any]) -> str:
+    path = ".".join(str(part) for part in err.get("loc", ()))
+    value = err.get("input")
+    spec = _SPECS.get(path)
+    if err.get("type") == "extra_forbidden":
+        return unknown_parameter_message(path)
+    if spec is None:
+        # A cross-field check of a whole group: its message already names the fields.
+        return str(err.get("msg", "invalid value")).removeprefix("Value error, ")
+    unit = "" if spec.unit == "-" else f" {spec.unit}"
+    if err.get("type", "").endswith("_parsing") or err.get("type", "").endswith("_type"):
+        problem = f"{path} = {value!r} is not a {'number' if spec.kind != 'bool' else 'true/false'}"
+    else:
+        problem = f"{path} = {value!r}{unit if not isinstance(value, str) else ''} is not allowed"
+    return f"{problem} ({spec.description}); allowed: {spec.allowed}"
+
+
+def build(data: dict[str, Any], where: str = "") -> BrakeSystem:
+    """Validate nested parameter data into a :class:`BrakeSystem`, or raise ParameterError.
+
+    Parameters
+    ----------
+    data : dict
+        ``{"group": {"field": value}}`` in the engineering units of the fields.
+    where : str
+        Where the data came from (file name), put in front of every message.
+    """
+    try:
+        return BrakeSystem.model_validate(data)
+    except ValidationError as exc:
+        problems = [_describe_error(e) for e in exc.errors()]
+        prefix = f"{where}: " if where else ""
+        if len(problems) == 1:
+            raise ParameterError(prefix + problems[0]) from None
+        raise ParameterError(prefix + f"{len(problems)} parameter problems:\n  - "
+                             + "\n  - ".join(problems)) from None
+
+
+PRESETS: dict[str, dict[str, Any]] = {
+    # The thesis car with its brake system: every default above.
+    "thesis_car": {},
+    # The Fig 6.1 spreadsheet study at boost ratio 4 (the thesis compares 4 and 6).
+    "thesis_car_boost4": {"booster.boost_ratio": 4.0},
+}
+
+
+def preset(name: str = "thesis_car") -> BrakeSystem:
+    """A named parameter set (presets are data: overrides of the defaults)."""
+    if name not in PRESETS:
+        raise ParameterError(f"unknown preset {name!r}; available: {', '.join(PRESETS)}")
+    return BrakeSystem().with_values(PRESETS[name]) if PRESETS[name] else BrakeSystem()
+
+
+def default() -> BrakeSystem:
+    """The built-in default vehicle: the thesis car."""
+    return preset("thesis_car")
