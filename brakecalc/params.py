@@ -345,7 +345,7 @@ class BrakeSystem(BaseModel):
     >>> p = BrakeSystem()
     >>> round(p.pedal.effective_ratio, 3)
     2.602
-    >>> p.to_si().master_cylinder.bore
+    >>> round(p.to_si().master_cylinder.bore, 9)  # SI: metres
     0.02064
     """
 

@@ -1,0 +1,227 @@
+"""The catalogue of switchable physical effects, as data.
+
+Each effect is a named term of the static and dynamic models with the parameters it owns, the
+value each parameter takes when the effect is *not* in the model (its neutral value), bounds
+and a non-neutral start value for fitting (threshold-type terms have zero gradient at their
+neutral value, so a fit must never start there), and the regions of the pedal-feel curve it
+acts on. A parameter set records which effects are in the model (``params.effects``);
+:func:`resolve` gives the SI numbers the physics sees, with every absent effect neutralised
+in this one place.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from types import SimpleNamespace
+from typing import Iterable
+
+from brakecalc.errors import ParameterError
+from brakecalc.params import EFFECT_IDS, SI_FACTOR, BrakeSystem, field_specs
+
+#: Regions of a pedal-feel record, shared with the comparison and the diagnosis.
+REGIONS: tuple[str, ...] = ("threshold_jump_in", "below_10_bar", "10_40_bar", "above_40_bar",
+                            "hold", "release")
+
+
+@dataclass(frozen=True)
+class EffectParameter:
+    """One parameter owned by an effect, in the engineering unit of its field."""
+
+    path: str
+    #: value when the effect is out of the model (math.inf allowed); None: the parameter keeps
+    #: its value and the term is switched off where it is computed (see resolve)
+    neutral: float | None
+    fit_low: float
+    fit_high: float
+    fit_start: float  # a non-neutral start for fits
+
+    @property
+    def unit(self) -> str:
+        return field_specs()[self.path].unit
+
+
+@dataclass(frozen=True)
+class Effect:
+    """A named physical effect: what it is, where it acts, which parameters it owns."""
+
+    id: str
+    title: str
+    description: str
+    regions: tuple[str, ...]
+    parameters: tuple[EffectParameter, ...]
+    #: parameters a diagnosis fits for this effect (the rest scale with the first, see notes)
+    fit: tuple[str, ...]
+
+
+def _p(path: str, neutral: float | None, low: float, high: float, start: float) -> EffectParameter:
+    return EffectParameter(path, neutral, low, high, start)
+
+
+CATALOGUE: dict[str, Effect] = {e.id: e for e in (
+    Effect("dead_travel", "master-cylinder dead stroke",
+           "Stroke lost before the compensation port (standard tandem) or centre valve closes: "
+           "pedal travel with no pressure.",
+           ("threshold_jump_in", "below_10_bar"),
+           (_p("master_cylinder.dead_stroke", 0.0, 0.0, 8.0, 1.0),),
+           ("master_cylinder.dead_stroke",)),
+    Effect("pad_clearance", "pad running clearance",
+           "Fluid needed to move the caliper pistons across the pad-disc gap before the pads "
+           "touch: travel at almost no pressure.",
+           ("threshold_jump_in", "below_10_bar"),
+           (_p("front.running_clearance", 0.0, 0.0, 1.0, 0.1),
+            _p("rear.running_clearance", 0.0, 0.0, 1.0, 0.1)),
+           ("front.running_clearance", "rear.running_clearance")),
+    Effect("seal_deformation", "seal deformation",
+           "Volume taken by the elastic deformation of master-cylinder and caliper seals, mostly "
+           "in the first bar (thesis Appendix C-1, Table C1).",
+           ("below_10_bar", "10_40_bar"),
+           (_p("master_cylinder.seal_volume_initial", 0.0, 0.0, 200.0, 8.0),
+            _p("master_cylinder.seal_volume_rate", 0.0, 0.0, 5.0, 0.04),
+            _p("front.seal_volume_initial", 0.0, 0.0, 200.0, 0.07),
+            _p("front.seal_volume_rate", 0.0, 0.0, 5.0, 0.03),
+            _p("rear.seal_volume_initial", 0.0, 0.0, 200.0, 0.07),
+            _p("rear.seal_volume_rate", 0.0, 0.0, 5.0, 0.03)),
+           ("master_cylinder.seal_volume_initial", "master_cylinder.seal_volume_rate")),
+    Effect("residual_air", "entrained air",
+           "Air left in the fluid: compresses isothermally, so it takes volume mostly at low "
+           "pressure and makes the pedal spongy.",
+           ("threshold_jump_in", "below_10_bar", "10_40_bar"),
+           (_p("fluid.entrained_air", 0.0, 0.0, 10.0, 0.3),),
+           ("fluid.entrained_air",)),
+    Effect("line_compliance", "line, caliper and pad compliance",
+           "Volume taken in proportion to pressure by hose expansion, pipe expansion, caliper "
+           "deformation and pad compression: sets the slope of pressure against travel.",
+           ("10_40_bar", "above_40_bar"),
+           (_p("lines.hose_expansion", 0.0, 0.0, 100.0, 15.0),
+            _p("lines.pipe_modulus", math.inf, 50.0, 400.0, 207.0),
+            _p("front.caliper_compliance", 0.0, 0.0, 100.0, 8.0),
+            _p("rear.caliper_compliance", 0.0, 0.0, 100.0, 3.5),
+            _p("front.pad_compressibility", 0.0, 0.0, 20.0, 1.8),
+            _p("rear.pad_compressibility", 0.0, 0.0, 20.0, 1.8)),
+           ("lines.hose_expansion",)),
+    Effect("seal_friction", "seal friction",
+           "Stiction and Coulomb friction of the master-cylinder and caliper piston seals: a "
+           "force offset that reverses on release (hysteresis in force), also in a hold.",
+           ("threshold_jump_in", "hold", "release"),
+           (_p("master_cylinder.primary_stiction", 0.0, 0.0, 300.0, 40.0),
+            _p("master_cylinder.primary_coulomb", 0.0, 0.0, 300.0, 38.0),
+            _p("master_cylinder.secondary_stiction", 0.0, 0.0, 300.0, 10.0),
+            _p("master_cylinder.secondary_coulomb", 0.0, 0.0, 300.0, 8.0),
+            _p("front.seal_stiction", 0.0, 0.0, 200.0, 13.0),
+            _p("front.seal_coulomb", 0.0, 0.0, 200.0, 12.0),
+            _p("rear.seal_stiction", 0.0, 0.0, 200.0, 13.0),
+            _p("rear.seal_coulomb", 0.0, 0.0, 200.0, 12.0)),
+           ("master_cylinder.primary_coulomb",)),
+    Effect("viscous_damping", "viscous damping",
+           "Force proportional to piston speed: hysteresis that grows with pedal speed and "
+           "vanishes in a hold.",
+           ("release",),
+           (_p("master_cylinder.damping", 0.0, 0.0, 3000.0, 150.0),),
+           ("master_cylinder.damping",)),
+    Effect("booster_jump_in", "booster jump-in",
+           "Pressure step when the booster starts to assist, from the air gap between plunger "
+           "and reaction disc.",
+           ("threshold_jump_in",),
+           (_p("booster.jump_in_pressure", 0.0, 0.0, 40.0, 10.0),),
+           ("booster.jump_in_pressure",)),
+    Effect("booster_knee", "booster knee point",
+           "Saturation of the assist when the apply chamber reaches atmospheric pressure: the "
+           "maximum assist force is the depression times the diaphragm area.",
+           ("above_40_bar",),
+           (_p("booster.vacuum", None, 0.2, 0.95, 0.7),),
+           ("booster.vacuum",)),
+    Effect("booster_hysteresis", "booster valve hysteresis",
+           "On release the vacuum valve must travel its clearance before it re-opens, and the "
+           "return spring force drops the output: the release branch lies below the apply branch.",
+           ("hold", "release"),
+           (_p("booster.vacuum_valve_clearance", 0.0, 0.0, 10.0, 3.0),),
+           ("booster.vacuum_valve_clearance",)),
+)}
+
+if tuple(CATALOGUE) != EFFECT_IDS:  # pragma: no cover - a programming error, caught at import
+    raise RuntimeError("brakecalc.effects.CATALOGUE and brakecalc.params.EFFECT_IDS disagree")
+
+
+def parse_effect_ids(text: str | Iterable[str] | None) -> tuple[str, ...]:
+    """Effect ids from ``"a,b"`` or a list, checked against the catalogue."""
+    if text is None:
+        return ()
+    items = [t.strip() for t in (text.split(",") if isinstance(text, str) else text)]
+    items = [t for t in items if t]
+    unknown = [t for t in items if t not in CATALOGUE]
+    if unknown:
+        raise ParameterError(
+            f"unknown effect {', '.join(repr(u) for u in unknown)}; the catalogue has: "
+            f"{', '.join(CATALOGUE)} (see `brakecalc effects`)")
+    return tuple(dict.fromkeys(items))
+
+
+def without(params: BrakeSystem, ids: str | Iterable[str] | None) -> BrakeSystem:
+    """A copy of ``params`` with the named effects taken out of the model."""
+    ids = parse_effect_ids(ids)
+    return params.with_values({f"effects.{i}": False for i in ids}) if ids else params
+
+
+def with_effects(params: BrakeSystem, ids: str | Iterable[str]) -> BrakeSystem:
+    """A copy of ``params`` with the named effects put (back) into the model."""
+    ids = parse_effect_ids(ids)
+    return params.with_values({f"effects.{i}": True for i in ids}) if ids else params
+
+
+def active(params: BrakeSystem) -> tuple[str, ...]:
+    """Ids of the effects in the model, in catalogue order."""
+    return tuple(i for i in CATALOGUE if getattr(params.effects, i))
+
+
+def resolve(params: BrakeSystem) -> SimpleNamespace:
+    """SI parameters as the physics sees them: absent effects take their neutral values.
+
+    Besides every field of :meth:`BrakeSystem.to_si`, the result carries
+    ``si.booster.max_assist_force`` [N]: depression × effective diaphragm area, or ``inf``
+    when the booster knee is out of the model.
+
+    Examples
+    --------
+    >>> from brakecalc.params import default
+    >>> si = resolve(without(default(), "pad_clearance"))
+    >>> si.front.running_clearance, default().to_si().front.running_clearance
+    (0.0, 0.00015)
+    """
+    si = params.to_si()
+    for effect in CATALOGUE.values():
+        if getattr(params.effects, effect.id):
+            continue
+        for par in effect.parameters:
+            if par.neutral is None:
+                continue
+            group, name = par.path.split(".")
+            unit = field_specs()[par.path].unit
+            setattr(getattr(si, group), name, par.neutral * SI_FACTOR[unit])
+    b = si.booster
+    area = math.pi / 4 * b.diaphragm_diameter ** 2 * b.diaphragm_area_factor
+    b.max_assist_force = b.vacuum * area if params.effects.booster_knee else math.inf
+    return si
+
+
+def catalogue_table() -> list[dict]:
+    """The catalogue as plain rows (for ``brakecalc effects --json`` and the app)."""
+    specs = field_specs()
+    return [{
+        "id": e.id,
+        "title": e.title,
+        "description": e.description,
+        "regions": list(e.regions),
+        "parameters": [{"path": p.path, "unit": specs[p.path].unit,
+                        "neutral": _neutral_text(p.neutral),
+                        "fit_bounds": [p.fit_low, p.fit_high]} for p in e.parameters],
+        "fit": list(e.fit),
+    } for e in CATALOGUE.values()]
+
+
+def _neutral_text(value: float | None) -> float | str:
+    if value is None:
+        return "term switched off (no saturation)"
+    if math.isinf(value):
+        return "infinite (rigid)"
+    return value
