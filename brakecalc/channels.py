@@ -1,0 +1,173 @@
+"""Canonical names of measured and simulated channels, their glossary, and the header map.
+
+Every table brakecalc reads, writes or plots uses the channel names in :data:`CHANNELS`
+(``time_s``, ``pedal_force_N``, ...), each in its canonical unit. :func:`match_header` maps the
+headers found in rig exports ("Pedal force [lbf]", "P1", "Decel (g)") to those names; the rules
+it uses are the data in :data:`HEADER_ALIASES`, so a new spelling is one new row there.
+"""
+
+from __future__ import annotations
+
+import re
+from typing import NamedTuple
+
+from brakecalc.errors import UnitError
+from brakecalc.units import parse_unit
+
+__all__ = ["Channel", "CHANNELS", "GLOSSARY", "HEADER_ALIASES", "match_header", "split_header_unit"]
+
+
+class Channel(NamedTuple):
+    """A canonical channel: name, canonical unit, kind of quantity and description."""
+
+    name: str
+    unit: str
+    kind: str
+    description: str
+
+
+CHANNELS: dict[str, Channel] = {
+    c.name: c
+    for c in (
+        Channel("time_s", "s", "time", "Time since the start of the record"),
+        Channel("pedal_force_N", "N", "force", "Force of the foot (or robot) on the pedal pad"),
+        Channel("pedal_travel_mm", "mm", "length", "Travel of the pedal pad along its path"),
+        Channel("pushrod_force_N", "N", "force",
+                "Force in the rod from the pedal to the booster input (booster input force)"),
+        Channel("pressure_primary_bar", "bar", "pressure",
+                "Pressure in the primary (push-rod) circuit of the master cylinder"),
+        Channel("pressure_secondary_bar", "bar", "pressure",
+                "Pressure in the secondary (floating-piston) circuit of the master cylinder"),
+        Channel("pressure_front_bar", "bar", "pressure", "Pressure at the front brake callipers"),
+        Channel("pressure_rear_bar", "bar", "pressure", "Pressure at the rear brakes"),
+        Channel("deceleration_mps2", "m/s²", "acceleration",
+                "Vehicle deceleration, positive when braking"),
+    )
+}
+"""Canonical channels in display order."""
+
+GLOSSARY: dict[str, str] = {
+    name: f"{c.description} [{c.unit}]" for name, c in CHANNELS.items()
+}
+"""Channel name -> one-line description with unit, for documentation and the app."""
+
+# (regular expression on the normalised header name, channel). Normalised means lower case,
+# with "_", "-", "." and repeated spaces turned into one space. First match wins.
+HEADER_ALIASES: tuple[tuple[str, str], ...] = (
+    (r"t|time|zeit|time stamp|timestamp|elapsed time", "time_s"),
+    (r"(pedal|foot) (force|load)|f ?pedal|f ?p|pedal ?force|force pedal|pedalkraft", "pedal_force_N"),
+    (r"(pedal )?(travel|stroke|displacement)|pedal position|s ?pedal|pedal ?travel|pedalweg",
+     "pedal_travel_mm"),
+    (r"push ?rod force|input (rod )?force|booster input force|f ?(pushrod|input|in)",
+     "pushrod_force_N"),
+    (r"p ?1|p ?pri(mary)?|(pressure|press) (1|pri|primary)|pri(mary)? (line )?pressure"
+     r"|(mc|tmc|master cylinder|line|brake|hydraulic|system) pressure|pressure|press|p"
+     r"|pressure (line|mc|tmc)", "pressure_primary_bar"),
+    (r"p ?2|p ?sec(ondary)?|(pressure|press) (2|sec|secondary)|sec(ondary)? (line )?pressure",
+     "pressure_secondary_bar"),
+    (r"p ?f(ront)?|p ?fa|(pressure|press) (front|fa|fl|fr)|front (line |caliper |calliper "
+     r"|axle |wheel )?pressure", "pressure_front_bar"),
+    (r"p ?r(ear)?|p ?ra|(pressure|press) (rear|ra|rl|rr)|rear (line |caliper |calliper "
+     r"|axle |wheel |drum )?pressure", "pressure_rear_bar"),
+    (r"decel|deceleration|vehicle deceleration|(longitudinal )?deceleration|a ?decel", "deceleration_mps2"),
+)
+"""Header-name patterns per channel. Units are taken off the header before matching."""
+
+_COMPILED = tuple((re.compile(rf"(?:{pattern})"), channel) for pattern, channel in HEADER_ALIASES)
+_BRACKETED_UNIT = re.compile(r"^(?P<name>.*?)\s*[\(\[\{](?P<unit>[^\)\]\}]*)[\)\]\}]\s*$")
+_SEPARATORS = re.compile(r"[\s_\-.:]+")
+
+
+def _normalise(name):
+    return _SEPARATORS.sub(" ", name.strip().lower()).strip()
+
+
+def split_header_unit(text):
+    """Split a header into its name and the unit written in (...) or [...], if any.
+
+    Parameters
+    ----------
+    text : str
+        Header as found in the file [-]
+
+    Returns
+    -------
+    tuple of (str, str or None)
+
+    Examples
+    --------
+    >>> split_header_unit("Pedal force [lbf]"), split_header_unit("P1")
+    (('Pedal force', 'lbf'), ('P1', None))
+    """
+    text = str(text).strip()
+    match = _BRACKETED_UNIT.match(text)
+    if match:
+        return match.group("name").strip(), match.group("unit").strip()
+    return text, None
+
+
+def _match_name(name):
+    normalised = _normalise(name)
+    for pattern, channel in _COMPILED:
+        if pattern.fullmatch(normalised):
+            return channel
+    return None
+
+
+def _is_unit_of(word, channel):
+    try:
+        parse_unit(word, CHANNELS[channel].kind)
+    except UnitError:
+        return False
+    return True
+
+
+def match_header(text):
+    """Canonical channel and unit that a column header stands for.
+
+    The unit is read from (...) or [...] at the end ("Pedal force [lbf]"), else from a
+    trailing word ("Pedal travel mm", "pressure_primary_psi"); a canonical channel name
+    carries its own unit ("pedal_force_N" is in N). A lone line pressure ("Pressure (bar)",
+    "Line pressure") is the primary circuit's.
+
+    Parameters
+    ----------
+    text : str or None
+        Header as found in the file [-]
+
+    Returns
+    -------
+    channel : str or None
+        Canonical channel name, None when the header is not recognised.
+    unit : str or None
+        Unit as written in the header (not yet checked), None when the header gives none.
+
+    Examples
+    --------
+    >>> match_header("Pedal force [lbf]")
+    ('pedal_force_N', 'lbf')
+    >>> match_header("Decel (g)"), match_header("P2"), match_header("t (s)")
+    (('deceleration_mps2', 'g'), ('pressure_secondary_bar', None), ('time_s', 's'))
+    >>> match_header("pedal_travel_mm"), match_header("Pedal travel in")
+    (('pedal_travel_mm', 'mm'), ('pedal_travel_mm', 'in'))
+    >>> match_header("Ambient temperature (°C)")
+    (None, '°C')
+    """
+    if text is None:
+        return None, None
+    text = str(text).strip()
+    if text in CHANNELS:
+        return text, CHANNELS[text].unit
+    name, unit = split_header_unit(text)
+    channel = _match_name(name)
+    if channel is not None or unit is not None:
+        return channel, unit
+    # a trailing unit word: "Pedal travel mm", "time_ms", "Decel g"
+    words = _SEPARATORS.split(name)
+    if len(words) >= 2:
+        head, last = " ".join(words[:-1]), words[-1]
+        channel = _match_name(head)
+        if channel is not None and _is_unit_of(last, channel):
+            return channel, last
+    return None, None
+

@@ -1,0 +1,68 @@
+"""Tests of brakecalc.channels: canonical names and the header alias map."""
+
+import pytest
+
+from brakecalc.channels import CHANNELS, GLOSSARY, HEADER_ALIASES, match_header, split_header_unit
+from brakecalc.units import parse_unit
+
+
+@pytest.mark.parametrize(
+    "header, channel, unit",
+    [
+        ("Pedal Force (N)", "pedal_force_N", "N"),
+        ("Pedal force [lbf]", "pedal_force_N", "lbf"),
+        ("F_pedal", "pedal_force_N", None),
+        ("P1", "pressure_primary_bar", None),
+        ("P2", "pressure_secondary_bar", None),
+        ("Line pressure [psi]", "pressure_primary_bar", "psi"),
+        ("Pressure (bar)", "pressure_primary_bar", "bar"),
+        ("Travel (in)", "pedal_travel_mm", "in"),
+        ("Pedal travel mm", "pedal_travel_mm", "mm"),
+        ("Decel (g)", "deceleration_mps2", "g"),
+        ("Deceleration [m/s^2]", "deceleration_mps2", "m/s^2"),
+        ("Time [ms]", "time_s", "ms"),
+        ("t (s)", "time_s", "s"),
+        ("Front pressure", "pressure_front_bar", None),
+        ("Rear pressure", "pressure_rear_bar", None),
+        ("Pushrod force", "pushrod_force_N", None),
+        ("Input force", "pushrod_force_N", None),
+        ("  time_s ", "time_s", "s"),
+        ("pressure_primary_psi", "pressure_primary_bar", "psi"),
+        ("time_ms", "time_s", "ms"),
+        ("Secondary pressure [MPa]", "pressure_secondary_bar", "MPa"),
+        ("Pressure [furlong]", "pressure_primary_bar", "furlong"),  # unit checked by the reader
+        ("Comment", None, None),
+        ("Fluid temperature (°C)", None, "°C"),
+        ("Pedal force comment", None, None),
+        ("", None, None),
+        (None, None, None),
+    ],
+)
+def test_match_header(header, channel, unit):
+    assert match_header(header) == (channel, unit)
+
+
+def test_canonical_names_carry_their_unit():
+    for name, chan in CHANNELS.items():
+        assert match_header(name) == (name, chan.unit)
+        assert parse_unit(chan.unit, chan.kind) == chan.unit
+    assert list(CHANNELS) == [
+        "time_s", "pedal_force_N", "pedal_travel_mm", "pushrod_force_N", "pressure_primary_bar",
+        "pressure_secondary_bar", "pressure_front_bar", "pressure_rear_bar", "deceleration_mps2"]
+
+
+def test_every_alias_row_names_a_channel_and_glossary_complete():
+    assert {channel for _, channel in HEADER_ALIASES} == set(CHANNELS)
+    assert set(GLOSSARY) == set(CHANNELS)
+    assert GLOSSARY["pressure_front_bar"].endswith("[bar]")
+
+
+def test_trailing_word_must_be_a_unit_of_that_channel():
+    assert match_header("Pedal travel bar") == (None, None)
+    assert match_header("Pressure front") == ("pressure_front_bar", None)
+
+
+def test_split_header_unit():
+    assert split_header_unit("Decel (g)") == ("Decel", "g")
+    assert split_header_unit("P [N/m^2]") == ("P", "N/m^2")
+    assert split_header_unit("Pedal") == ("Pedal", None)
