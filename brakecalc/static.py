@@ -1,0 +1,1003 @@
+"""Closed-form (Limpert-style) static brake-system equations and the static characteristic.
+
+Pure functions in SI (floats or numpy arrays, vectorised), one per published equation, then
+:func:`static_characteristics`, the orchestrator that evaluates them for one parameter set
+and returns a :class:`StaticResult`.
+
+The model follows the spreadsheet model of [1]_ section 3.3 (after Limpert [2]_), with the
+corrections of ``shared/reference/coefficients.md``: loss coefficients of plausible size,
+two pad faces per disc, a booster with threshold, jump-in and a knee at the maximum assist the
+depression can give, the master-cylinder dead stroke, the pad running clearance, seal
+deformation (thesis Table C1) and entrained air.
+
+References
+----------
+.. [1] H. P. Ho, "The influence of braking system component design parameters on pedal force
+   and displacement characteristics", PhD thesis, University of Bradford, 2009.
+.. [2] R. Limpert, *Brake Design and Safety*, 2nd ed., SAE, 1999.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from types import SimpleNamespace
+from typing import Literal
+
+import numpy as np
+import pandas as pd
+
+from brakecalc.effects import resolve
+from brakecalc.params import BrakeSystem
+
+G = 9.80665  # standard gravity [m/s²]
+BAR = 1e5  # [Pa]
+
+Mode = Literal["normal", "booster_failed", "primary_failed", "secondary_failed"]
+MODES: tuple[str, ...] = ("normal", "booster_failed", "primary_failed", "secondary_failed")
+
+
+# --------------------------------------------------------------------------------------------
+# Pedal and booster (Eqs. 3.13-3.19)
+# --------------------------------------------------------------------------------------------
+
+def pedal_ratio(d_app, d_in):
+    r"""Pedal lever ratio, Eq. 3.14 of [1]_.
+
+    .. math:: L_p = d_{app} / d_{in}
+
+    Parameters
+    ----------
+    d_app : float or array
+        Lever length from the pivot to the pedal pad [m]
+    d_in : float or array
+        Lever length from the pivot to the pushrod [m]
+
+    Returns
+    -------
+    float or array
+        Pedal ratio [-]
+
+    Examples
+    --------
+    >>> round(pedal_ratio(0.3115, 0.1197), 3)  # the thesis pedal
+    2.602
+    """
+    return np.divide(d_app, d_in)
+
+
+def pushrod_force(F_app, L_p):
+    r"""Pushrod (booster input) force from the pedal force, Eq. 3.13 of [1]_.
+
+    .. math:: F_{in} = L_p F_{app}
+
+    Parameters
+    ----------
+    F_app : float or array
+        Force applied to the pedal pad [N]
+    L_p : float or array
+        Pedal ratio [-]
+
+    Returns
+    -------
+    float or array
+        Pushrod force [N]
+
+    Examples
+    --------
+    >>> pushrod_force(100.0, 2.6)
+    260.0
+    """
+    return np.multiply(F_app, L_p)
+
+
+def booster_assist_force(F_in, B):
+    r"""Booster (assist) force below the knee, Eq. 3.16 of [1]_.
+
+    .. math:: F_{boost} = F_{in} B - F_{in}
+
+    Parameters
+    ----------
+    F_in : float or array
+        Booster input (pushrod) force [N]
+    B : float or array
+        Boost ratio, Eq. 3.15 [-]
+
+    Returns
+    -------
+    float or array
+        Assist force [N]
+
+    Examples
+    --------
+    >>> booster_assist_force(100.0, 6.0)
+    500.0
+    """
+    return np.multiply(F_in, np.subtract(B, 1.0))
+
+
+def max_assist_force(p_vac, D_diaphragm, area_factor=1.0):
+    r"""Largest assist force the depression can give: the booster knee, after Eq. 3.17 of [1]_.
+
+    .. math:: F_{max} = p_{vac} \, k_A \, \pi D^2 / 4
+
+    Parameters
+    ----------
+    p_vac : float or array
+        Depression below atmospheric pressure in the vacuum chamber [Pa]
+    D_diaphragm : float or array
+        Diaphragm diameter [m]
+    area_factor : float or array
+        Effective pressure area over the full disc area of the diaphragm [-]
+
+    Returns
+    -------
+    float or array
+        Maximum assist force [N]
+
+    Examples
+    --------
+    >>> round(float(max_assist_force(0.7e5, 0.255, 0.92)))  # ≈ 3.3 kN (coefficients.md §2)
+    3289
+    """
+    return np.multiply(p_vac, np.pi / 4 * np.square(D_diaphragm) * area_factor)
+
+
+def booster_output_force(F_in, B, F_threshold=0.0, F_jump=0.0, F_max=np.inf):
+    r"""Booster output (master-cylinder pushrod) force, with threshold, jump-in and knee.
+
+    .. math::
+        F_{out} = \begin{cases}
+            0 & F_{in} < F_{th} \\
+            \min\left(\max(F_{jump}, B F_{in}),\; F_{in} + F_{max}\right) & F_{in} \ge F_{th}
+        \end{cases}
+
+    Below the threshold the valve and return springs take the input and nothing reaches the
+    master cylinder; at the threshold the output jumps to ``F_jump`` (the jump-in), follows
+    the boost ratio (Eq. 3.15) and, once the assist reaches ``F_max`` (the knee), rises only
+    by the input force.
+
+    Parameters
+    ----------
+    F_in : float or array
+        Booster input (pushrod) force [N]
+    B : float or array
+        Boost ratio below the knee [-]
+    F_threshold : float or array
+        Input force at which the boost starts [N]
+    F_jump : float or array
+        Output force reached at the threshold (jump-in) [N]
+    F_max : float or array
+        Maximum assist force, :func:`max_assist_force` [N]
+
+    Returns
+    -------
+    float or array
+        Booster output force [N]
+
+    Examples
+    --------
+    >>> booster_output_force([50.0, 100.0, 1000.0], 6.0, 70.0, 500.0, 3300.0).tolist()
+    [0.0, 600.0, 4300.0]
+    """
+    F_in = np.asarray(F_in, dtype=float)
+    boosted = np.minimum(np.maximum(F_jump, np.multiply(B, F_in)), F_in + F_max)
+    return np.where(F_in < F_threshold, 0.0, boosted)
+
+
+def booster_input_force(F_out, B, F_threshold=0.0, F_jump=0.0, F_max=np.inf):
+    """Input force that gives an output force: the inverse of :func:`booster_output_force`.
+
+    Output forces up to the jump-in are all reached at the threshold force.
+
+    Parameters
+    ----------
+    F_out : float or array
+        Booster output force [N]
+    B : float or array
+        Boost ratio below the knee [-]
+    F_threshold : float or array
+        Input force at which the boost starts [N]
+    F_jump : float or array
+        Output force at the threshold (jump-in) [N]
+    F_max : float or array
+        Maximum assist force [N]
+
+    Returns
+    -------
+    float or array
+        Booster input (pushrod) force [N]
+
+    Examples
+    --------
+    >>> booster_input_force([300.0, 600.0, 4300.0], 6.0, 70.0, 500.0, 3300.0).tolist()
+    [70.0, 100.0, 1000.0]
+    """
+    F_out = np.asarray(F_out, dtype=float)
+    below_knee = np.divide(F_out, B)
+    above_knee = F_out - F_max
+    F_in = np.where(np.multiply(B, below_knee) <= below_knee + F_max, below_knee, above_knee)
+    F_in = np.where(F_out <= F_jump, F_threshold, np.maximum(F_in, F_threshold))
+    return np.where(F_out <= 0.0, 0.0, F_in)
+
+
+def knee_point(F_max, B, A_mc, eta=1.0):
+    r"""Input force and line pressure at the booster knee point.
+
+    .. math:: F_{in,knee} = \frac{F_{max}}{B - 1}, \qquad
+              p_{knee} = \eta \frac{B F_{max}}{(B - 1) A_{mc}}
+
+    Parameters
+    ----------
+    F_max : float or array
+        Maximum assist force [N]
+    B : float or array
+        Boost ratio [-]; at B = 1 there is no knee (infinite)
+    A_mc : float or array
+        Master cylinder piston area [m²]
+    eta : float or array
+        Mechanical efficiency [-]
+
+    Returns
+    -------
+    tuple of (float or array, float or array)
+        Input force at the knee [N], line pressure at the knee [Pa]
+
+    Examples
+    --------
+    >>> F, p = knee_point(3300.0, 6.0, math.pi / 4 * 0.02064**2)
+    >>> round(float(F)), round(float(p) / 1e5, 1)  # ≈ 650 N, ≈ 120 bar (Fig 6.1, ratio 6)
+    (660, 118.3)
+    """
+    with np.errstate(divide="ignore"):
+        F_knee = np.divide(F_max, np.subtract(B, 1.0))
+    return F_knee, eta * np.multiply(B, F_knee) / A_mc
+
+
+def line_pressure(F_out, A_mc, eta=1.0):
+    r"""Master-cylinder line pressure, Eqs. 3.18 (with booster) and 3.19 (without) of [1]_.
+
+    .. math:: p_{line} = \eta \, F_{out} / A_{mc}
+
+    Parameters
+    ----------
+    F_out : float or array
+        Force on the master-cylinder piston: booster output, or pushrod force without a
+        booster [N]
+    A_mc : float or array
+        Master cylinder piston area [m²]
+    eta : float or array
+        Mechanical efficiency [-]
+
+    Returns
+    -------
+    float or array
+        Line pressure (gauge) [Pa]
+
+    Examples
+    --------
+    >>> round(float(line_pressure(1000.0, math.pi / 4 * 0.02064**2)) / 1e5, 2)
+    29.89
+    """
+    return np.multiply(eta, F_out) / A_mc
+
+
+def piston_area(d):
+    """Area of a circular piston.
+
+    Parameters
+    ----------
+    d : float or array
+        Diameter [m]
+
+    Returns
+    -------
+    float or array
+        Area [m²]
+
+    Examples
+    --------
+    >>> round(piston_area(0.057) * 1e6, 1)
+    2551.8
+    """
+    return np.pi / 4 * np.square(d)
+
+
+# --------------------------------------------------------------------------------------------
+# Brakes and vehicle
+# --------------------------------------------------------------------------------------------
+
+def brake_torque(p, p_threshold, A_piston, n_pistons, mu, r_eff):
+    r"""Brake torque of one disc brake, both pad faces working.
+
+    .. math:: T = 2 \mu \, n \, A_{wc} \max(p - p_{th}, 0) \, r_{eff}
+
+    The clamp force of ``n`` pistons of area ``A_wc`` acts on two friction faces
+    (coefficients.md section 2: the thesis's "0.9 g at 32 mm" left the factor 2 out).
+
+    Parameters
+    ----------
+    p : float or array
+        Line pressure at the caliper [Pa]
+    p_threshold : float or array
+        Pressure needed before the pads produce torque [Pa]
+    A_piston : float or array
+        Area of one caliper piston [m²]
+    n_pistons : float or array
+        Pistons per caliper (pushing side) [-]
+    mu : float or array
+        Pad friction coefficient [-]
+    r_eff : float or array
+        Effective friction radius [m]
+
+    Returns
+    -------
+    float or array
+        Brake torque [N·m]
+
+    Examples
+    --------
+    >>> round(float(brake_torque(11e5, 1e5, piston_area(0.057), 1, 0.4, 0.15)), 1)
+    306.2
+    """
+    return 2.0 * np.multiply(mu, n_pistons) * A_piston * np.maximum(
+        np.subtract(p, p_threshold), 0.0) * r_eff
+
+
+def axle_brake_force(T_wheel, R_tyre, n_wheels=2):
+    """Braking force at the road of one axle.
+
+    Parameters
+    ----------
+    T_wheel : float or array
+        Brake torque of one wheel [N·m]
+    R_tyre : float or array
+        Effective tyre radius [m]
+    n_wheels : float or array
+        Braked wheels on the axle [-]
+
+    Returns
+    -------
+    float or array
+        Axle braking force [N]
+
+    Examples
+    --------
+    >>> round(float(axle_brake_force(30.62, 0.307)), 1)  # thesis front axle: 199.5 N per bar
+    199.5
+    """
+    return np.multiply(n_wheels, T_wheel) / R_tyre
+
+
+def deceleration(F_brake, W_total):
+    r"""Vehicle deceleration from the total braking force (no rolling or air resistance).
+
+    .. math:: a = F_{brake} \, g / W
+
+    Parameters
+    ----------
+    F_brake : float or array
+        Total braking force [N]
+    W_total : float or array
+        Vehicle weight (sum of the static axle loads) [N]
+
+    Returns
+    -------
+    float or array
+        Deceleration [m/s²]
+
+    Examples
+    --------
+    >>> round(float(deceleration(16780 * 0.9, 16780)) / G, 3)
+    0.9
+    """
+    return np.multiply(F_brake, G) / W_total
+
+
+def dynamic_axle_loads(W_front, W_rear, z, h_cg, wheelbase):
+    r"""Axle loads while braking at braking rate ``z`` (load transfer to the front).
+
+    .. math:: W_{f,dyn} = W_f + z W h / L, \qquad W_{r,dyn} = W_r - z W h / L
+
+    Parameters
+    ----------
+    W_front, W_rear : float or array
+        Static axle loads [N]
+    z : float or array
+        Braking rate, deceleration / g [-]
+    h_cg : float or array
+        Centre-of-gravity height [m]
+    wheelbase : float or array
+        Wheelbase [m]
+
+    Returns
+    -------
+    tuple of (float or array, float or array)
+        Dynamic front and rear axle loads [N]
+
+    Examples
+    --------
+    >>> [round(float(w)) for w in dynamic_axle_loads(9205, 7575, 0.9, 0.45, 2.754)]
+    [11673, 5107]
+    """
+    transfer = np.multiply(z, np.add(W_front, W_rear)) * np.divide(h_cg, wheelbase)
+    return np.add(W_front, transfer), np.subtract(W_rear, transfer)
+
+
+def adhesion_utilisation(F_axle, W_axle_dyn):
+    """Friction coefficient an axle needs: its braking force over its dynamic load.
+
+    Parameters
+    ----------
+    F_axle : float or array
+        Axle braking force [N]
+    W_axle_dyn : float or array
+        Dynamic axle load [N]
+
+    Returns
+    -------
+    float or array
+        Adhesion utilisation [-]; ``inf`` where the axle is lifted off
+
+    Examples
+    --------
+    >>> round(float(adhesion_utilisation(4000.0, 5000.0)), 2)
+    0.8
+    """
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(np.asarray(W_axle_dyn) > 0, np.divide(F_axle, W_axle_dyn), np.inf)
+
+
+def braking_efficiency(z, f_front, f_rear):
+    """Braking efficiency: braking rate over the highest adhesion utilisation of the axles.
+
+    Parameters
+    ----------
+    z : float or array
+        Braking rate [-]
+    f_front, f_rear : float or array
+        Adhesion utilisation of front and rear axle [-]
+
+    Returns
+    -------
+    float or array
+        Braking efficiency [-] (1 where both axles use the same friction; nan at z = 0)
+
+    Examples
+    --------
+    >>> round(float(braking_efficiency(0.8, 0.85, 0.7)), 3)
+    0.941
+    """
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.divide(z, np.maximum(f_front, f_rear))
+
+
+# --------------------------------------------------------------------------------------------
+# Volume losses (Eqs. 3.20-3.27) and pedal travel (Eq. 3.28)
+# --------------------------------------------------------------------------------------------
+
+def pipe_loss_coefficient(D_inner, t, E):
+    r"""Volume loss coefficient of a steel brake pipe per metre, Eq. 3.21 of [1]_.
+
+    .. math:: K_{BL} = 0.79 D^3 / (t E)
+
+    Parameters
+    ----------
+    D_inner : float or array
+        Pipe inner diameter [m] (coefficients.md: use the inner diameter)
+    t : float or array
+        Wall thickness [m]
+    E : float or array
+        Elastic modulus of the pipe material [Pa]
+
+    Returns
+    -------
+    float or array
+        Volume loss per pressure and length [m³/(Pa·m)]
+
+    Examples
+    --------
+    >>> f"{pipe_loss_coefficient(3.35e-3, 0.7e-3, 207e9):.2e}"  # ≈ 2e-16 (coefficients.md)
+    '2.05e-16'
+    """
+    return 0.79 * np.power(D_inner, 3) / (np.multiply(t, E))
+
+
+def proportional_loss(K, p, length=1.0):
+    """A volume loss proportional to pressure: pipes (3.20), hoses (3.22), MC (3.23), caliper (3.24).
+
+    Parameters
+    ----------
+    K : float or array
+        Loss coefficient [m³/Pa], or [m³/(Pa·m)] with ``length``
+    p : float or array
+        Line pressure [Pa]
+    length : float or array
+        Length of pipe or hose, 1 for lumped components [m]
+
+    Returns
+    -------
+    float or array
+        Volume loss [m³]
+
+    Examples
+    --------
+    >>> round(proportional_loss(1.5e-13, 100e5, 1.6) * 1e6, 2)  # hoses at 100 bar [cm³]
+    2.4
+    """
+    return np.multiply(K, p) * length
+
+
+def pad_compression_loss(A_piston, n_pistons, C, p):
+    """Volume taken by pad compression of one caliper, after Eq. 3.25 of [1]_.
+
+    Parameters
+    ----------
+    A_piston : float or array
+        Area of one caliper piston [m²]
+    n_pistons : float or array
+        Pistons per caliper [-]
+    C : float or array
+        Pad compressibility: piston travel per pressure [m/Pa]
+    p : float or array
+        Line pressure [Pa]
+
+    Returns
+    -------
+    float or array
+        Volume loss [m³]
+
+    Examples
+    --------
+    >>> round(pad_compression_loss(piston_area(0.057), 1, 1.8e-11, 100e5) * 1e6, 3)
+    0.459
+    """
+    return np.multiply(n_pistons, A_piston) * np.multiply(C, p)
+
+
+def fluid_compression_loss(V_active, K_fluid, p):
+    r"""Volume loss by compression of the fluid, Eq. 3.27 of [1]_.
+
+    .. math:: V_{FL} = V_A \, p / K_{fluid}
+
+    Parameters
+    ----------
+    V_active : float or array
+        Pressurised fluid volume, Eq. 3.26 [m³]
+    K_fluid : float or array
+        Fluid bulk modulus [Pa] (the thesis's C_FL is its inverse)
+    p : float or array
+        Line pressure [Pa]
+
+    Returns
+    -------
+    float or array
+        Volume loss [m³]
+
+    Examples
+    --------
+    >>> round(fluid_compression_loss(60e-6, 1.6e9, 100e5) * 1e6, 3)
+    0.375
+    """
+    return np.multiply(V_active, p) / K_fluid
+
+
+def air_compression_loss(V_air, p, p_atm=1e5):
+    r"""Volume lost to isothermal compression of entrained air.
+
+    .. math:: V_{air,loss} = V_{air,0} \left(1 - \frac{p_{atm}}{p_{atm} + p}\right)
+
+    Parameters
+    ----------
+    V_air : float or array
+        Air volume at atmospheric pressure [m³]
+    p : float or array
+        Line pressure (gauge) [Pa]
+    p_atm : float or array
+        Atmospheric pressure [Pa]
+
+    Returns
+    -------
+    float or array
+        Volume loss [m³]
+
+    Examples
+    --------
+    >>> air_compression_loss(1e-6, 1e5) * 1e6  # half the air volume at 1 bar gauge
+    0.5
+    """
+    p = np.maximum(p, 0.0)
+    return np.multiply(V_air, 1.0 - p_atm / (p_atm + p))
+
+
+def seal_deformation_loss(V_initial, rate, p, n_seals=1, p_knee=1e5):
+    """Volume taken by seal deformation, the linear fit to thesis Table C1.
+
+    The table (FEA of [1]_, Appendix C-1) shows most of the volume taken in the first bar
+    (``V_initial``), then a linear rise (``rate``).
+
+    Parameters
+    ----------
+    V_initial : float or array
+        Volume taken up to ``p_knee`` by one seal [m³]
+    rate : float or array
+        Volume per pressure above ``p_knee``, one seal [m³/Pa]
+    p : float or array
+        Line pressure [Pa]
+    n_seals : float or array
+        Number of seals [-]
+    p_knee : float
+        Pressure at which the initial volume is taken [Pa]
+
+    Returns
+    -------
+    float or array
+        Volume loss [m³]
+
+    Examples
+    --------
+    >>> round(seal_deformation_loss(8.42e-9, 0.0425e-14, 50e5) * 1e9, 2)  # Table C1: 10.52
+    10.5
+    """
+    p = np.maximum(p, 0.0)
+    return np.multiply(n_seals, np.multiply(V_initial, np.minimum(p / p_knee, 1.0))
+                       + np.multiply(rate, np.maximum(p - p_knee, 0.0)))
+
+
+def clearance_loss(A_piston, n_pistons, clearance, p, p_threshold):
+    """Volume to close the pad running clearance of one caliper.
+
+    The clearance is taken up while the pressure rises to the brake's threshold pressure (the
+    pressure that moves the pistons to contact), linearly; above it all of it.
+
+    Parameters
+    ----------
+    A_piston : float or array
+        Area of one caliper piston [m²]
+    n_pistons : float or array
+        Pistons per caliper [-]
+    clearance : float or array
+        Running clearance per piston [m]
+    p : float or array
+        Line pressure [Pa]
+    p_threshold : float or array
+        Threshold pressure of the brake [Pa]
+
+    Returns
+    -------
+    float or array
+        Volume loss [m³]
+
+    Examples
+    --------
+    >>> round(clearance_loss(piston_area(0.057), 1, 0.15e-3, 2e5, 0.75e5) * 1e6, 3)
+    0.383
+    """
+    p = np.maximum(p, 0.0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        share = np.where(np.asarray(p_threshold) > 0, np.minimum(p / p_threshold, 1.0),
+                         np.where(p > 0, 1.0, 0.0))
+    return np.multiply(n_pistons, A_piston) * np.multiply(clearance, share)
+
+
+def pedal_travel(V_total, A_mc, s0, L_p):
+    r"""Pedal travel from the total volume loss, Eq. 3.28 of [1]_.
+
+    .. math:: S_p = L_p \left(\frac{\sum V}{A_{mc}} + s_0\right)
+
+    Parameters
+    ----------
+    V_total : float or array
+        Total volume loss of the circuits the master cylinder feeds [m³]
+    A_mc : float or array
+        Master cylinder piston area [m²]
+    s0 : float or array
+        Master cylinder dead stroke [m]
+    L_p : float or array
+        Pedal ratio [-]
+
+    Returns
+    -------
+    float or array
+        Pedal travel [m]
+
+    Examples
+    --------
+    >>> round(pedal_travel(4.76e-6, math.pi / 4 * 0.02064**2, 0.0, 2.6) * 1e3, 1)  # Fig 6.2
+    37.0
+    """
+    return np.multiply(L_p, np.divide(V_total, A_mc) + s0)
+
+
+# --------------------------------------------------------------------------------------------
+# The orchestrator
+# --------------------------------------------------------------------------------------------
+
+LOSS_NAMES: dict[str, str] = {
+    "dead_stroke": "master-cylinder dead stroke",
+    "pad_clearance": "pad running clearance",
+    "seal_deformation": "seal deformation (MC and calipers)",
+    "entrained_air": "entrained air",
+    "master_cylinder": "master-cylinder losses",
+    "pipes": "steel pipe expansion",
+    "hoses": "hose expansion",
+    "calipers": "caliper deformation",
+    "pads": "pad compression",
+    "fluid": "fluid compression",
+}
+
+
+@dataclass(frozen=True)
+class Wheels:
+    """Which wheels a mode brakes: counts of working front and rear brakes (0-2 each)."""
+
+    front: float
+    rear: float
+
+
+def working_wheels(split: str, mode: str) -> Wheels:
+    """Wheels still braked in a mode: a failed circuit takes two wheels out.
+
+    In a front/rear split the primary circuit feeds the front axle; in a diagonal split each
+    circuit feeds one front and the diagonally opposite rear wheel.
+    """
+    if mode in ("normal", "booster_failed"):
+        return Wheels(2, 2)
+    if split == "diagonal":
+        return Wheels(1, 1)
+    return Wheels(0, 2) if mode == "primary_failed" else Wheels(2, 0)
+
+
+def volume_losses(si: SimpleNamespace, p, wheels: Wheels = Wheels(2, 2)) -> dict[str, np.ndarray]:
+    """Every volume loss [m³] of the circuits still working, at line pressure ``p`` [Pa].
+
+    ``si`` is :func:`brakecalc.effects.resolve` output, so effects out of the model already
+    carry their neutral values. The dead stroke is given as its equivalent volume
+    (stroke × MC area) so that the entries add up to the MC displacement.
+    """
+    p = np.asarray(p, dtype=float)
+    mc, f, r, lines, fluid = si.master_cylinder, si.front, si.rear, si.lines, si.fluid
+    A_mc = piston_area(mc.bore)
+    A_f, A_r = piston_area(f.piston_diameter), piston_area(r.piston_diameter)
+    n_f, n_r = wheels.front * f.pistons_per_caliper, wheels.rear * r.pistons_per_caliper
+    share = (wheels.front + wheels.rear) / 4.0  # lines and fluid of the working circuits
+    D_in = lines.pipe_outer_diameter - 2 * lines.pipe_wall
+    K_pipe = pipe_loss_coefficient(D_in, lines.pipe_wall, lines.pipe_modulus)
+    zero = np.zeros_like(p)
+    return {
+        "dead_stroke": zero + mc.dead_stroke * A_mc,
+        "pad_clearance": clearance_loss(A_f, n_f, f.running_clearance, p, f.threshold_pressure)
+        + clearance_loss(A_r, n_r, r.running_clearance, p, r.threshold_pressure),
+        "seal_deformation": seal_deformation_loss(mc.seal_volume_initial, mc.seal_volume_rate, p,
+                                                  mc.seal_count)
+        + seal_deformation_loss(f.seal_volume_initial, f.seal_volume_rate, p, n_f)
+        + seal_deformation_loss(r.seal_volume_initial, r.seal_volume_rate, p, n_r),
+        "entrained_air": air_compression_loss(fluid.entrained_air * share, p,
+                                              si.booster.atmospheric_pressure),
+        "master_cylinder": proportional_loss(mc.compliance, p),
+        "pipes": proportional_loss(K_pipe, p, lines.pipe_length * share),
+        "hoses": proportional_loss(lines.hose_expansion, p, lines.hose_length * share),
+        "calipers": proportional_loss(wheels.front * f.caliper_compliance
+                                      + wheels.rear * r.caliper_compliance, p),
+        "pads": pad_compression_loss(A_f, n_f, f.pad_compressibility, p)
+        + pad_compression_loss(A_r, n_r, r.pad_compressibility, p),
+        "fluid": fluid_compression_loss(fluid.volume * share, fluid.bulk_modulus, p),
+    }
+
+
+@dataclass
+class StaticResult:
+    """The static characteristic of one brake system in one mode."""
+
+    params: BrakeSystem
+    mode: str
+    curve: pd.DataFrame
+    summary: dict
+    volume_budget: pd.DataFrame
+    degraded: dict = field(default_factory=dict)
+
+    def to_frame(self) -> pd.DataFrame:
+        """The characteristic curve, one row per pedal force, canonical column names."""
+        return self.curve
+
+    def to_dict(self) -> dict:
+        """JSON-ready: summary, curve points and the volume budget."""
+        return {
+            "mode": self.mode,
+            "summary": self.summary,
+            "curve": _records(self.curve),
+            "volume_budget": _records(self.volume_budget),
+            "degraded": self.degraded,
+        }
+
+
+def _records(frame: pd.DataFrame) -> list[dict]:
+    return [{k: _clean(v) for k, v in row.items()} for row in frame.to_dict(orient="records")]
+
+
+def _clean(value):
+    if isinstance(value, (float, np.floating)):
+        return None if not math.isfinite(value) else float(value)
+    if isinstance(value, np.integer):
+        return int(value)
+    return value
+
+
+class StaticModel:
+    """The closed-form model of one parameter set: small object over the pure functions."""
+
+    def __init__(self, params: BrakeSystem, mode: str = "normal"):
+        if mode not in MODES:
+            from brakecalc.errors import ParameterError
+
+            raise ParameterError(f"unknown static mode {mode!r}; allowed: {', '.join(MODES)}")
+        self.params = params
+        self.mode = mode
+        self.si = si = resolve(params)
+        b, mc = si.booster, si.master_cylinder
+        self.L_p = si.pedal.ratio
+        self.A_mc = float(piston_area(mc.bore))
+        self.eta = mc.efficiency
+        self.wheels = working_wheels(si.lines.split, mode)
+        self.boosted = mode != "booster_failed"
+        self.B = b.boost_ratio if self.boosted else 1.0
+        self.F_th = b.threshold_force if self.boosted else 0.0
+        self.F_jump = b.jump_in_pressure * self.A_mc / self.eta if self.boosted else 0.0
+        self.F_max = b.max_assist_force if self.boosted else 0.0
+        f, r, R = si.front, si.rear, si.vehicle.tyre_radius
+        # Axle braking force per pascal above the threshold: working wheels × 2 μ n A r / R.
+        self.gain_front = self.wheels.front * float(
+            brake_torque(1.0, 0.0, piston_area(f.piston_diameter), f.pistons_per_caliper,
+                         f.pad_friction, f.effective_radius)) / R
+        self.gain_rear = self.wheels.rear * float(
+            brake_torque(1.0, 0.0, piston_area(r.piston_diameter), r.pistons_per_caliper,
+                         r.pad_friction, r.effective_radius)) / R
+        self.W = si.vehicle.front_axle_load + si.vehicle.rear_axle_load
+
+    # forward: pedal force → everything
+    def pressure(self, F_pedal):
+        """Line pressure [Pa] at pedal force [N]."""
+        F_in = pushrod_force(F_pedal, self.L_p)
+        F_out = booster_output_force(F_in, self.B, self.F_th, self.F_jump, self.F_max)
+        return line_pressure(F_out, self.A_mc, self.eta)
+
+    def brake_forces(self, p):
+        """Front and rear axle braking forces [N] at line pressure [Pa]."""
+        f, r = self.si.front, self.si.rear
+        return (self.gain_front * np.maximum(p - f.threshold_pressure, 0.0),
+                self.gain_rear * np.maximum(p - r.threshold_pressure, 0.0))
+
+    def deceleration(self, p):
+        """Vehicle deceleration [m/s²] at line pressure [Pa]."""
+        F_f, F_r = self.brake_forces(p)
+        return deceleration(F_f + F_r, self.W)
+
+    def travel(self, p):
+        """Pedal travel [m] at line pressure [Pa] (dead stroke included as a volume)."""
+        V = sum(volume_losses(self.si, p, self.wheels).values())
+        return pedal_travel(V, self.A_mc, 0.0, self.L_p) * np.where(np.asarray(p) > 0, 1.0, 0.0)
+
+    # inverse: what it takes to reach a deceleration
+    def pressure_for(self, a):
+        """Line pressure [Pa] for deceleration [m/s²]; ``nan`` if no pressure brakes at all."""
+        f, r = self.si.front, self.si.rear
+        F_needed = np.asarray(a, dtype=float) * self.W / G
+        knots = sorted([(f.threshold_pressure, self.gain_front), (r.threshold_pressure, self.gain_rear)])
+        gain_total = self.gain_front + self.gain_rear
+        if gain_total <= 0:
+            return np.full_like(F_needed, np.nan)
+        # piecewise linear: above both thresholds, F = G_tot p - sum(G_i p_i)
+        p_high = (F_needed + self.gain_front * f.threshold_pressure
+                  + self.gain_rear * r.threshold_pressure) / gain_total
+        (p1, g1), (p2, _g2) = knots
+        p_low = p1 + F_needed / g1 if g1 > 0 else np.full_like(F_needed, np.inf)
+        return np.where(p_low <= p2, p_low, p_high)
+
+    def pedal_force_for(self, p):
+        """Pedal force [N] that gives line pressure [Pa]."""
+        F_out = np.asarray(p, dtype=float) * self.A_mc / self.eta
+        F_in = booster_input_force(F_out, self.B, self.F_th, self.F_jump, self.F_max)
+        return F_in / self.L_p
+
+    def knee(self) -> dict:
+        """Knee point: pushrod and pedal force [N], pressure [bar], deceleration [m/s²]."""
+        if not self.boosted or not math.isfinite(self.F_max) or self.B <= 1.0:
+            return {"pushrod_force_N": None, "pedal_force_N": None, "pressure_bar": None,
+                    "deceleration_mps2": None}
+        F_in, p = knee_point(self.F_max, self.B, self.A_mc, self.eta)
+        F_in = max(float(F_in), self.F_th)
+        p = float(self.pressure(F_in / self.L_p))
+        return {"pushrod_force_N": F_in, "pedal_force_N": F_in / self.L_p,
+                "pressure_bar": p / BAR, "deceleration_mps2": float(self.deceleration(p))}
+
+
+def static_characteristics(params: BrakeSystem, mode: str = "normal", n_points: int = 201,
+                           pedal_force_max: float | None = None,
+                           budget_pressure_bar: float | None = None) -> StaticResult:
+    """The static characteristic of a brake system: curve, key figures and volume budget.
+
+    Parameters
+    ----------
+    params : BrakeSystem
+        Parameter set (effects out of the model take their neutral values).
+    mode : str
+        ``normal``, ``booster_failed``, ``primary_failed`` or ``secondary_failed``.
+    n_points : int
+        Points of the curve [-]
+    pedal_force_max : float, optional
+        Largest pedal force of the curve [N]; default the larger of 500 N and 1.3 × the
+        knee-point pedal force.
+    budget_pressure_bar : float, optional
+        Pressure of the volume budget [bar]; default the pressure for 0.9 g, else the
+        highest pressure of the curve.
+
+    Returns
+    -------
+    StaticResult
+    """
+    model = StaticModel(params, mode)
+    knee = model.knee()
+    if pedal_force_max is None:
+        pedal_force_max = max(500.0, 1.3 * (knee["pedal_force_N"] or 0.0))
+    F_pedal = np.linspace(0.0, pedal_force_max, int(n_points))
+    p = model.pressure(F_pedal)
+    F_f, F_r = model.brake_forces(p)
+    a = deceleration(F_f + F_r, model.W)
+    z = a / G
+    v = model.si.vehicle
+    W_fd, W_rd = dynamic_axle_loads(v.front_axle_load, v.rear_axle_load, z, v.cg_height, v.wheelbase)
+    f_front, f_rear = adhesion_utilisation(F_f, W_fd), adhesion_utilisation(F_r, W_rd)
+    curve = pd.DataFrame({
+        "pedal_force_N": F_pedal,
+        "pushrod_force_N": pushrod_force(F_pedal, model.L_p),
+        "pressure_bar": p / BAR,
+        "deceleration_mps2": a,
+        "pedal_travel_mm": model.travel(p) * 1e3,
+        "brake_force_front_N": F_f,
+        "brake_force_rear_N": F_r,
+        "adhesion_front": f_front,
+        "adhesion_rear": f_rear,
+    })
+
+    a_09 = 0.9 * G
+    p_09 = float(model.pressure_for(a_09))
+    F_09 = float(model.pedal_force_for(p_09)) if math.isfinite(p_09) else math.nan
+    reachable = math.isfinite(F_09)
+    travel_09 = float(model.travel(p_09)) * 1e3 if reachable else None
+    budget_p = (budget_pressure_bar * BAR if budget_pressure_bar is not None
+                else (p_09 if reachable else float(p.max())))
+    losses = {k: float(v_) for k, v_ in volume_losses(model.si, budget_p, model.wheels).items()}
+    total = sum(losses.values())
+    budget = pd.DataFrame([{
+        "loss": name, "description": LOSS_NAMES[name],
+        "volume_cm3": vol * 1e6,
+        "mc_stroke_mm": vol / model.A_mc * 1e3,
+        "pedal_travel_mm": vol / model.A_mc * model.L_p * 1e3,
+        "share_percent": 100 * vol / total if total > 0 else 0.0,
+    } for name, vol in losses.items()])
+    compliance = (sum(volume_losses(model.si, budget_p + 1e5, model.wheels).values()) - total) / 1e5
+    summary = {
+        "name": params.name,
+        "mode": mode,
+        "pedal_ratio": model.L_p,
+        "boost_ratio": model.B,
+        "master_cylinder_area_mm2": model.A_mc * 1e6,
+        "max_assist_force_N": model.F_max if math.isfinite(model.F_max) else None,
+        "boost_start_pedal_force_N": model.F_th / model.L_p if model.boosted else None,
+        "jump_in_pressure_bar": model.F_jump * model.eta / model.A_mc / BAR,
+        "knee_point": knee,
+        "brake_gain_front_N_per_bar": model.gain_front * BAR,
+        "brake_gain_rear_N_per_bar": model.gain_rear * BAR,
+        "brake_force_distribution_rear": model.gain_rear / (model.gain_front + model.gain_rear)
+        if (model.gain_front + model.gain_rear) > 0 else None,
+        "pressure_bar_at_0_9g": p_09 / BAR if reachable else None,
+        "pedal_force_N_at_0_9g": F_09 if reachable else None,
+        "pedal_travel_mm_at_0_9g": travel_09,
+        "max_deceleration_mps2": float(a.max()),
+        "deceleration_mps2_at_500N": float(model.deceleration(model.pressure(500.0))),
+        "pedal_travel_mm_at_500N": float(model.travel(model.pressure(500.0))) * 1e3,
+        "volume_budget_pressure_bar": budget_p / BAR,
+        "system_compliance_mm3_per_bar": compliance * 1e9 * 1e5,
+        "total_volume_cm3": total * 1e6,
+    }
+    return StaticResult(params, mode, curve, summary, budget)
