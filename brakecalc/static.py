@@ -247,7 +247,7 @@ def knee_point(F_max, B, A_mc, eta=1.0):
     --------
     >>> F, p = knee_point(3300.0, 6.0, math.pi / 4 * 0.02064**2)
     >>> round(float(F)), round(float(p) / 1e5, 1)  # ≈ 650 N, ≈ 120 bar (Fig 6.1, ratio 6)
-    (660, 118.3)
+    (660, 118.4)
     """
     with np.errstate(divide="ignore"):
         F_knee = np.divide(F_max, np.subtract(B, 1.0))

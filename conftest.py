@@ -1,0 +1,11 @@
+"""Repository-wide pytest set-up."""
+
+import numpy as np
+import pytest
+
+
+@pytest.fixture(autouse=True, scope="session")
+def _numpy_scalar_repr():
+    # Doctests show numbers as an engineer reads them (0.5, not np.float64(0.5)).
+    np.set_printoptions(legacy="1.25")
+    yield
