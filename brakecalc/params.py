@@ -491,24 +491,27 @@ def _nested(base: dict[str, Any], values: dict[str, Any]) -> dict[str, Any]:
     return data
 
 
-def _describe_error(err: dict[str, Any]) -> str:
+def _describe_error(err: dict[str, Any], locations: dict[str, str]) -> str:
     path = ".".join(str(part) for part in err.get("loc", ()))
+    where = f" (at {locations[path]})" if path in locations else ""
     value = err.get("input")
     spec = _SPECS.get(path)
     if err.get("type") == "extra_forbidden":
-        return unknown_parameter_message(path)
+        return unknown_parameter_message(path) + where
     if spec is None:
         # A cross-field check of a whole group: its message already names the fields.
         return str(err.get("msg", "invalid value")).removeprefix("Value error, ")
     unit = "" if spec.unit == "-" else f" {spec.unit}"
     if err.get("type", "").endswith("_parsing") or err.get("type", "").endswith("_type"):
-        problem = f"{path} = {value!r} is not a {'number' if spec.kind != 'bool' else 'true/false'}"
+        problem = (f"{path}{where} = {value!r} is not a "
+                   f"{'number' if spec.kind != 'bool' else 'true/false'}")
     else:
-        problem = f"{path} = {value!r}{unit if not isinstance(value, str) else ''} is not allowed"
+        problem = f"{path}{where} = {value!r}{unit if not isinstance(value, str) else ''} is not allowed"
     return f"{problem} ({spec.description}); allowed: {spec.allowed}"
 
 
-def build(data: dict[str, Any], where: str = "") -> BrakeSystem:
+def build(data: dict[str, Any], where: str = "",
+          locations: dict[str, str] | None = None) -> BrakeSystem:
     """Validate nested parameter data into a :class:`BrakeSystem`, or raise ParameterError.
 
     Parameters
@@ -517,11 +520,13 @@ def build(data: dict[str, Any], where: str = "") -> BrakeSystem:
         ``{"group": {"field": value}}`` in the engineering units of the fields.
     where : str
         Where the data came from (file name), put in front of every message.
+    locations : dict, optional
+        ``{"group.field": "parameters!C12"}``: the cell of each value, named in messages.
     """
     try:
         return BrakeSystem.model_validate(data)
     except ValidationError as exc:
-        problems = [_describe_error(e) for e in exc.errors()]
+        problems = [_describe_error(e, locations or {}) for e in exc.errors()]
         prefix = f"{where}: " if where else ""
         if len(problems) == 1:
             raise ParameterError(prefix + problems[0]) from None

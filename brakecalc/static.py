@@ -28,6 +28,7 @@ import numpy as np
 import pandas as pd
 
 from brakecalc.effects import resolve
+from brakecalc.jsonable import clean, records
 from brakecalc.params import BrakeSystem
 
 G = 9.80665  # standard gravity [m/s²]
@@ -804,23 +805,11 @@ class StaticResult:
         """JSON-ready: summary, curve points and the volume budget."""
         return {
             "mode": self.mode,
-            "summary": self.summary,
-            "curve": _records(self.curve),
-            "volume_budget": _records(self.volume_budget),
+            "summary": clean(self.summary),
+            "curve": records(self.curve),
+            "volume_budget": records(self.volume_budget),
             "degraded": self.degraded,
         }
-
-
-def _records(frame: pd.DataFrame) -> list[dict]:
-    return [{k: _clean(v) for k, v in row.items()} for row in frame.to_dict(orient="records")]
-
-
-def _clean(value):
-    if isinstance(value, (float, np.floating)):
-        return None if not math.isfinite(value) else float(value)
-    if isinstance(value, np.integer):
-        return int(value)
-    return value
 
 
 class StaticModel:

@@ -1,0 +1,275 @@
+"""Parameter workbooks and JSON files: read, validate, write.
+
+The parameter workbook has a sheet ``parameters`` with one row per parameter: group, name,
+value, unit, allowed range, description, source. A value may be written in another unit of
+the same kind (inches for a bore, psi for a pressure); it is converted to the field's unit,
+or refused with a message naming the cell. Rows may be left out (the default stands) but not
+repeated; an unknown name is refused with the closest known names. The results workbook of
+``brakecalc calc`` carries the same sheet, so it can be read back as a parameter file.
+
+JSON files hold ``{"format": "brakecalc-parameters/1", "name": ..., "parameters": {group:
+{field: {"value": v, "unit": u}}}}``; a bare number stands for the field's own unit.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import openpyxl
+
+from brakecalc import units
+from brakecalc.errors import InputFileError, ParameterError, UnitError
+from brakecalc.fileio.excel import (append_row, atomic_save_workbook, atomic_write_text,
+                                    cell_ref, open_workbook_readonly, workbook_errors)
+from brakecalc.params import BrakeSystem, FieldSpec, build, field_specs, unknown_parameter_message
+
+SHEET = "parameters"
+HEADER = ("group", "name", "value", "unit", "allowed_min", "allowed_max", "description", "source")
+JSON_FORMAT = "brakecalc-parameters/1"
+SET_NAME = "name"  # the row (group left empty) that holds the parameter set's name
+
+
+# ------------------------------------------------------------------------------- writing
+
+def parameter_rows(params: BrakeSystem) -> list[tuple]:
+    """Rows of the parameter sheet, header first: one per field, the set name first."""
+    rows: list[tuple] = [HEADER, ("", SET_NAME, params.name, "-", None, None,
+                                  "Name of this parameter set", "")]
+    for path, spec in field_specs().items():
+        value = params.get(path)
+        allowed_min = spec.ge if spec.kind not in ("bool", "choice") else None
+        allowed_max = spec.le if spec.kind not in ("bool", "choice") else None
+        if spec.kind == "choice":
+            allowed_min = " | ".join(spec.choices)
+        rows.append((spec.group, spec.name, value, spec.unit, allowed_min, allowed_max,
+                     spec.description, spec.source))
+    return rows
+
+
+def add_parameter_sheet(wb: openpyxl.Workbook, params: BrakeSystem, title: str = SHEET) -> None:
+    """Add the parameter sheet to a workbook (also used by the results workbook)."""
+    ws = wb.create_sheet(title)
+    for row in parameter_rows(params):
+        append_row(ws, row)
+    ws.freeze_panes = "A2"
+    for column, width in zip("ABCDEFGH", (16, 28, 14, 12, 12, 12, 60, 70)):
+        ws.column_dimensions[column].width = width
+
+
+def write_params_workbook(params: BrakeSystem, path, refuse_overwrite_of=None) -> Path:
+    """Write a parameter workbook atomically.
+
+    Parameters
+    ----------
+    params : BrakeSystem
+        The parameter set to write.
+    path : str or os.PathLike
+        Destination ``.xlsx``.
+    refuse_overwrite_of : path or list of paths, optional
+        Input files that must not be overwritten.
+    """
+    wb = openpyxl.Workbook()
+    wb.remove(wb.active)
+    add_parameter_sheet(wb, params)
+    return atomic_save_workbook(wb, path, refuse_overwrite_of=refuse_overwrite_of)
+
+
+def params_to_json_dict(params: BrakeSystem) -> dict:
+    """The JSON document of a parameter set, every value with its unit."""
+    groups: dict[str, dict] = {}
+    for path, spec in field_specs().items():
+        groups.setdefault(spec.group, {})[spec.name] = {"value": params.get(path), "unit": spec.unit}
+    return {"format": JSON_FORMAT, "name": params.name, "parameters": groups}
+
+
+def write_params_json(params: BrakeSystem, path, refuse_overwrite_of=None) -> Path:
+    """Write a parameter set as JSON, atomically."""
+    text = json.dumps(params_to_json_dict(params), indent=2, ensure_ascii=False) + "\n"
+    return atomic_write_text(path, text, refuse_overwrite_of=refuse_overwrite_of)
+
+
+def write_params(params: BrakeSystem, path, refuse_overwrite_of=None) -> Path:
+    """Write a parameter set to ``.xlsx`` or ``.json`` by the file's suffix."""
+    suffix = Path(path).suffix.lower()
+    if suffix == ".xlsx":
+        return write_params_workbook(params, path, refuse_overwrite_of)
+    if suffix == ".json":
+        return write_params_json(params, path, refuse_overwrite_of)
+    raise InputFileError(f"cannot write parameters to {str(path)!r}: use a .xlsx or .json file")
+
+
+# ------------------------------------------------------------------------------- reading
+
+def coerce_value(spec: FieldSpec, value: Any, unit: Any, where: str) -> Any:
+    """A raw cell or JSON value in ``unit`` → the field's type in its own unit.
+
+    Raises ParameterError naming ``where`` (a cell or JSON path) for text in a numeric field,
+    an unknown unit or one of another kind.
+    """
+    if spec.kind == "bool":
+        if isinstance(value, bool):
+            return value
+        if isinstance(value, (int, float)) and value in (0, 1):
+            return bool(value)
+        text = str(value).strip().lower()
+        if text in ("true", "yes", "on", "1"):
+            return True
+        if text in ("false", "no", "off", "0"):
+            return False
+        raise ParameterError(f"{spec.path} at {where} = {value!r} is not true/false "
+                             f"({spec.description}); allowed: true or false")
+    if spec.kind == "choice":
+        return value.strip() if isinstance(value, str) else value
+    if value is None or (isinstance(value, str) and not value.strip()):
+        if spec.kind == "optional_float":
+            return None
+        raise ParameterError(f"{spec.path} at {where} is empty; allowed: {spec.allowed} "
+                             "(delete the row to keep the default)")
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        try:
+            value = float(str(value).strip().replace(",", "."))
+        except ValueError:
+            raise ParameterError(
+                f"{spec.path} at {where} = {value!r} is not a number ({spec.description}); "
+                f"allowed: {spec.allowed}") from None
+    unit_text = "" if unit is None else str(unit).strip()
+    if unit_text and unit_text != spec.unit and not (spec.unit == "-" and unit_text in ("", "-")):
+        try:
+            value = units.convert(float(value), unit_text, spec.unit)
+        except UnitError as exc:
+            raise ParameterError(f"{spec.path} at {where}: unit {unit_text!r} cannot be used "
+                                 f"for this parameter ({exc}); its unit is {spec.unit}") from None
+    if spec.kind == "int":
+        if float(value) != int(value):
+            raise ParameterError(f"{spec.path} at {where} = {value!r} must be a whole number; "
+                                 f"allowed: {spec.allowed}")
+        return int(value)
+    return float(value)
+
+
+def _collect(entries: list[tuple[str, Any, Any, str]], source: str) -> BrakeSystem:
+    """Validate ``(path, value, unit, where)`` entries over the defaults."""
+    specs = field_specs()
+    data: dict[str, Any] = {}
+    name = None
+    seen: dict[str, str] = {}
+    problems: list[str] = []
+    for path, value, unit, where in entries:
+        if path in seen:
+            problems.append(f"{path} is given twice, at {seen[path]} and {where}; keep one")
+            continue
+        seen[path] = where
+        if path == SET_NAME:
+            name = "" if value is None else str(value)
+            continue
+        spec = specs.get(path)
+        if spec is None:
+            problems.append(f"{unknown_parameter_message(path)} (at {where})")
+            continue
+        try:
+            data.setdefault(spec.group, {})[spec.name] = coerce_value(spec, value, unit, where)
+        except ParameterError as exc:
+            problems.append(str(exc))
+    if problems:
+        raise ParameterError(_join(source, problems))
+    if name:
+        data["name"] = name
+    return build(data, where=source, locations=seen)
+
+
+def _join(source: str, problems: list[str]) -> str:
+    if len(problems) == 1:
+        return f"{source}: {problems[0]}"
+    return f"{source}: {len(problems)} parameter problems:\n  - " + "\n  - ".join(problems)
+
+
+def read_params_workbook(path, sheet: str = SHEET) -> BrakeSystem:
+    """Read a parameter workbook (or a results workbook, which has the same sheet)."""
+    wb = open_workbook_readonly(path)
+    try:
+        if sheet not in wb.sheetnames:
+            raise InputFileError(f"{path}: no sheet {sheet!r} (sheets: {', '.join(wb.sheetnames)}); "
+                                 "a parameter workbook has a 'parameters' sheet with columns "
+                                 + ", ".join(HEADER))
+        ws = wb[sheet]
+        with workbook_errors(path, "reading"):
+            rows = list(ws.iter_rows(values_only=True, max_col=len(HEADER) + 4))
+    finally:
+        wb.close()
+    header_row = None
+    for i, row in enumerate(rows[:20]):
+        cells = [str(c).strip().lower() if c is not None else "" for c in row]
+        if "name" in cells and "value" in cells:
+            header_row = i
+            break
+    if header_row is None:
+        raise InputFileError(f"{path}: sheet {sheet!r} has no header row with 'group', 'name', "
+                             "'value' and 'unit' columns in its first 20 rows")
+    cells = [str(c).strip().lower() if c is not None else "" for c in rows[header_row]]
+    col = {h: cells.index(h) for h in ("group", "name", "value", "unit") if h in cells}
+    entries = []
+    for r, row in enumerate(rows[header_row + 1:], start=header_row + 2):
+        get = (lambda key: row[col[key]] if key in col and col[key] < len(row) else None)
+        group, name = get("group"), get("name")
+        if (group is None or str(group).strip() == "") and (name is None or str(name).strip() == ""):
+            continue
+        group_text = "" if group is None else str(group).strip()
+        name_text = "" if name is None else str(name).strip()
+        param_path = f"{group_text}.{name_text}" if group_text else name_text
+        entries.append((param_path, get("value"), get("unit"),
+                        cell_ref(sheet, r, col["value"] + 1)))
+    return _collect(entries, str(path))
+
+
+def read_params_json(path) -> BrakeSystem:
+    """Read a parameter JSON file (see the module docstring for the format)."""
+    try:
+        doc = json.loads(Path(path).read_text(encoding="utf-8"))
+    except UnicodeDecodeError:
+        raise InputFileError(f"{path}: not a text (JSON) file") from None
+    except json.JSONDecodeError as exc:
+        raise InputFileError(f"{path}: not valid JSON (line {exc.lineno}, column {exc.colno}: "
+                             f"{exc.msg})") from None
+    if not isinstance(doc, dict):
+        raise InputFileError(f"{path}: a parameter file holds a JSON object, not a {type(doc).__name__}")
+    groups = doc.get("parameters", {k: v for k, v in doc.items() if k not in ("format", "name")})
+    if not isinstance(groups, dict):
+        raise InputFileError(f"{path}: 'parameters' must be an object of groups")
+    entries: list[tuple[str, Any, Any, str]] = []
+    if "name" in doc:
+        entries.append((SET_NAME, doc["name"], None, "name"))
+    for group, fields in groups.items():
+        if not isinstance(fields, dict):
+            entries.append((str(group), fields, None, str(group)))
+            continue
+        for name, item in fields.items():
+            where = f"parameters.{group}.{name}"
+            if isinstance(item, dict):
+                entries.append((f"{group}.{name}", item.get("value"), item.get("unit"), where))
+            else:
+                entries.append((f"{group}.{name}", item, None, where))
+    return _collect(entries, str(path))
+
+
+def read_params(path) -> BrakeSystem:
+    """Read a parameter set from ``.xlsx`` or ``.json`` (by suffix)."""
+    path = Path(path)
+    if not path.exists():
+        raise InputFileError(f"parameter file {str(path)!r} does not exist")
+    suffix = path.suffix.lower()
+    if suffix in (".xlsx", ".xlsm"):
+        return read_params_workbook(path)
+    if suffix == ".json":
+        return read_params_json(path)
+    raise InputFileError(f"{path}: parameter files are .xlsx workbooks or .json files, "
+                         f"not {suffix or 'files without a suffix'}")
+
+
+def finite_or_none(value: Any) -> Any:
+    """JSON-safe number: NaN and infinities become None."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
