@@ -14,7 +14,10 @@ from typing import NamedTuple
 from brakecalc.errors import UnitError
 from brakecalc.units import parse_unit
 
-__all__ = ["Channel", "CHANNELS", "GLOSSARY", "HEADER_ALIASES", "match_header", "split_header_unit"]
+__all__ = [
+    "Channel", "CHANNELS", "GLOSSARY", "EXAMPLE_HEADERS", "HEADER_ALIASES", "match_header",
+    "split_header_unit", "accepted_headers_text",
+]
 
 
 class Channel(NamedTuple):
@@ -50,6 +53,19 @@ GLOSSARY: dict[str, str] = {
     name: f"{c.description} [{c.unit}]" for name, c in CHANNELS.items()
 }
 """Channel name -> one-line description with unit, for documentation and the app."""
+
+EXAMPLE_HEADERS: dict[str, tuple[str, ...]] = {
+    "time_s": ("Time [ms]", "t (s)"),
+    "pedal_force_N": ("Pedal force [lbf]", "F_pedal"),
+    "pedal_travel_mm": ("Pedal travel mm", "Travel (in)"),
+    "pushrod_force_N": ("Pushrod force", "Input force"),
+    "pressure_primary_bar": ("P1", "Line pressure [psi]", "Pressure (bar)"),
+    "pressure_secondary_bar": ("P2", "Secondary pressure"),
+    "pressure_front_bar": ("Front pressure", "p_front"),
+    "pressure_rear_bar": ("Rear pressure", "p_rear"),
+    "deceleration_mps2": ("Decel (g)", "Deceleration [m/s^2]"),
+}
+"""A few headers recognised for each channel, for messages and the template's instructions."""
 
 # (regular expression on the normalised header name, channel). Normalised means lower case,
 # with "_", "-", "." and repeated spaces turned into one space. First match wins.
@@ -171,3 +187,26 @@ def match_header(text):
             return channel, last
     return None, None
 
+
+
+def accepted_headers_text(channels=None):
+    """Human-readable list of recognised headers, for error messages.
+
+    Parameters
+    ----------
+    channels : iterable of str, optional
+        Channels to list; all when None [-]
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> accepted_headers_text(["pressure_rear_bar"])
+    "pressure_rear_bar (or e.g. 'Rear pressure', 'p_rear')"
+    """
+    names = list(CHANNELS) if channels is None else list(channels)
+    return "; ".join(
+        f"{name} (or e.g. {', '.join(repr(h) for h in EXAMPLE_HEADERS[name])})" for name in names
+    )

@@ -33,6 +33,7 @@ __all__ = [
     "safe_cell_text",
     "write_cell",
     "append_row",
+    "refuse_overwrite",
     "atomic_save_workbook",
     "atomic_write_text",
     "atomic_write_bytes",
@@ -271,6 +272,7 @@ def open_workbook_readonly(path, **limits):
         The file is unsafe or cannot be read as a workbook.
     """
     import openpyxl
+    from openpyxl.reader.excel import ExcelReader
 
     if not openpyxl.DEFUSEDXML:  # pragma: no cover - defusedxml is a dependency
         raise InputFileError(
@@ -279,7 +281,18 @@ def open_workbook_readonly(path, **limits):
         )
     check_xlsx_safe(path, **limits)
     with workbook_errors(path, "opening"):
-        return openpyxl.load_workbook(path, read_only=True, data_only=True)
+        # what openpyxl.load_workbook does, but closing the archive when reading fails
+        reader = ExcelReader(path, read_only=True, keep_vba=False, data_only=True, keep_links=False)
+        try:
+            reader.read()
+        except BaseException:
+            # openpyxl may leave a sheet stream open, which keeps the file open past close()
+            fp = reader.archive.fp
+            reader.archive.close()
+            if fp is not None:
+                fp.close()
+            raise
+        return reader.wb
 
 
 def safe_cell_text(value):
@@ -362,8 +375,24 @@ def append_row(ws, values):
     ws.append([_text_safe(WriteOnlyCell(ws, value=value)) for value in values])
 
 
-def _refuse(path, refuse_overwrite_of):
-    """Raise if `path` is one of the input files in `refuse_overwrite_of`."""
+def refuse_overwrite(path, refuse_overwrite_of):
+    """Raise InputFileError if `path` is one of the input files in `refuse_overwrite_of`.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        File about to be written [-]
+    refuse_overwrite_of : path, list of paths or None
+        Input files that must not be overwritten [-]
+
+    Examples
+    --------
+    >>> refuse_overwrite("out.xlsx", ["in.xlsx"])
+    >>> refuse_overwrite("in.xlsx", "in.xlsx")
+    Traceback (most recent call last):
+    ...
+    brakecalc.errors.InputFileError: refusing to write 'in.xlsx': it is the input file the data was read from; choose another output file name
+    """
     if refuse_overwrite_of is None:
         return
     if isinstance(refuse_overwrite_of, (str, os.PathLike)):
@@ -385,7 +414,7 @@ def _refuse(path, refuse_overwrite_of):
 def _atomic_target(path, refuse_overwrite_of):
     """Yield a temp path beside `path`; move it onto `path` if the block succeeds."""
     path = Path(path)
-    _refuse(path, refuse_overwrite_of)
+    refuse_overwrite(path, refuse_overwrite_of)
     directory = path.parent if str(path.parent) else Path(".")
     if not directory.is_dir():
         raise InputFileError(f"cannot write {str(path)!r}: the folder {str(directory)!r} does not exist")

@@ -1,0 +1,571 @@
+"""Read measured brake-rig data (.xlsx, .csv, .txt) into canonical channels and units.
+
+:func:`read_rig_data` finds the header row (title rows above it are fine), maps each header to
+a canonical channel of :mod:`brakecalc.channels`, converts every column to the channel's unit
+with :mod:`brakecalc.units`, and returns a :class:`RigData` holding a DataFrame and the
+provenance of every decision (which column became which channel, which units were converted,
+which rows were dropped and why). A time column is required: the comparison with the dynamic
+model needs it, and guessing a sample rate would hide mistakes.
+
+Anything wrong with the file is an :class:`~brakecalc.errors.InputFileError` that says what,
+where (sheet and cell, or line and column) and what is allowed. The file is only read.
+"""
+
+from __future__ import annotations
+
+import array
+import csv
+import datetime
+import hashlib
+import io
+import itertools
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from brakecalc.channels import CHANNELS, accepted_headers_text, match_header
+from brakecalc.errors import InputFileError, UnitError
+from brakecalc.fileio.excel import (
+    EXCEL_MAX_ROWS,
+    MB,
+    cell_ref,
+    open_workbook_readonly,
+    workbook_errors,
+)
+from brakecalc.units import convert, parse_unit
+
+__all__ = ["RigData", "read_rig_data", "ACCEPTED_SUFFIXES", "HEADER_SEARCH_ROWS"]
+
+ACCEPTED_SUFFIXES = (".xlsx", ".csv", ".txt")
+"""File types read_rig_data accepts."""
+
+HEADER_SEARCH_ROWS = 30
+"""The header row must be within this many rows of the top of the sheet."""
+
+_SKIPPED_SHEETS = ("metadata", "instructions")
+_CSV_DELIMITERS = (",", ";", "\t")
+_PRESSURES = tuple(name for name, c in CHANNELS.items() if c.kind == "pressure")
+
+
+@dataclass
+class RigData:
+    """Measured rig data in canonical channels, with its provenance.
+
+    Attributes
+    ----------
+    data : pandas.DataFrame
+        Canonical columns (see :data:`brakecalc.channels.CHANNELS`) in canonical units, float64,
+        ``time_s`` strictly increasing.
+    meta : dict
+        Provenance: file, sha256, file_type, sheet, header_row (1-based), columns
+        {header: channel}, unit_conversions [{column, from, to}], units_assumed {header: unit},
+        ignored_columns, empty_columns (recognised but without any value, left out of data),
+        rows_dropped {reason: count}, missing_values {channel: count},
+        n_rows, title (text above the header) and metadata (key/values of the metadata sheet).
+    """
+
+    data: pd.DataFrame
+    meta: dict = field(default_factory=dict)
+
+    @property
+    def input_channel(self):
+        """The channel the rig controlled: pedal travel when measured (travel-controlled rig,
+        e.g. a brake robot), else pedal force."""
+        return "pedal_travel_mm" if "pedal_travel_mm" in self.data.columns else "pedal_force_N"
+
+
+@dataclass
+class _Column:
+    """One recognised column of the file and the numbers read from it."""
+
+    index: int  # 0-based position in the row
+    header: str
+    channel: str
+    unit: str | None  # as written; None -> canonical unit assumed
+    values: array.array = field(default_factory=lambda: array.array("d"))
+
+
+class _Source:
+    """Where rows come from, for messages: a sheet of a workbook or a CSV file."""
+
+    def __init__(self, path, sheet=None):
+        self.path = Path(path)
+        self.sheet = sheet
+
+    def where(self, row, col):
+        """'data!C17' for a sheet, "'run.csv' line 17, column 3" for a CSV file."""
+        if self.sheet is not None:
+            return f"{self.path.name!r} {cell_ref(self.sheet, row, col)}"
+        return f"{self.path.name!r} line {row}, column {col}"
+
+    def __str__(self):
+        if self.sheet is not None:
+            return f"sheet {self.sheet!r} of {self.path.name!r}"
+        return repr(self.path.name)
+
+
+def read_rig_data(path, sheet=None, max_file_bytes=50 * MB, max_rows=EXCEL_MAX_ROWS):
+    """Read a rig measurement into canonical channels and units.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        An .xlsx workbook, or a .csv/.txt file delimited by comma, semicolon or tab [-]
+    sheet : str, optional
+        Sheet to read; by default the first sheet holding recognisable data [-]
+    max_file_bytes : int, default 50 MB
+        Largest file accepted [byte]
+    max_rows : int, default 1048576
+        Most rows read (the Excel limit) [-]
+
+    Returns
+    -------
+    RigData
+
+    Raises
+    ------
+    InputFileError
+        The file is not a spreadsheet, is unsafe or damaged, or its content is not rig data
+        brakecalc can use; the message says what, where and what is allowed.
+
+    Notes
+    -----
+    The header row is the first of the top :data:`HEADER_SEARCH_ROWS` rows in which at least
+    two cells name channels. It may be followed by a row of units. Headers without a unit are
+    taken to be in the channel's canonical unit (listed in ``meta["units_assumed"]``). Rows
+    with no value in any recognised column are dropped and counted. A sheet named "metadata"
+    (any case) is read as key/value pairs in its first two columns; in a CSV file, lines
+    ``# key: value`` above the header are.
+    """
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix not in ACCEPTED_SUFFIXES:
+        hint = " (save .xls workbooks as .xlsx)" if suffix in (".xls", ".xlsb", ".ods") else ""
+        raise InputFileError(
+            f"{path.name!r} is not a rig data file brakecalc reads: accepted types are "
+            f"{', '.join(ACCEPTED_SUFFIXES)}{hint}"
+        )
+    if not path.is_file():
+        raise InputFileError(f"{str(path)!r} does not exist or is not a file")
+    size = path.stat().st_size
+    if size > max_file_bytes:
+        raise InputFileError(
+            f"{path.name!r} is {size / MB:.1f} MB, more than the {max_file_bytes / MB:.1f} MB "
+            "allowed for rig data; split the record or remove unused columns and sheets"
+        )
+    if suffix == ".xlsx":
+        data, meta = _read_xlsx(path, sheet, max_file_bytes, max_rows)
+    else:
+        if sheet is not None:
+            raise InputFileError(f"{path.name!r} is a text file, it has no sheet {sheet!r}")
+        data, meta = _read_csv(path, max_rows)
+    meta = {"file": str(path), "sha256": _sha256(path), **meta}
+    return RigData(data=data, meta=meta)
+
+
+def _sha256(path):
+    digest = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for chunk in iter(lambda: fh.read(1 << 20), b""):
+            digest.update(chunk)
+    return digest.hexdigest()
+
+
+# --- header row -----------------------------------------------------------------------------
+
+
+def _header_columns(row):
+    """Recognised columns of a candidate header row (may be empty)."""
+    columns = []
+    for index, value in enumerate(row):
+        if isinstance(value, str) and value.strip():
+            channel, unit = match_header(value)
+            if channel is not None:
+                columns.append(_Column(index, value.strip(), channel, unit))
+    return columns
+
+
+def _find_header(rows):
+    """Position of the header row in `rows` (a list of the top rows) and its columns.
+
+    Returns (None, []) when no row names at least two channels.
+    """
+    for position, row in enumerate(rows[:HEADER_SEARCH_ROWS]):
+        columns = _header_columns(row)
+        if len(columns) >= 2:
+            return position, columns
+    return None, []
+
+
+def _cell_texts(row):
+    return ["" if v is None else str(v).strip() for v in row]
+
+
+def _texts(row):
+    return [text for text in _cell_texts(row) if text]
+
+
+def _check_columns(columns, header_row, source):
+    """Refuse two columns for one channel, no pressure, or no time; return ignored headers."""
+    seen = {}
+    for col in columns:
+        if col.channel in seen:
+            first = seen[col.channel]
+            raise InputFileError(
+                f"{source}: both {first.header!r} ({source.where(header_row, first.index + 1)}) and "
+                f"{col.header!r} ({source.where(header_row, col.index + 1)}) are read as "
+                f"{col.channel}; rename or delete one of them"
+            )
+        seen[col.channel] = col
+    headers = [c.header for c in columns]
+    if not any(c.channel in _PRESSURES for c in columns):
+        raise InputFileError(
+            f"{source}: no recognisable pressure column in the header row {header_row} "
+            f"(recognised: {headers}); name it as one of: {accepted_headers_text(_PRESSURES)}"
+        )
+    if "time_s" not in seen:
+        raise InputFileError(
+            f"{source}: no time column in the header row {header_row} (recognised: {headers}); "
+            f"add one named {accepted_headers_text(['time_s'])} -- brakecalc needs the time of "
+            "every sample"
+        )
+
+
+def _is_units_row(row, columns):
+    """Whether the row below the header holds units for the recognised columns."""
+    found = False
+    for col in columns:
+        value = row[col.index] if col.index < len(row) else None
+        if value is None or (isinstance(value, str) and not value.strip()):
+            continue
+        if not isinstance(value, str):
+            return False
+        try:
+            parse_unit(value, CHANNELS[col.channel].kind)
+        except UnitError:
+            return False
+        found = True
+    return found
+
+
+def _resolve_units(columns, header_row, units_row, source):
+    """Canonical unit spelling of each column; unknown units are errors naming the header."""
+    for col in columns:
+        kind = CHANNELS[col.channel].kind
+        below = units_row[col.index] if units_row is not None and col.index < len(units_row) else None
+        if isinstance(below, str) and below.strip():
+            below = parse_unit(below, kind)  # _is_units_row checked that it parses
+        else:
+            below = None
+        if col.unit is None:
+            col.unit = below
+            continue
+        try:
+            col.unit = parse_unit(col.unit, kind)
+        except UnitError as exc:
+            raise InputFileError(
+                f"{source.where(header_row, col.index + 1)}: header {col.header!r}: {exc}"
+            ) from None
+        if below is not None and below != col.unit:
+            raise InputFileError(
+                f"{source.where(header_row + 1, col.index + 1)}: the units row says {below!r} "
+                f"but the header {col.header!r} says {col.unit!r}; make them agree"
+            )
+
+
+# --- data rows ------------------------------------------------------------------------------
+
+
+def _to_float(value, col, row_number, source, decimal_comma):
+    """A cell value as float (NaN when empty); text that is not a number is an error."""
+    if value is None:
+        return np.nan
+    if isinstance(value, bool) or isinstance(value, (datetime.date, datetime.time, datetime.timedelta)):
+        kind = "a true/false" if isinstance(value, bool) else "a date/time"
+        raise InputFileError(
+            f"{source.where(row_number, col.index + 1)} holds {kind} value {value!r} in the "
+            f"numeric column {col.header!r}; it must hold a number"
+        )
+    if isinstance(value, (int, float)):
+        return float(value)
+    text = str(value).strip()
+    if not text:
+        return np.nan
+    try:
+        return float(text)
+    except ValueError:
+        pass
+    if decimal_comma and re.fullmatch(r"[+-]?\d*,\d+(?:[eE][+-]?\d+)?", text):
+        return float(text.replace(",", "."))
+    raise InputFileError(
+        f"{source.where(row_number, col.index + 1)} holds the text {text!r} in the numeric "
+        f"column {col.header!r}; it must hold a number (delete or fix the cell, or move notes "
+        "to the metadata sheet)"
+    )
+
+
+def _collect(rows, columns, source, max_rows, decimal_comma=False):
+    """Read numbers from the data rows into the columns; return (row numbers, dropped counts).
+
+    `rows` yields (row number, values) for the rows below the header (and units row).
+    """
+    row_numbers = array.array("q")
+    dropped = {}
+    for row_number, row in rows:
+        if row_number > max_rows:
+            raise InputFileError(
+                f"{source} has more than {max_rows} rows; reading stopped at row {row_number}. "
+                "Split the record into several files"
+            )
+        cells = [row[c.index] if c.index < len(row) else None for c in columns]
+        if all(v is None or (isinstance(v, str) and not v.strip()) for v in cells):
+            reason = "blank" if not _texts(row) else "no_channel_data"
+            dropped[reason] = dropped.get(reason, 0) + 1
+            continue
+        for col, value in zip(columns, cells):
+            col.values.append(_to_float(value, col, row_number, source, decimal_comma))
+        row_numbers.append(row_number)
+    return row_numbers, dropped
+
+
+def _check_time(time, time_col, row_numbers, source):
+    """Time must be present and rise strictly from row to row."""
+    missing = np.flatnonzero(np.isnan(time))
+    if missing.size:
+        row = row_numbers[missing[0]]
+        raise InputFileError(
+            f"{source.where(row, time_col.index + 1)}: the time is empty in a row that holds "
+            "other data; every sample needs a time"
+        )
+    steps = np.diff(time)
+    bad = np.flatnonzero(steps <= 0)
+    if bad.size:
+        i = bad[0]
+        here, before = source.where(row_numbers[i + 1], time_col.index + 1), row_numbers[i]
+        what = "repeats" if steps[i] == 0 else "goes back to"
+        raise InputFileError(
+            f"{here}: the time {what} {time[i + 1]:g} s after {time[i]:g} s in row {before}; "
+            "times must increase strictly from row to row (sort the rows or remove repeated ones)"
+        )
+
+
+def _build_frame(rows, columns, header_row, units_row, source, max_rows, decimal_comma=False):
+    """DataFrame in canonical units, plus the column-related provenance."""
+    _check_columns(columns, header_row, source)
+    _resolve_units(columns, header_row, units_row, source)
+    row_numbers, dropped = _collect(rows, columns, source, max_rows, decimal_comma)
+    if not row_numbers:
+        raise InputFileError(
+            f"{source}: no data rows below the header row {header_row}; fill in the "
+            "measured values"
+        )
+    conversions, assumed, frame = [], {}, {}
+    for col in columns:
+        target = CHANNELS[col.channel].unit
+        values = np.frombuffer(col.values, dtype=np.float64)
+        if col.unit is None:
+            assumed[col.header] = target
+        elif col.unit != target:
+            values = convert(values, col.unit, target)
+            conversions.append({"column": col.header, "from": col.unit, "to": target})
+        frame[col.channel] = np.array(values, dtype=np.float64)  # own its memory
+    empty = [c.header for c in columns if c.channel != "time_s" and np.isnan(frame[c.channel]).all()]
+    for col in columns:
+        if col.header in empty:
+            del frame[col.channel]
+    time_col = next(c for c in columns if c.channel == "time_s")
+    _check_time(frame["time_s"], time_col, row_numbers, source)
+    order = [name for name in CHANNELS if name in frame]
+    data = pd.DataFrame({name: frame[name] for name in order})
+    missing = {name: int(n) for name in order if (n := data[name].isna().sum())}
+    meta = {
+        "header_row": header_row,
+        "units_row": header_row + 1 if units_row is not None else None,
+        "columns": {c.header: c.channel for c in columns},
+        "unit_conversions": conversions,
+        "units_assumed": assumed,
+        "rows_dropped": dropped,
+        "missing_values": missing,
+        "empty_columns": empty,
+        "n_rows": len(data),
+    }
+    return data, meta
+
+
+def _read_rows(rows, source, max_rows, decimal_comma=False):
+    """Find the header in a stream of (row number, values) and read the data below it.
+
+    Returns (data, meta), or raises the reason the stream holds no rig data.
+    """
+    top = list(itertools.islice(rows, HEADER_SEARCH_ROWS))
+    position, columns = _find_header([r for _, r in top])
+    if position is None:
+        non_empty = [(n, _texts(r)) for n, r in top if _texts(r)]
+        seen = f"its first non-empty row {non_empty[0][0]} reads {non_empty[0][1]}" if non_empty else "it is empty"
+        raise _NoHeader(
+            f"{source}: no header row naming at least two channels in the first "
+            f"{HEADER_SEARCH_ROWS} rows ({seen}); accepted headers: {accepted_headers_text()}"
+        )
+    header_row, header = top[position]
+    rest = itertools.chain(top[position + 1:], rows)
+    units_row = None
+    first = next(rest, None)
+    if first is not None:
+        if _is_units_row(first[1], columns):
+            units_row = first[1]
+        else:
+            rest = itertools.chain([first], rest)
+    used = {c.index for c in columns}
+    ignored = [text for i, text in enumerate(_cell_texts(header)) if text and i not in used]
+    data, meta = _build_frame(rest, columns, header_row, units_row, source, max_rows, decimal_comma)
+    title = [" ".join(_texts(r)) for _, r in top[:position] if _texts(r)]
+    return data, {**meta, "ignored_columns": ignored, "title": title}
+
+
+class _NoHeader(InputFileError):
+    """A sheet without a header row (the reader may try the next sheet)."""
+
+
+# --- xlsx -----------------------------------------------------------------------------------
+
+
+def _sheet_rows(wb, path, name):
+    """Stream (row number, values) of a sheet, turning parser errors into InputFileError."""
+    ws = wb[name]
+    ws.reset_dimensions()  # don't pad rows to a declared (possibly forged) size
+    iterator = ws.iter_rows(values_only=True)
+    row_number = 0
+    while True:
+        with workbook_errors(path, f"reading sheet {name!r} of"):
+            row = next(iterator, None)
+        if row is None:
+            return
+        row_number += 1
+        yield row_number, row
+
+
+def _pick_sheet(names, sheet, path):
+    """The sheet names to try, in order."""
+    if sheet is not None:
+        if sheet in names:
+            return [sheet]
+        folded = [n for n in names if n.lower() == str(sheet).lower()]
+        if folded:
+            return folded[:1]
+        raise InputFileError(
+            f"{path.name!r} has no sheet {sheet!r}; its sheets are: {', '.join(map(repr, names))}"
+        )
+    return [n for n in names if n.lower() not in _SKIPPED_SHEETS]
+
+
+def _read_metadata_sheet(wb, path, names):
+    """Key/value pairs of the sheet named 'metadata' (any case), or {}."""
+    name = next((n for n in names if n.lower() == "metadata"), None)
+    if name is None:
+        return {}
+    metadata = {}
+    for _, row in _sheet_rows(wb, path, name):
+        if len(row) < 1 or row[0] is None or not str(row[0]).strip():
+            continue
+        key = str(row[0]).strip()
+        value = row[1] if len(row) > 1 else None
+        if key.lower() == "key" and str(value).strip().lower() == "value":
+            continue
+        if isinstance(value, (datetime.date, datetime.time)):
+            value = value.isoformat()
+        metadata[key] = value
+    return metadata
+
+
+def _read_xlsx(path, sheet, max_file_bytes, max_rows):
+    wb = open_workbook_readonly(path, max_file_bytes=max_file_bytes, max_rows=max_rows)
+    try:
+        names = list(wb.sheetnames)
+        reasons = []
+        for name in _pick_sheet(names, sheet, path):
+            source = _Source(path, name)
+            try:
+                data, meta = _read_rows(_sheet_rows(wb, path, name), source, max_rows)
+            except _NoHeader as exc:
+                if sheet is not None:
+                    raise InputFileError(str(exc)) from None
+                reasons.append(str(exc))
+                continue
+            metadata = _read_metadata_sheet(wb, path, names)
+            return data, {"file_type": "xlsx", "sheet": name, **meta, "metadata": metadata}
+        raise InputFileError(
+            f"no sheet of {path.name!r} holds rig data (sheets: {', '.join(map(repr, names))}). "
+            + " ".join(reasons)
+        )
+    finally:
+        wb.close()
+
+
+# --- csv ------------------------------------------------------------------------------------
+
+
+def _check_text_file(path):
+    with open(path, "rb") as fh:
+        head = fh.read(8192)
+    if head.startswith(b"PK\x03\x04"):
+        raise InputFileError(
+            f"{path.name!r} is an .xlsx workbook, not a text file; rename it to .xlsx"
+        )
+    if head.startswith(b"\xd0\xcf\x11\xe0") or b"\0" in head:
+        raise InputFileError(
+            f"{path.name!r} is a binary file, not comma/semicolon/tab separated text; "
+            "export the data as .csv or save it as .xlsx"
+        )
+
+
+def _csv_rows(path, encoding, delimiter, metadata):
+    """Stream (line number, cells) of a CSV file; '#' comment lines are skipped, and those of
+    the form '# key: value' fill `metadata`."""
+    with open(path, newline="", encoding=encoding) as fh:
+        reader = csv.reader(fh, delimiter=delimiter)
+        for cells in reader:
+            if cells and cells[0].lstrip().startswith("#"):
+                text = delimiter.join(cells).lstrip()[1:]
+                key, sep, value = text.partition(":")
+                if sep and key.strip():
+                    metadata[key.strip()] = value.strip()
+                continue
+            yield reader.line_num, cells
+
+
+def _sniff_delimiter(path, encoding):
+    """The delimiter that splits a header row into at least two channel names."""
+    with open(path, newline="", encoding=encoding) as fh:
+        sample = list(itertools.islice(fh, HEADER_SEARCH_ROWS))
+    for delimiter in _CSV_DELIMITERS:
+        rows = list(csv.reader(sample, delimiter=delimiter))
+        if _find_header(rows)[0] is not None:
+            return delimiter
+    return None
+
+
+def _read_csv(path, max_rows):
+    _check_text_file(path)
+    for encoding in ("utf-8-sig", "cp1252", "latin-1"):
+        try:
+            delimiter = _sniff_delimiter(path, encoding)
+            source = _Source(path)
+            if delimiter is None:
+                # no header with any delimiter: let the comma reader explain what it saw
+                delimiter = ","
+            metadata = {}
+            rows = _csv_rows(path, encoding, delimiter, metadata)
+            try:
+                data, meta = _read_rows(rows, source, max_rows, decimal_comma=delimiter != ",")
+            except _NoHeader as exc:
+                raise InputFileError(str(exc)) from None
+        except UnicodeDecodeError:
+            continue
+        return data, {
+            "file_type": "csv", "sheet": None, "delimiter": delimiter, "encoding": encoding,
+            **meta, "metadata": metadata,
+        }
+    raise InputFileError(f"{path.name!r} is not readable text")  # pragma: no cover
