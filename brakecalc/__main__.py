@@ -1,0 +1,7 @@
+"""``python -m brakecalc``: the brakecalc command."""
+
+import sys
+
+from brakecalc.cli import main
+
+sys.exit(main())

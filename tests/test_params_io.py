@@ -1,0 +1,159 @@
+"""Parameter workbook and JSON: round trips, unit conversion, and every bad-input message."""
+
+import hashlib
+import json
+
+import openpyxl
+import pytest
+
+from brakecalc.errors import InputFileError, ParameterError
+from brakecalc.fileio.params_io import (SHEET, parameter_rows, read_params, write_params)
+from brakecalc.params import default, field_specs
+
+
+def _edit(src, dst, changes):
+    """Copy a parameter workbook, applying {name: {column: value}} to the rows of those names."""
+    wb = openpyxl.load_workbook(src)
+    ws = wb[SHEET]
+    header = [c.value for c in ws[1]]
+    for row in ws.iter_rows(min_row=2):
+        path = f"{row[0].value}.{row[1].value}" if row[0].value else row[1].value
+        for column, value in changes.get(path, {}).items():
+            row[header.index(column)].value = value
+    wb.save(dst)
+    return dst
+
+
+@pytest.fixture()
+def workbook(tmp_path):
+    return write_params(default(), tmp_path / "params.xlsx")
+
+
+def test_workbook_round_trip_is_lossless(tmp_path, workbook):
+    params = default().with_values({"master_cylinder.bore": 22.22, "pedal.ratio": 3.1,
+                                    "effects.residual_air": False, "lines.split": "front_rear"})
+    path = write_params(params, tmp_path / "p.xlsx")
+    again = read_params(path)
+    assert again == params
+    # workbook → parameters → workbook: the same cell values
+    path2 = write_params(again, tmp_path / "p2.xlsx")
+    rows1 = list(openpyxl.load_workbook(path)[SHEET].values)
+    rows2 = list(openpyxl.load_workbook(path2)[SHEET].values)
+    assert rows1 == rows2
+
+
+def test_json_round_trip_is_lossless(tmp_path):
+    params = default().with_values({"front.running_clearance": 0.27, "name": "test car"})
+    path = write_params(params, tmp_path / "p.json")
+    assert read_params(path) == params
+    doc = json.loads(path.read_text())
+    assert doc["parameters"]["master_cylinder"]["bore"] == {"value": 20.64, "unit": "mm"}
+
+
+def test_workbook_has_one_row_per_parameter_with_unit_range_description_source(workbook):
+    rows = list(openpyxl.load_workbook(workbook)[SHEET].values)
+    assert rows[0] == ("group", "name", "value", "unit", "allowed_min", "allowed_max",
+                       "description", "source")
+    assert len(rows) == 2 + len(field_specs())  # header, set name, fields
+    bore = next(r for r in rows if r[1] == "bore")
+    assert bore[:6] == ("master_cylinder", "bore", 20.64, "mm", 10, 40)
+    assert "13/16" in bore[6] and "3.3.5" in bore[7]
+
+
+def test_other_units_are_converted(tmp_path, workbook):
+    path = _edit(workbook, tmp_path / "in.xlsx", {
+        "master_cylinder.bore": {"value": 0.8125, "unit": "in"},        # 13/16 in
+        "booster.vacuum": {"value": 10.1526, "unit": "psi"},            # 0.7 bar
+        "booster.return_spring_preload": {"value": 20.0, "unit": "kgf"},
+    })
+    params = read_params(path)
+    assert params.master_cylinder.bore == pytest.approx(20.6375)
+    assert params.booster.vacuum == pytest.approx(0.7, rel=1e-4)
+    assert params.booster.return_spring_preload == pytest.approx(196.133)
+
+
+def test_partial_workbook_keeps_defaults(tmp_path):
+    wb = openpyxl.Workbook()
+    ws = wb.active
+    ws.title = SHEET
+    ws.append(["group", "name", "value", "unit"])
+    ws.append(["booster", "boost_ratio", 4.0, "-"])
+    wb.save(tmp_path / "partial.xlsx")
+    params = read_params(tmp_path / "partial.xlsx")
+    assert params.booster.boost_ratio == 4.0
+    assert params.master_cylinder.bore == default().master_cylinder.bore
+
+
+@pytest.mark.parametrize("changes, expected", [
+    ({"master_cylinder.bore": {"value": -20.64}},
+     ["master_cylinder.bore", "parameters!C", "-20.64", "mm", "10 … 40 mm"]),
+    ({"booster.boost_ratio": {"value": 0.5}}, ["booster.boost_ratio", "0.5", "1 … 15"]),
+    ({"booster.vacuum": {"value": 1.2}}, ["booster.vacuum", "1.2", "bar", "0 … 1.1 bar"]),
+    ({"booster.vacuum": {"value": 1.05}}, ["booster.vacuum", "below", "atmospheric"]),
+    ({"front.pad_friction": {"value": 3}}, ["front.pad_friction", "3", "0.05 … 1"]),
+    ({"master_cylinder.bore": {"name": "boer"}}, ["master_cylinder.boer", "did you mean",
+                                                   "master_cylinder.bore"]),
+    ({"master_cylinder.bore": {"value": "twenty"}}, ["master_cylinder.bore", "'twenty'",
+                                                      "not a number", "parameters!C"]),
+    ({"master_cylinder.bore": {"unit": "bar"}}, ["master_cylinder.bore", "'bar'", "mm"]),
+    ({"master_cylinder.bore": {"unit": "furlong"}}, ["master_cylinder.bore", "furlong"]),
+    ({"effects.seal_friction": {"value": "maybe"}}, ["effects.seal_friction", "true or false"]),
+])
+def test_bad_parameters_name_path_value_unit_and_range(tmp_path, workbook, changes, expected):
+    path = _edit(workbook, tmp_path / "bad.xlsx", changes)
+    before = hashlib.sha256(path.read_bytes()).hexdigest()
+    with pytest.raises(ParameterError) as err:
+        read_params(path)
+    for text in expected:
+        assert text in str(err.value)
+    assert str(path) in str(err.value)
+    assert hashlib.sha256(path.read_bytes()).hexdigest() == before  # input untouched
+
+
+def test_duplicated_row_is_refused(tmp_path, workbook):
+    wb = openpyxl.load_workbook(workbook)
+    ws = wb[SHEET]
+    ws.append(["master_cylinder", "bore", 22.0, "mm"])
+    wb.save(tmp_path / "dup.xlsx")
+    with pytest.raises(ParameterError, match="given twice"):
+        read_params(tmp_path / "dup.xlsx")
+
+
+@pytest.mark.parametrize("content, message", [
+    ("{not json", "not valid JSON"),
+    ("[1, 2]", "JSON object"),
+    ('{"parameters": {"master_cylinder": {"bore": {"value": 5, "unit": "mm"}}}}',
+     "master_cylinder.bore"),
+    ('{"parameters": {"master_cylinder": {"bore": {"value": 1, "unit": "in"}}}}', None),
+])
+def test_json_inputs(tmp_path, content, message):
+    path = tmp_path / "p.json"
+    path.write_text(content)
+    if message is None:
+        assert read_params(path).master_cylinder.bore == pytest.approx(25.4)
+        return
+    with pytest.raises((InputFileError, ParameterError), match=message):
+        read_params(path)
+
+
+def test_missing_file_and_wrong_suffix(tmp_path):
+    with pytest.raises(InputFileError, match="does not exist"):
+        read_params(tmp_path / "nope.xlsx")
+    (tmp_path / "p.txt").write_text("x")
+    with pytest.raises(InputFileError, match=".xlsx workbooks or .json"):
+        read_params(tmp_path / "p.txt")
+
+
+def test_text_that_looks_like_a_formula_stays_text(tmp_path):
+    params = default().with_values({"name": "=HYPERLINK(\"http://evil\")"})
+    path = write_params(params, tmp_path / "p.xlsx")
+    wb = openpyxl.load_workbook(path)
+    cell = wb[SHEET]["C2"]
+    assert cell.data_type == "s" and cell.value.startswith("=HYPERLINK")
+    assert read_params(path).name == params.name
+
+
+def test_parameter_rows_cover_every_field():
+    rows = parameter_rows(default())
+    paths = {f"{r[0]}.{r[1]}" for r in rows[2:]}
+    assert paths == set(field_specs())
