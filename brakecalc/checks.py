@@ -54,7 +54,7 @@ def _travel_at_09g_or_max(results: dict[str, StaticResult]) -> float | None:
 
 def _rear_before_front(results: dict[str, StaticResult]) -> float | None:
     curve = results["normal"].curve
-    z = curve["deceleration_mps2"].to_numpy() / G
+    z = curve["braking_rate_demand"].to_numpy()
     window = (z >= 0.15) & (z <= 0.80)
     if not window.any():
         return None

@@ -83,6 +83,9 @@ class Vehicle(Group):
                          f"{THESIS}, Table 3.2")
     tyre_radius: float = P(307.0, "mm", 150, 550, "Effective (dynamic rolling) tyre radius",
                            f"{THESIS}, Table 3.2")
+    road_adhesion: float = P(1.0, "-", 0.05, 1.5, "Tyre-road friction coefficient: an axle "
+                             "cannot brake harder than this times its dynamic load",
+                             "assumed: dry high-friction surface of the R13-H type-0 test")
 
 
 class Pedal(Group):

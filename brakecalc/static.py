@@ -425,6 +425,56 @@ def dynamic_axle_loads(W_front, W_rear, z, h_cg, wheelbase):
     return np.add(W_front, transfer), np.subtract(W_rear, transfer)
 
 
+def adhesion_limited_forces(F_front, F_rear, W_front, W_rear, h_cg, wheelbase, mu_road,
+                            braked_front=1.0, braked_rear=1.0, n_iter=40):
+    r"""Axle braking forces the road can take: each axle at most μ times its dynamic load.
+
+    .. math:: F_i' = \min\left(F_i,\; \mu W_{i,dyn}(z')\right), \qquad
+              z' = (F_f' + F_r') / W
+
+    A locked axle slides and still brakes with about μ times its load. The load transfer
+    depends on the achieved braking rate ``z'``, so the two equations are solved by fixed-point
+    iteration (a contraction: each step changes the loads by μ h / L < 1 of the change in z).
+
+    Parameters
+    ----------
+    F_front, F_rear : float or array
+        Braking forces the brakes demand [N]
+    W_front, W_rear : float or array
+        Static axle loads [N]
+    h_cg : float or array
+        Centre-of-gravity height [m]
+    wheelbase : float or array
+        Wheelbase [m]
+    mu_road : float or array
+        Tyre-road friction coefficient [-]
+    braked_front, braked_rear : float
+        Share of each axle's wheels that are braked (0.5 with one wheel of a failed
+        diagonal circuit) [-]
+    n_iter : int
+        Fixed-point iterations [-]
+
+    Returns
+    -------
+    tuple of (float or array, float or array)
+        Front and rear braking forces achieved [N]
+
+    Examples
+    --------
+    >>> F_f, F_r = adhesion_limited_forces(30000.0, 5000.0, 9205, 7575, 0.45, 2.754, 1.0)
+    >>> round(float(F_f)), round(float(F_r)), round(float(F_f + F_r) / 16780, 3)  # both locked: z = μ
+    (11947, 4833, 1.0)
+    """
+    W = np.add(W_front, W_rear)
+    z = np.minimum(np.add(F_front, F_rear) / W, mu_road)
+    for _ in range(n_iter):
+        W_fd, W_rd = dynamic_axle_loads(W_front, W_rear, z, h_cg, wheelbase)
+        F_f = np.minimum(F_front, braked_front * mu_road * np.maximum(W_fd, 0.0))
+        F_r = np.minimum(F_rear, braked_rear * mu_road * np.maximum(W_rd, 0.0))
+        z = (F_f + F_r) / W
+    return F_f, F_r
+
+
 def adhesion_utilisation(F_axle, W_axle_dyn):
     """Friction coefficient an axle needs: its braking force over its dynamic load.
 
@@ -857,8 +907,12 @@ class StaticModel:
                 self.gain_rear * np.maximum(p - r.threshold_pressure, 0.0))
 
     def deceleration(self, p):
-        """Vehicle deceleration [m/s²] at line pressure [Pa]."""
-        F_f, F_r = self.brake_forces(p)
+        """Vehicle deceleration [m/s²] at line pressure [Pa], limited by tyre-road adhesion."""
+        v = self.si.vehicle
+        F_f, F_r = adhesion_limited_forces(*self.brake_forces(p), v.front_axle_load,
+                                           v.rear_axle_load, v.cg_height, v.wheelbase,
+                                           v.road_adhesion, self.wheels.front / 2,
+                                           self.wheels.rear / 2)
         return deceleration(F_f + F_r, self.W)
 
     def travel(self, p):
@@ -931,8 +985,8 @@ def static_characteristics(params: BrakeSystem, mode: str = "normal", n_points: 
     F_pedal = np.linspace(0.0, pedal_force_max, int(n_points))
     p = model.pressure(F_pedal)
     F_f, F_r = model.brake_forces(p)
-    a = deceleration(F_f + F_r, model.W)
-    z = a / G
+    a = model.deceleration(p)
+    z = np.add(F_f, F_r) / model.W  # the braking rate the brakes demand
     v = model.si.vehicle
     W_fd, W_rd = dynamic_axle_loads(v.front_axle_load, v.rear_axle_load, z, v.cg_height, v.wheelbase)
     f_front, f_rear = adhesion_utilisation(F_f, W_fd), adhesion_utilisation(F_r, W_rd)
@@ -944,6 +998,7 @@ def static_characteristics(params: BrakeSystem, mode: str = "normal", n_points: 
         "pedal_travel_mm": model.travel(p) * 1e3,
         "brake_force_front_N": F_f,
         "brake_force_rear_N": F_r,
+        "braking_rate_demand": z,
         "adhesion_front": f_front,
         "adhesion_rear": f_rear,
     })
@@ -951,7 +1006,8 @@ def static_characteristics(params: BrakeSystem, mode: str = "normal", n_points: 
     a_09 = 0.9 * G
     p_09 = float(model.pressure_for(a_09))
     F_09 = float(model.pedal_force_for(p_09)) if math.isfinite(p_09) else math.nan
-    reachable = math.isfinite(F_09)
+    # Reachable: some pedal force gives it and the road can take it (no axle locks short of it).
+    reachable = math.isfinite(F_09) and float(model.deceleration(p_09)) >= a_09 * (1 - 1e-6)
     travel_09 = float(model.travel(p_09)) * 1e3 if reachable else None
     budget_p = (budget_pressure_bar * BAR if budget_pressure_bar is not None
                 else (p_09 if reachable else float(p.max())))
