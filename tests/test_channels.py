@@ -66,3 +66,12 @@ def test_split_header_unit():
     assert split_header_unit("Decel (g)") == ("Decel", "g")
     assert split_header_unit("P [N/m^2]") == ("P", "N/m^2")
     assert split_header_unit("Pedal") == ("Pedal", None)
+
+
+def test_example_headers_match_their_channel():
+    from brakecalc.channels import EXAMPLE_HEADERS
+
+    assert set(EXAMPLE_HEADERS) == set(CHANNELS)
+    for channel, headers in EXAMPLE_HEADERS.items():
+        for header in headers:
+            assert match_header(header)[0] == channel, header

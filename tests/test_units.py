@@ -135,3 +135,10 @@ def test_same_dimension_and_kind():
     assert unit_kind("cm3/bar") == "volume compliance"
     with pytest.raises(UnitError):
         allowed_units("colour")
+
+
+def test_parameter_units_of_params_module_convert_to_their_si_factor():
+    """brakecalc.params keeps its own SI factors for speed; they must agree with pint."""
+    params = pytest.importorskip("brakecalc.params")
+    for unit, factor in params.SI_FACTOR.items():
+        assert_allclose(convert(1.0, unit, params.SI_UNIT[unit]), factor, rtol=1e-12, err_msg=unit)
