@@ -1,0 +1,18 @@
+"""brakecalc in the browser: the router. Run with `brakecalc app` or `streamlit run app/streamlit_app.py`.
+
+Each page is a script in app_pages/; every calculation lives in the brakecalc package.
+"""
+
+import streamlit as st
+
+st.set_page_config(page_title="brakecalc", page_icon="🛑", layout="wide")
+
+pages = st.navigation([
+    st.Page("app_pages/design.py", title="Design", icon="📐", default=True),
+    st.Page("app_pages/simulate.py", title="Simulate", icon="⏱️"),
+    st.Page("app_pages/compare.py", title="Compare", icon="📈"),
+    st.Page("app_pages/diagnose.py", title="Diagnose", icon="🩺"),
+])
+st.sidebar.caption("brakecalc: hydraulic brake sizing and pedal feel. "
+                   "The parameter set of the Design page is used on every page.")
+pages.run()

@@ -1,0 +1,199 @@
+"""Plotly figure builders shared by the app and the reports (the only module that plots).
+
+Every builder returns a :class:`plotly.graph_objects.Figure` with axes titled with units, a
+legend when there is more than one trace, hover values with units, and one clean engineering
+look (:func:`style`: plotly's ``simple_white`` template with a light grid).
+
+Curves are passed as one DataFrame in canonical channels, or as ``{label: DataFrame}`` to
+overlay several (two parameter sets, measured and predicted, ...).
+"""
+
+from __future__ import annotations
+
+from typing import Iterable, Mapping
+
+import pandas as pd
+import plotly.graph_objects as go
+
+from brakecalc.channels import CHANNELS
+
+__all__ = [
+    "COLORS", "axis_title", "style", "characteristic", "pressure_vs_pedal_force",
+    "pressure_vs_pedal_travel", "deceleration_vs_pedal_travel", "pedal_force_vs_travel",
+    "volume_budget", "time_series", "overlay", "metrics_by_region",
+]
+
+#: Colour of each source; further labels cycle through PALETTE.
+COLORS: dict[str, str] = {"measured": "#222222", "static": "#1f77b4", "dynamic": "#d62728"}
+PALETTE: tuple[str, ...] = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b")
+
+_NAMES: dict[str, str] = {
+    "time_s": "Time", "pedal_force_N": "Pedal force", "pedal_travel_mm": "Pedal travel",
+    "pushrod_force_N": "Pushrod force", "pressure_primary_bar": "Primary pressure",
+    "pressure_secondary_bar": "Secondary pressure", "pressure_front_bar": "Front pressure",
+    "pressure_rear_bar": "Rear pressure", "deceleration_mps2": "Deceleration",
+    "pressure_bar": "Line pressure",
+}
+_UNITS: dict[str, str] = {**{n: c.unit for n, c in CHANNELS.items()}, "pressure_bar": "bar"}
+
+
+def axis_title(channel: str) -> str:
+    """``Pedal force [N]`` for ``pedal_force_N``; unknown names are returned as they are."""
+    if channel not in _NAMES:
+        return channel
+    return f"{_NAMES[channel]} [{_UNITS[channel]}]"
+
+
+def style(fig: go.Figure, title: str | None = None, height: int = 380) -> go.Figure:
+    """The house look: simple_white, light grid, legend on top, compact margins."""
+    fig.update_layout(
+        template="simple_white", title=title, height=height,
+        margin=dict(l=60, r=20, t=60 if title else 30, b=50),
+        legend=dict(orientation="h", yanchor="bottom", y=1.0, xanchor="left", x=0.0),
+        hovermode="closest",
+    )
+    fig.update_xaxes(showgrid=True, gridcolor="#e6e6e6", zeroline=False, mirror=True,
+                     ticks="outside")
+    fig.update_yaxes(showgrid=True, gridcolor="#e6e6e6", zeroline=False, mirror=True,
+                     ticks="outside")
+    return fig
+
+
+def _as_curves(curves: pd.DataFrame | Mapping[str, pd.DataFrame], label: str) -> dict:
+    return {label: curves} if isinstance(curves, pd.DataFrame) else dict(curves)
+
+
+def _color(label: str, i: int) -> str:
+    return COLORS.get(label, PALETTE[i % len(PALETTE)])
+
+
+def _hover(x: str, y: str) -> str:
+    return (f"{_NAMES.get(x, x)}: %{{x:.3g}} {_UNITS.get(x, '')}<br>"
+            f"{_NAMES.get(y, y)}: %{{y:.3g}} {_UNITS.get(y, '')}<extra>%{{fullData.name}}</extra>")
+
+
+def characteristic(curves, x: str, y: str, title: str | None = None,
+                   label: str = "model", dash: Mapping[str, str] | None = None) -> go.Figure:
+    """``y`` against ``x`` for one curve or several (``{label: frame}``), as lines.
+
+    A curve lacking either column is left out. Measured data is drawn as small markers.
+    """
+    fig = go.Figure()
+    for i, (name, frame) in enumerate(_as_curves(curves, label).items()):
+        if frame is None or x not in frame.columns or y not in frame.columns:
+            continue
+        measured = name == "measured"
+        fig.add_trace(go.Scatter(
+            x=frame[x], y=frame[y], name=name,
+            mode="markers" if measured else "lines",
+            marker=dict(size=3, color=_color(name, i)) if measured else None,
+            line=None if measured else dict(color=_color(name, i), width=2,
+                                            dash=(dash or {}).get(name, "solid")),
+            hovertemplate=_hover(x, y)))
+    fig.update_xaxes(title_text=axis_title(x))
+    fig.update_yaxes(title_text=axis_title(y))
+    fig.update_layout(showlegend=len(fig.data) > 1)
+    return style(fig, title)
+
+
+def _pressure(frame_or_curves) -> str:
+    frames = _as_curves(frame_or_curves, "model").values()
+    for frame in frames:
+        for name in ("pressure_bar", "pressure_primary_bar", "pressure_front_bar",
+                     "pressure_secondary_bar", "pressure_rear_bar"):
+            if frame is not None and name in frame.columns:
+                return name
+    return "pressure_bar"
+
+
+def pressure_vs_pedal_force(curves, title: str = "Pressure against pedal force") -> go.Figure:
+    """Line pressure against pedal force."""
+    return characteristic(curves, "pedal_force_N", _pressure(curves), title)
+
+
+def pressure_vs_pedal_travel(curves, title: str = "Pressure against pedal travel") -> go.Figure:
+    """Line pressure against pedal travel."""
+    return characteristic(curves, "pedal_travel_mm", _pressure(curves), title)
+
+
+def deceleration_vs_pedal_travel(curves,
+                                 title: str = "Deceleration against pedal travel") -> go.Figure:
+    """Vehicle deceleration against pedal travel."""
+    return characteristic(curves, "pedal_travel_mm", "deceleration_mps2", title)
+
+
+def pedal_force_vs_travel(curves, title: str = "Pedal force against pedal travel") -> go.Figure:
+    """Pedal force against pedal travel (the pedal feel; a loop when there is hysteresis)."""
+    return characteristic(curves, "pedal_travel_mm", "pedal_force_N", title)
+
+
+def volume_budget(budget: pd.DataFrame, title: str | None = None) -> go.Figure:
+    """Horizontal bars of the pedal travel each volume loss takes (``StaticResult.volume_budget``)."""
+    frame = budget.sort_values("pedal_travel_mm")
+    fig = go.Figure(go.Bar(
+        x=frame["pedal_travel_mm"], y=frame["description"], orientation="h",
+        marker_color=PALETTE[0],
+        customdata=frame[["volume_cm3", "share_percent"]].to_numpy(),
+        text=[f"{v:.1f} mm" for v in frame["pedal_travel_mm"]], textposition="outside",
+        hovertemplate="%{y}<br>pedal travel: %{x:.2f} mm<br>volume: %{customdata[0]:.3f} cm³"
+                      "<br>share: %{customdata[1]:.1f} %<extra></extra>"))
+    fig.update_xaxes(title_text="Pedal travel taken [mm]")
+    fig.update_yaxes(title_text=None, showgrid=False)
+    fig.update_layout(showlegend=False)
+    return style(fig, title or "Volume budget: pedal travel taken by each loss",
+                 height=60 + 32 * len(frame))
+
+
+def time_series(frames, channels: Iterable[str] | None = None,
+                title: str | None = None) -> go.Figure:
+    """Channels against time, one panel per channel, for one frame or ``{label: frame}``."""
+    from plotly.subplots import make_subplots
+
+    curves = _as_curves(frames, "model")
+    if channels is None:
+        present = set().union(*(f.columns for f in curves.values()))
+        channels = [c for c in CHANNELS if c != "time_s" and c in present]
+    channels = list(channels)
+    fig = make_subplots(rows=len(channels), cols=1, shared_xaxes=True, vertical_spacing=0.04)
+    for row, channel in enumerate(channels, start=1):
+        for i, (name, frame) in enumerate(curves.items()):
+            if channel not in frame.columns or "time_s" not in frame.columns:
+                continue
+            fig.add_trace(go.Scatter(
+                x=frame["time_s"], y=frame[channel], name=name, legendgroup=name,
+                showlegend=row == 1, mode="lines",
+                line=dict(color=_color(name, i), width=1.5 if name == "measured" else 2),
+                hovertemplate=_hover("time_s", channel)), row=row, col=1)
+        fig.update_yaxes(title_text=axis_title(channel), row=row, col=1)
+    fig.update_xaxes(title_text=axis_title("time_s"), row=len(channels), col=1)
+    fig.update_layout(showlegend=len(curves) > 1)
+    return style(fig, title, height=120 + 170 * len(channels))
+
+
+def overlay(result, x: str, y: str, title: str | None = None) -> go.Figure:
+    """Measured, static and dynamic ``y`` against ``x`` from a ComparisonResult."""
+    curves = {"measured": result.measured, **result.predictions}
+    return characteristic(curves, x, y, title or f"{_NAMES.get(y, y)} against "
+                                                 f"{_NAMES.get(x, x).lower()}")
+
+
+def metrics_by_region(metrics: pd.DataFrame, channel: str, value: str = "rmse",
+                      title: str | None = None) -> go.Figure:
+    """Bars of an error metric per region, one bar group per model.
+
+    ``metrics`` is :meth:`ComparisonResult.metrics_frame`.
+    """
+    rows = metrics[metrics["channel"] == channel]
+    unit = rows["unit"].iloc[0] if len(rows) else _UNITS.get(channel, "")
+    fig = go.Figure()
+    for i, (model, part) in enumerate(rows.groupby("model", sort=False)):
+        fig.add_trace(go.Bar(
+            x=part["region"], y=part[value], name=model, marker_color=_color(model, i),
+            customdata=part[["n"]].to_numpy(),
+            hovertemplate=f"%{{x}}<br>{value}: %{{y:.3g}} {unit}<br>samples: %{{customdata[0]}}"
+                          "<extra>%{fullData.name}</extra>"))
+    label = {"rmse": "RMS error", "max_error": "Largest error", "bias": "Mean error"}.get(value, value)
+    fig.update_yaxes(title_text=f"{label} [{unit}]")
+    fig.update_xaxes(title_text="Region")
+    fig.update_layout(barmode="group", showlegend=len(fig.data) > 1)
+    return style(fig, title or f"{label} of {_NAMES.get(channel, channel).lower()} by region")
