@@ -1,0 +1,766 @@
+"""Tests of brakecalc.static: every equation against a hand calculation, the thesis's sound
+numbers, the degraded modes, the volume budget, and properties with hypothesis.
+
+Hand calculations are written out in the comments; the numbers in them are the ones the
+asserts use, so a reader can check the arithmetic with a pocket calculator. References:
+thesis = Ho 2009 (shared/reference), coefficients.md = shared/reference/coefficients.md.
+"""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from numpy.testing import assert_allclose
+
+from brakecalc import static
+from brakecalc.effects import without
+from brakecalc.errors import ParameterError
+from brakecalc.params import default
+from brakecalc.static import (
+    BAR,
+    G,
+    LOSS_NAMES,
+    StaticModel,
+    Wheels,
+    adhesion_utilisation,
+    air_compression_loss,
+    axle_brake_force,
+    booster_assist_force,
+    booster_input_force,
+    booster_output_force,
+    brake_torque,
+    braking_efficiency,
+    clearance_loss,
+    deceleration,
+    dynamic_axle_loads,
+    fluid_compression_loss,
+    knee_point,
+    line_pressure,
+    max_assist_force,
+    pad_compression_loss,
+    pedal_ratio,
+    pedal_travel,
+    pipe_loss_coefficient,
+    piston_area,
+    proportional_loss,
+    pushrod_force,
+    seal_deformation_loss,
+    static_characteristics,
+    volume_losses,
+    working_wheels,
+)
+
+# The thesis car in numbers used throughout (Tables 3.2, 3.3, section 3.3):
+# A_mc = π/4 · 20.64² mm² = 0.785398 · 426.0096 = 334.587 mm²
+A_MC = 334.587e-6  # [m²]
+# L_p = 311.5 / 119.7 = 2.60234
+L_P = 2.60234
+# W = 9205 + 7575 = 16 780 N
+W = 16780.0
+
+SETTINGS = settings(max_examples=60, deadline=None)
+
+
+@pytest.fixture(scope="module")
+def normal():
+    return static_characteristics(default())
+
+
+# ------------------------------------------------------------------------------------------
+# Pedal and booster, Eqs. 3.13-3.19
+# ------------------------------------------------------------------------------------------
+
+def test_pedal_ratio_eq_3_14():
+    # L_p = d_app / d_in = 311.5 mm / 119.7 mm = 2.60234
+    assert pedal_ratio(0.3115, 0.1197) == pytest.approx(2.60234, rel=1e-5)
+
+
+def test_pushrod_force_eq_3_13():
+    # F_in = L_p · F_app = 2.6 · 100 N = 260 N
+    assert pushrod_force(100.0, 2.6) == pytest.approx(260.0)
+
+
+def test_booster_assist_force_eq_3_16():
+    # F_boost = F_in·B − F_in = 100·6 − 100 = 500 N; at B = 1 no assist
+    assert booster_assist_force(100.0, 6.0) == pytest.approx(500.0)
+    assert booster_assist_force(100.0, 1.0) == 0.0
+
+
+def test_max_assist_force_thesis_booster():
+    # full disc π/4 · 0.255² = 0.785398 · 0.065025 = 0.0510705 m²
+    # effective 0.92 · 0.0510705 = 0.0469849 m²; 0.7 bar = 70 000 Pa → 70 000 · 0.0469849 = 3288.9 N
+    assert max_assist_force(0.7e5, 0.255, 0.92) == pytest.approx(3288.9, rel=1e-4)
+    # full disc: 70 000 · 0.0510705 = 3574.9 N
+    assert max_assist_force(0.7e5, 0.255) == pytest.approx(3574.9, rel=1e-4)
+
+
+def test_piston_area():
+    # π/4 · 57² mm² = 0.785398 · 3249 = 2551.76 mm²;  π/4 · 20.64² = 334.587 mm²
+    assert piston_area(0.057) == pytest.approx(2551.76e-6, rel=1e-5)
+    assert piston_area(0.02064) == pytest.approx(A_MC, rel=1e-5)
+
+
+def test_line_pressure_eq_3_18_3_19():
+    # 1000 N / 334.587 mm² = 2.98876 N/mm² = 29.89 bar
+    assert line_pressure(1000.0, A_MC) / BAR == pytest.approx(29.8876, rel=1e-4)
+    # with η = 0.9: 0.9 · 29.8876 = 26.899 bar
+    assert line_pressure(1000.0, A_MC, 0.9) / BAR == pytest.approx(26.899, rel=1e-4)
+
+
+def test_booster_output_force_branches():
+    # B = 6, threshold 70 N, jump-in 500 N, F_max 3300 N
+    F = booster_output_force([50.0, 70.0, 80.0, 100.0, 660.0, 1000.0], 6.0, 70.0, 500.0, 3300.0)
+    # 50 N < threshold → 0; 70 N: max(500, 420) = 500 (jump-in); 80 N: max(500, 480) = 500;
+    # 100 N: 600; 660 N: min(3960, 660 + 3300 = 3960) = 3960 (the knee); 1000 N: 1000 + 3300 = 4300
+    assert_allclose(F, [0.0, 500.0, 500.0, 600.0, 3960.0, 4300.0])
+
+
+def test_booster_input_force_hand_values():
+    # inverse of the above: 600 N → 600/6 = 100 N; 4300 N → 4300 − 3300 = 1000 N;
+    # anything up to the jump-in (≤ 500 N) is reached at the threshold, 70 N; 0 N → 0 N
+    F = booster_input_force([0.0, 300.0, 500.0, 600.0, 4300.0], 6.0, 70.0, 500.0, 3300.0)
+    assert_allclose(F, [0.0, 70.0, 70.0, 100.0, 1000.0])
+
+
+def test_knee_point_formula():
+    # F_in,knee = F_max/(B − 1) = 3288.9/5 = 657.79 N
+    # p_knee = B·F_knee/A_mc = 6 · 657.79 / 334.587e-6 = 3946.7 / 334.587e-6 = 117.96 bar
+    F, p = knee_point(3288.9, 6.0, A_MC)
+    assert F == pytest.approx(657.79, rel=1e-4)
+    assert p / BAR == pytest.approx(117.96, rel=1e-4)
+    # η = 0.8 scales the pressure only: 0.8 · 117.96 = 94.37 bar
+    F, p = knee_point(3288.9, 6.0, A_MC, 0.8)
+    assert F == pytest.approx(657.79, rel=1e-4)
+    assert p / BAR == pytest.approx(94.37, rel=1e-4)
+    # knee pressure = F_max·B/((B − 1)·A_mc) (coefficients.md section 2)
+    assert p == pytest.approx(0.8 * 3288.9 * 6 / (5 * A_MC))
+
+
+def test_knee_point_without_assist_is_infinite():
+    F, p = knee_point(3288.9, 1.0, A_MC)
+    assert math.isinf(F) and math.isinf(p)
+
+
+# ------------------------------------------------------------------------------------------
+# Brakes and vehicle
+# ------------------------------------------------------------------------------------------
+
+def test_brake_torque_two_faces():
+    # T = 2·μ·n·A·(p − p_th)·r = 2 · 0.4 · 1 · 2551.76e-6 m² · (11 − 1)e5 Pa · 0.15 m
+    #   = 0.8 · 2551.76e-6 · 1e6 · 0.15 = 0.8 · 2551.76 · 0.15 = 306.21 N·m
+    assert brake_torque(11e5, 1e5, 2551.76e-6, 1, 0.4, 0.15) == pytest.approx(306.21, rel=1e-4)
+    # below the threshold there is no torque (not negative torque)
+    assert brake_torque(0.5e5, 1e5, 2551.76e-6, 1, 0.4, 0.15) == 0.0
+    # two pistons: twice the torque
+    assert brake_torque(11e5, 1e5, 2551.76e-6, 2, 0.4, 0.15) == pytest.approx(612.42, rel=1e-4)
+
+
+def test_axle_brake_force_table_3_2_front_and_rear():
+    # front per bar: 2 · 0.40 · 2551.76e-6 · 1e5 · 0.150 = 30.621 N·m; axle 2 · 30.621 / 0.307 = 199.49 N
+    T_f = brake_torque(1e5, 0.0, piston_area(0.057), 1, 0.40, 0.150)
+    assert T_f == pytest.approx(30.621, rel=1e-4)
+    assert axle_brake_force(T_f, 0.307) == pytest.approx(199.5, abs=0.1)
+    # rear: π/4·38² = 1134.115 mm²; 2 · 0.38 · 1134.115e-6 · 1e5 · 0.130 = 11.205 N·m;
+    # axle 2 · 11.205 / 0.307 = 72.997 N
+    T_r = brake_torque(1e5, 0.0, piston_area(0.038), 1, 0.38, 0.130)
+    assert T_r == pytest.approx(11.205, rel=1e-4)
+    assert axle_brake_force(T_r, 0.307) == pytest.approx(73.0, abs=0.1)
+
+
+def test_deceleration():
+    # a = F·g/W: 0.9 · 16 780 N braking force on a 16 780 N car → 0.9 g = 8.826 m/s²
+    assert deceleration(0.9 * W, W) == pytest.approx(0.9 * 9.80665)
+    assert G == 9.80665
+
+
+def test_dynamic_axle_loads():
+    # transfer = z·W·h/L = 0.9 · 16 780 · 0.45 / 2.754 = 15 102 · 0.163399 = 2467.6 N
+    # front 9205 + 2467.6 = 11 672.6 N; rear 7575 − 2467.6 = 5107.4 N
+    W_f, W_r = dynamic_axle_loads(9205.0, 7575.0, 0.9, 0.45, 2.754)
+    assert W_f == pytest.approx(11672.6, abs=0.1)
+    assert W_r == pytest.approx(5107.4, abs=0.1)
+    assert W_f + W_r == pytest.approx(W)  # load transfer conserves the weight
+
+
+def test_adhesion_utilisation_and_braking_efficiency():
+    # f = F/W_dyn = 4000/5000 = 0.8; a lifted axle (W ≤ 0) needs infinite friction
+    assert adhesion_utilisation(4000.0, 5000.0) == pytest.approx(0.8)
+    assert np.isinf(adhesion_utilisation(100.0, 0.0))
+    # η_b = z / max(f_f, f_r) = 0.8 / 0.85 = 0.94118
+    assert braking_efficiency(0.8, 0.85, 0.7) == pytest.approx(0.94118, rel=1e-4)
+    # ideal distribution: both axles use z → efficiency 1
+    assert braking_efficiency(0.7, 0.7, 0.7) == pytest.approx(1.0)
+
+
+# ------------------------------------------------------------------------------------------
+# Volume losses, Eqs. 3.20-3.27, and pedal travel, Eq. 3.28
+# ------------------------------------------------------------------------------------------
+
+def test_pipe_loss_coefficient_eq_3_21():
+    # inner diameter 4.75 − 2·0.7 = 3.35 mm; D³ = (3.35e-3)³ = 3.7595e-8 m³
+    # K_BL = 0.79 · 3.7595e-8 / (0.7e-3 · 207e9) = 2.9700e-8 / 1.449e8 = 2.0497e-16 m³/(Pa·m)
+    assert pipe_loss_coefficient(3.35e-3, 0.7e-3, 207e9) == pytest.approx(2.0497e-16, rel=1e-4)
+
+
+def test_proportional_loss_hose_eq_3_22():
+    # 1.5e-13 m³/(Pa·m) · 100e5 Pa · 1.6 m = 2.4e-6 m³ = 2.4 cm³
+    assert proportional_loss(1.5e-13, 100e5, 1.6) == pytest.approx(2.4e-6)
+    # lumped (length 1): K_mc = 1e-14 m³/Pa · 50e5 Pa = 5e-8 m³ = 50 mm³
+    assert proportional_loss(1e-14, 50e5) == pytest.approx(5e-8)
+
+
+def test_pad_compression_loss_eq_3_25():
+    # n·A·C·p = 1 · 2551.76e-6 m² · 1.8e-11 m/Pa · 100e5 Pa = 4.5932e-7 m³ = 0.459 cm³
+    assert pad_compression_loss(2551.76e-6, 1, 1.8e-11, 100e5) == pytest.approx(4.5932e-7, rel=1e-4)
+
+
+def test_fluid_compression_loss_eq_3_27():
+    # V·p/K = 60e-6 m³ · 100e5 Pa / 1.6e9 Pa = 3.75e-7 m³
+    assert fluid_compression_loss(60e-6, 1.6e9, 100e5) == pytest.approx(3.75e-7)
+
+
+def test_air_compression_loss_isothermal():
+    # V0·(1 − p_atm/(p_atm + p)): 1 bar gauge halves the air, 9 bar gauge leaves a tenth
+    assert air_compression_loss(1e-6, 1e5) == pytest.approx(0.5e-6)
+    assert air_compression_loss(1e-6, 9e5) == pytest.approx(0.9e-6)
+    assert air_compression_loss(1e-6, -1e5) == 0.0  # suction does not create volume
+
+
+def test_seal_deformation_loss_table_c1():
+    # 8.42 mm³ up to 1 bar, then 0.0425 mm³/bar: at 50 bar 8.42 + 0.0425 · 49 = 10.5025 mm³
+    # (Table C1: 10.52 mm³ at 50 bar)
+    assert seal_deformation_loss(8.42e-9, 0.0425e-14, 50e5) == pytest.approx(10.5025e-9)
+    # at 0.5 bar half the initial volume: 4.21 mm³; two seals double it
+    assert seal_deformation_loss(8.42e-9, 0.0425e-14, 0.5e5) == pytest.approx(4.21e-9)
+    assert seal_deformation_loss(8.42e-9, 0.0425e-14, 50e5, 2) == pytest.approx(21.005e-9)
+
+
+def test_clearance_loss():
+    # full clearance above the threshold: 1 · 2551.76e-6 m² · 0.15e-3 m = 3.8276e-7 m³
+    assert clearance_loss(2551.76e-6, 1, 0.15e-3, 2e5, 0.75e5) == pytest.approx(3.8276e-7, rel=1e-4)
+    # half the threshold pressure (0.375 bar) takes half: 1.9138e-7 m³
+    assert clearance_loss(2551.76e-6, 1, 0.15e-3, 0.375e5, 0.75e5) == pytest.approx(1.9138e-7,
+                                                                                    rel=1e-4)
+    assert clearance_loss(2551.76e-6, 1, 0.15e-3, 0.0, 0.75e5) == 0.0
+
+
+def test_pedal_travel_eq_3_28_fig_6_2():
+    # coefficients.md: 4.76 cm³ / 334.587 mm² = 14.226 mm of MC stroke; × 2.6 = 36.99 mm (Fig 6.2)
+    assert pedal_travel(4.76e-6, A_MC, 0.0, 2.6) == pytest.approx(36.99e-3, rel=1e-3)
+    # the dead stroke adds L_p·s0: 2.6 · (14.226 + 2) mm = 42.19 mm
+    assert pedal_travel(4.76e-6, A_MC, 2e-3, 2.6) == pytest.approx(42.19e-3, rel=1e-3)
+
+
+def test_volume_losses_thesis_car_by_hand():
+    """Every row of the volume loss at 50 bar, normal mode, by hand (mm³ in the comments)."""
+    si = StaticModel(default()).si
+    V = {k: float(v) * 1e9 for k, v in volume_losses(si, 50e5).items()}  # [mm³]
+    expected = {
+        # 2 mm dead stroke × 334.587 mm² = 669.17 mm³
+        "dead_stroke": 2.0 * 334.587,
+        # 2 front pistons · 2551.76 mm² · 0.15 mm + 2 rear · 1134.115 · 0.15 = 765.53 + 340.23
+        "pad_clearance": 2 * 2551.76 * 0.15 + 2 * 1134.115 * 0.15,
+        # MC 2 seals · (8.42 + 0.0425·49) + 4 caliper pistons · (0.07 + 0.0316·49)
+        #   = 2 · 10.5025 + 4 · 1.6184 = 21.005 + 6.4736 = 27.479
+        "seal_deformation": 2 * (8.42 + 0.0425 * 49) + 4 * (0.07 + 0.0316 * 49),
+        # 100 mm³ air at 1 bar abs · (1 − 1/51) = 98.039 mm³
+        "entrained_air": 100.0 * (1 - 1 / 51),
+        # K_mc 1 mm³/bar · 50 bar
+        "master_cylinder": 1.0 * 50,
+        # 2.0497e-16 m³/(Pa·m) · 7.5 m · 50e5 Pa = 7.686e-9 m³ = 7.686 mm³
+        "pipes": 2.0497e-16 * 7.5 * 50e5 * 1e9,
+        # 15 mm³/(bar·m) · 1.6 m · 50 bar = 1200 mm³
+        "hoses": 15 * 1.6 * 50,
+        # (2 · 8 + 2 · 3.5) mm³/bar · 50 bar = 23 · 50 = 1150 mm³
+        "calipers": (2 * 8 + 2 * 3.5) * 50,
+        # 1.8 µm/bar = 1.8e-3 mm/bar; (2 · 2551.76 + 2 · 1134.115) · 1.8e-3 · 50 = 7371.75 · 0.09
+        "pads": (2 * 2551.76 + 2 * 1134.115) * 1.8e-3 * 50,
+        # 60 000 mm³ · 50e5 / 1.6e9 = 187.5 mm³
+        "fluid": 60000 * 50e5 / 1.6e9,
+    }
+    assert set(V) == set(expected) == set(LOSS_NAMES)
+    for name, value in expected.items():
+        assert V[name] == pytest.approx(value, rel=1e-4), name
+
+
+# ------------------------------------------------------------------------------------------
+# The thesis's sound numbers and the issue-2 "done when"
+# ------------------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("B, p_knee_bar, F_knee_N", [(4.0, 130.0, 1100.0), (6.0, 120.0, 650.0)])
+def test_fig_6_1_knee_points_from_3_3_kN(B, p_knee_bar, F_knee_N):
+    # F_max = 3289 N (0.7 bar on 0.92 of Ø255 mm). B = 4: 3289/3 = 1096 N, 4·1096/334.587 mm²
+    # = 131.1 bar; B = 6: 3289/5 = 658 N, 117.96 bar (Fig 6.1: ≈ 1100 N/130 bar, ≈ 650 N/120 bar)
+    knee = static_characteristics(default().with_values({"booster.boost_ratio": B})).summary[
+        "knee_point"]
+    assert knee["pushrod_force_N"] == pytest.approx(F_knee_N, rel=0.10)
+    assert knee["pressure_bar"] == pytest.approx(p_knee_bar, rel=0.10)
+    # the knee pressure is F_max·B/((B − 1)·A_mc), exactly
+    assert knee["pressure_bar"] == pytest.approx(3288.94 * B / ((B - 1) * A_MC) / BAR, rel=1e-4)
+    # Fig 6.1's x-axis is the pushrod force; the pedal force is that over L_p
+    assert knee["pedal_force_N"] == pytest.approx(knee["pushrod_force_N"] / L_P, rel=1e-5)
+
+
+def test_brake_gains_tables_3_2_3_3(normal):
+    assert normal.summary["brake_gain_front_N_per_bar"] == pytest.approx(199.5, abs=0.1)
+    assert normal.summary["brake_gain_rear_N_per_bar"] == pytest.approx(73.0, abs=0.1)
+    # distribution: 73.0/272.5 = 0.2679 to the rear
+    assert normal.summary["brake_force_distribution_rear"] == pytest.approx(0.2679, abs=1e-3)
+
+
+def test_0_9_g_needs_55_bar_plus_thresholds(normal):
+    # 0.9 · 16 780 N = 15 102 N; above both thresholds F = 199.49·(p − 0.75) + 72.997·(p − 1.5)
+    # → p = (15 102 + 199.49·0.75 + 72.997·1.5) / 272.48 = (15 102 + 149.6 + 109.5)/272.48
+    #     = 56.37 bar (55.4 bar of pressure that brakes + the thresholds)
+    p = normal.summary["pressure_bar_at_0_9g"]
+    assert p == pytest.approx(56.37, abs=0.02)
+    assert 15102 / 272.48 == pytest.approx(55.4, abs=0.05)
+    # and that pressure does give 0.9 g
+    assert float(StaticModel(default()).deceleration(p * BAR)) == pytest.approx(0.9 * G, rel=1e-9)
+
+
+@pytest.mark.parametrize("F_pedal, p_measured_bar", [(50.0, 20.0), (150.0, 70.0)])
+def test_rig_pressures_with_booster(F_pedal, p_measured_bar):
+    # thesis 4.5.4 / 6.2.3: 20 bar at 50 N and 70 bar at ≈ 150 N pedal force (0.7 bar vacuum).
+    # model: p = B·L_p·F/A_mc = 6 · 2.60234 · F / 334.587e-6:
+    #   50 N → 780.70 N / 334.587 mm² = 23.33 bar (+16.7 %);  150 N → 70.00 bar
+    p = float(StaticModel(default()).pressure(F_pedal)) / BAR
+    assert p == pytest.approx(p_measured_bar, rel=0.15)
+
+
+def test_done_when_issue_2(normal):
+    s = normal.summary
+    assert s["pedal_ratio"] == pytest.approx(2.6, abs=0.05)
+    assert 50.0 <= s["pressure_bar_at_0_9g"] <= 60.0
+    # pedal force for 0.9 g: within the R13-H service-brake window 65-500 N
+    assert 65.0 <= s["pedal_force_N_at_0_9g"] <= 500.0
+    assert 20.0 <= s["pedal_travel_mm_at_0_9g"] <= 90.0
+    assert s["knee_point"]["pressure_bar"] >= 80.0
+
+
+def test_pedal_force_at_0_9_g_by_hand(normal):
+    # 56.374 bar · 334.587 mm² = 1886.2 N on the MC piston; below the knee F_in = 1886.2/6
+    # = 314.37 N; pedal 314.37 / 2.60234 = 120.80 N
+    assert normal.summary["pedal_force_N_at_0_9g"] == pytest.approx(120.80, abs=0.02)
+
+
+def test_boost_start_and_jump_in(normal):
+    # threshold 70 N pushrod / 2.60234 = 26.90 N at the pedal (thesis: 25-30 N)
+    assert normal.summary["boost_start_pedal_force_N"] == pytest.approx(26.90, abs=0.01)
+    m = StaticModel(default())
+    assert float(m.pressure(26.0)) == 0.0
+    # at 27 N the output jumps to the 15 bar jump-in (6 · 27 · 2.60234 = 421.6 N < 501.9 N)
+    assert float(m.pressure(27.0)) / BAR == pytest.approx(15.0)
+
+
+def test_curve_columns_and_ranges():
+    r = static_characteristics(default(), n_points=11, pedal_force_max=200.0)
+    c = r.to_frame()
+    for col in ("pedal_force_N", "pushrod_force_N", "pressure_bar", "deceleration_mps2",
+                "pedal_travel_mm"):
+        assert col in c.columns
+    assert len(c) == 11
+    assert c["pedal_force_N"].iloc[-1] == 200.0
+    assert_allclose(c["pushrod_force_N"], c["pedal_force_N"] * L_P, rtol=1e-5)
+    # 200 N · 2.60234 · 6 / 334.587e-6 = 93.33 bar (below the 118 bar knee)
+    assert c["pressure_bar"].iloc[-1] == pytest.approx(93.33, abs=0.01)
+
+
+def test_unknown_mode_is_refused():
+    with pytest.raises(ParameterError, match="booster_failed"):
+        static_characteristics(default(), mode="brakes_on_fire")
+
+
+# ------------------------------------------------------------------------------------------
+# Degraded modes
+# ------------------------------------------------------------------------------------------
+
+def test_booster_failed_has_no_assist():
+    r = static_characteristics(default(), mode="booster_failed")
+    m = StaticModel(default(), "booster_failed")
+    # p = L_p·F_app/A_mc: 500 N · 2.60234 = 1301.17 N / 334.587 mm² = 38.89 bar
+    assert float(m.pressure(500.0)) / BAR == pytest.approx(38.89, abs=0.01)
+    c = r.curve
+    assert_allclose(c["pressure_bar"], c["pushrod_force_N"] / A_MC / BAR, rtol=1e-5)
+    assert r.summary["knee_point"]["pressure_bar"] is None
+    assert r.summary["jump_in_pressure_bar"] == 0.0
+    # 0.9 g still needs 56.37 bar, now 56.374e5 · 334.587e-6 / 2.60234 = 724.8 N at the pedal
+    assert r.summary["pressure_bar_at_0_9g"] == pytest.approx(56.37, abs=0.02)
+    assert r.summary["pedal_force_N_at_0_9g"] == pytest.approx(724.8, abs=0.2)
+
+
+# Adhesion ceilings of the failed modes on μ = 1, h/L = 0.45/2.754 = 0.163399, W = 16 780 N:
+#   diagonal, one front + one rear wheel: each wheel ≤ μ·W_axle,dyn/2 → z ≤ μ/2 = 0.5
+#   rear axle only: z·W = μ·(W_r − z·W·h/L) → z = μW_r/(W(1 + μh/L)) = 7575/19 521.8 = 0.38803
+#   front axle only: z = μW_f/(W(1 − μh/L)) = 9205/14 038.2 = 0.65571
+@pytest.mark.parametrize("mode", ["primary_failed", "secondary_failed"])
+def test_diagonal_split_one_circuit_halves_each_axle(mode):
+    r = static_characteristics(default().with_values({"lines.split": "diagonal"}), mode=mode)
+    # one front and one rear wheel left: 199.49/2 = 99.74, 72.997/2 = 36.50 N/bar
+    assert r.summary["brake_gain_front_N_per_bar"] == pytest.approx(99.74, abs=0.01)
+    assert r.summary["brake_gain_rear_N_per_bar"] == pytest.approx(36.50, abs=0.01)
+    m = StaticModel(default(), mode)
+    # 0.9 g demands (15 102 + 99.74·0.75 + 36.50·1.5)/136.24 = (15 102 + 74.8 + 54.7)/136.24
+    # = 111.80 bar, but two wheels on μ = 1 give at most 0.5 g: not reachable
+    assert float(m.pressure_for(0.9 * G)) / BAR == pytest.approx(111.80, abs=0.02)
+    assert r.summary["pressure_bar_at_0_9g"] is None
+    assert r.summary["max_deceleration_mps2"] == pytest.approx(0.5 * G, rel=1e-6)
+    # 0.3 g is within reach: (5034 + 74.8 + 54.7)/136.24 = 37.90 bar
+    p = float(m.pressure_for(0.3 * G))
+    assert p / BAR == pytest.approx(37.90, abs=0.02)
+    assert float(m.deceleration(p)) == pytest.approx(0.3 * G, rel=1e-9)
+    # the pressure per pedal force is unchanged (same bore, booster still works)
+    assert float(m.pressure(100.0)) == pytest.approx(float(StaticModel(default()).pressure(100.0)))
+
+
+@pytest.mark.parametrize("mode, front, rear, p_09, z_max", [
+    # rear only: 15 102 / 72.997 + 1.5 = 206.89 + 1.5 = 208.39 bar demanded
+    ("primary_failed", 0.0, 73.0, 208.39, 0.38803),
+    # front only: 15 102 / 199.49 + 0.75 = 75.70 + 0.75 = 76.45 bar demanded
+    ("secondary_failed", 199.5, 0.0, 76.45, 0.65571),
+])
+def test_front_rear_split_one_axle_gone(mode, front, rear, p_09, z_max):
+    params = default().with_values({"lines.split": "front_rear"})
+    r = static_characteristics(params, mode=mode)
+    assert r.summary["brake_gain_front_N_per_bar"] == pytest.approx(front, abs=0.1)
+    assert r.summary["brake_gain_rear_N_per_bar"] == pytest.approx(rear, abs=0.1)
+    c = r.curve
+    gone, left = (("front", "rear") if front == 0.0 else ("rear", "front"))
+    assert (c[f"brake_force_{gone}_N"] == 0).all() and (c[f"brake_force_{left}_N"] > 0).any()
+    m = StaticModel(params, mode)
+    assert float(m.pressure_for(0.9 * G)) / BAR == pytest.approx(p_09, abs=0.05)
+    # one axle on μ = 1 cannot give 0.9 g: reported as not reachable, capped at the ceiling
+    assert r.summary["pressure_bar_at_0_9g"] is None
+    assert r.summary["max_deceleration_mps2"] / G == pytest.approx(z_max, abs=1e-4)
+
+
+def test_adhesion_limited_forces_by_hand():
+    # both axles locked on μ = 1: z = 1, transfer 16 780 · 0.163399 = 2741.8 N
+    # → front 9205 + 2741.8 = 11 946.8 N, rear 7575 − 2741.8 = 4833.2 N
+    F_f, F_r = static.adhesion_limited_forces(30000.0, 5000.0, 9205, 7575, 0.45, 2.754, 1.0)
+    assert float(F_f) == pytest.approx(11946.8, abs=0.2)
+    assert float(F_r) == pytest.approx(4833.2, abs=0.2)
+    # nothing locks at 0.9 g with the thesis distribution: the demand passes unchanged
+    # (front 0.9·16 780·0.7321 = 11 056 N < μ·W_f,dyn(0.9) = 11 672.6 N)
+    F_f, F_r = static.adhesion_limited_forces(11056.0, 4046.0, 9205, 7575, 0.45, 2.754, 1.0)
+    assert (float(F_f), float(F_r)) == (11056.0, 4046.0)
+
+
+def test_deceleration_never_exceeds_road_adhesion():
+    for mu in (0.3, 0.7, 1.0):
+        r = static_characteristics(default().with_values({"vehicle.road_adhesion": mu}))
+        assert r.curve["deceleration_mps2"].max() <= mu * G * (1 + 1e-9)
+    # μ = 0.8 cannot give 0.9 g
+    r = static_characteristics(default().with_values({"vehicle.road_adhesion": 0.8}))
+    assert r.summary["pressure_bar_at_0_9g"] is None
+
+
+def test_working_wheels_table():
+    assert working_wheels("diagonal", "normal") == Wheels(2, 2)
+    assert working_wheels("front_rear", "booster_failed") == Wheels(2, 2)
+    assert working_wheels("diagonal", "primary_failed") == Wheels(1, 1)
+    assert working_wheels("diagonal", "secondary_failed") == Wheels(1, 1)
+    assert working_wheels("front_rear", "primary_failed") == Wheels(0, 2)
+    assert working_wheels("front_rear", "secondary_failed") == Wheels(2, 0)
+
+
+def test_failed_circuit_losses_are_those_of_the_working_circuit():
+    si = StaticModel(default()).si
+    full = volume_losses(si, 50e5, Wheels(2, 2))
+    half = volume_losses(si, 50e5, Wheels(1, 1))
+    # the wheel-end and line losses halve; the MC's own losses and dead stroke do not
+    for name in ("pad_clearance", "hoses", "pipes", "calipers", "pads", "fluid", "entrained_air"):
+        assert float(half[name]) == pytest.approx(float(full[name]) / 2, rel=1e-12), name
+    for name in ("dead_stroke", "master_cylinder"):
+        assert float(half[name]) == pytest.approx(float(full[name])), name
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "model gap: with one circuit of a tandem MC failed, the failed chamber's piston strokes "
+    "freely (primary piston until it touches the secondary, or secondary to the bore end) "
+    "before the working chamber builds pressure, so the pedal goes further, not less far; "
+    "static.py has no parameter for that free stroke and halves the losses instead"))
+@pytest.mark.parametrize("mode", ["primary_failed", "secondary_failed"])
+def test_failed_circuit_pedal_travel_is_not_shorter(mode):
+    p = 56e5
+    assert float(StaticModel(default(), mode).travel(p)) >= float(StaticModel(default()).travel(p))
+
+
+# ------------------------------------------------------------------------------------------
+# Volume budget
+# ------------------------------------------------------------------------------------------
+
+def test_volume_budget_rows_sum_to_total_and_travel(normal):
+    b, s = normal.volume_budget, normal.summary
+    assert list(b["loss"]) == list(LOSS_NAMES)
+    assert b["volume_cm3"].sum() == pytest.approx(s["total_volume_cm3"], rel=1e-12)
+    assert b["share_percent"].sum() == pytest.approx(100.0, rel=1e-12)
+    # budget at the 0.9 g pressure, where the travel is L_p·ΣV/A_mc
+    # = 2.60234 · 5576.1 mm³ / 334.587 mm² = 2.60234 · 16.666 mm = 43.37 mm
+    assert s["volume_budget_pressure_bar"] == pytest.approx(s["pressure_bar_at_0_9g"])
+    assert b["pedal_travel_mm"].sum() == pytest.approx(s["pedal_travel_mm_at_0_9g"], rel=1e-12)
+    assert s["total_volume_cm3"] == pytest.approx(5.5761, abs=2e-4)
+    assert s["pedal_travel_mm_at_0_9g"] == pytest.approx(43.37, abs=0.01)
+    assert_allclose(b["pedal_travel_mm"], b["mc_stroke_mm"] * L_P, rtol=1e-5)
+    assert_allclose(b["mc_stroke_mm"], b["volume_cm3"] * 1e3 / 334.587, rtol=1e-5)
+
+
+def test_volume_budget_at_a_given_pressure():
+    r = static_characteristics(default(), budget_pressure_bar=50.0)
+    b = r.volume_budget.set_index("loss")
+    assert r.summary["volume_budget_pressure_bar"] == pytest.approx(50.0)
+    # hoses at 50 bar: 15 · 1.6 · 50 = 1200 mm³ = 1.2 cm³
+    assert b.loc["hoses", "volume_cm3"] == pytest.approx(1.2)
+    travel = float(StaticModel(default()).travel(50e5)) * 1e3
+    assert b["pedal_travel_mm"].sum() == pytest.approx(travel, rel=1e-12)
+
+
+@pytest.mark.parametrize("effect, rows", [
+    ("pad_clearance", ["pad_clearance"]),
+    ("dead_travel", ["dead_stroke"]),
+    ("line_compliance", ["hoses", "pipes", "calipers", "pads"]),
+    ("seal_deformation", ["seal_deformation"]),
+    ("residual_air", ["entrained_air"]),
+])
+def test_removing_an_effect_removes_exactly_its_budget_rows(normal, effect, rows):
+    reduced = static_characteristics(without(default(), effect))
+    b = normal.volume_budget.set_index("loss")
+    taken = b.loc[rows, "pedal_travel_mm"].sum()
+    assert taken > 0
+    # the budget pressure (0.9 g) does not depend on the losses, so the travels compare
+    assert reduced.summary["pressure_bar_at_0_9g"] == pytest.approx(
+        normal.summary["pressure_bar_at_0_9g"])
+    assert normal.summary["pedal_travel_mm_at_0_9g"] - reduced.summary[
+        "pedal_travel_mm_at_0_9g"] == pytest.approx(taken, rel=1e-9)
+    rb = reduced.volume_budget.set_index("loss")
+    assert (rb.loc[rows, "volume_cm3"] == 0).all()
+    others = [k for k in LOSS_NAMES if k not in rows]
+    assert_allclose(rb.loc[others, "volume_cm3"], b.loc[others, "volume_cm3"], rtol=1e-12)
+
+
+@pytest.mark.parametrize("effect", ["seal_friction", "viscous_damping", "booster_hysteresis"])
+def test_dynamic_only_effects_leave_the_static_curve_alone(normal, effect):
+    reduced = static_characteristics(without(default(), effect))
+    assert_allclose(reduced.curve["pressure_bar"], normal.curve["pressure_bar"])
+    assert_allclose(reduced.curve["pedal_travel_mm"], normal.curve["pedal_travel_mm"])
+
+
+def test_without_booster_knee_the_assist_never_saturates():
+    m = StaticModel(without(default(), "booster_knee"))
+    # 1000 N at the pedal: 6 · 2602.34 N / 334.587 mm² = 466.67 bar, no knee
+    assert float(m.pressure(1000.0)) / BAR == pytest.approx(466.67, abs=0.01)
+    assert m.knee()["pressure_bar"] is None
+
+
+def test_without_jump_in_the_boost_starts_at_b_times_threshold():
+    m = StaticModel(without(default(), "booster_jump_in"))
+    # at 27 N: 6 · 27 · 2.60234 = 421.58 N / 334.587 mm² = 12.60 bar (not the 15 bar jump-in)
+    assert float(m.pressure(27.0)) / BAR == pytest.approx(12.60, abs=0.01)
+
+
+# ------------------------------------------------------------------------------------------
+# Properties
+# ------------------------------------------------------------------------------------------
+
+designs = st.fixed_dictionaries({
+    "booster.boost_ratio": st.floats(1.5, 10.0),
+    "master_cylinder.bore": st.floats(15.0, 30.0),
+    "master_cylinder.efficiency": st.floats(0.7, 1.0),
+    "booster.threshold_force": st.floats(0.0, 200.0),
+    "booster.jump_in_pressure": st.floats(0.0, 30.0),
+    "booster.vacuum": st.floats(0.3, 0.9),
+    "pedal.ratio": st.floats(2.0, 5.0),
+})
+
+
+@SETTINGS
+@given(values=designs, u=st.floats(0.0, 1.0), v=st.floats(0.0, 1.0))
+def test_pressure_linear_between_jump_in_and_knee(values, u, v):
+    m = StaticModel(default().with_values(values))
+    # pedal force where B·F_in takes over; one part in 1e12 inside, since (F_th/L_p)·L_p can
+    # round one ulp below F_th, where the booster has not started
+    F_start = max(m.F_th, m.F_jump / m.B) / m.L_p * (1 + 1e-12)
+    F_knee = m.F_max / (m.B - 1) / m.L_p
+    if F_knee <= F_start * 1.001:
+        return  # jump-in above the knee: no linear range to test
+    F1, F2 = F_start + u * (F_knee - F_start), F_start + v * (F_knee - F_start)
+    dp = float(m.pressure(F1)) - float(m.pressure(F2))
+    expected = m.B * m.L_p * (F1 - F2) * m.eta / m.A_mc
+    assert dp == pytest.approx(expected, rel=1e-9, abs=1e-3)
+
+
+@SETTINGS
+@given(values=designs, forces=st.lists(st.floats(0.0, 3000.0), min_size=2, max_size=50),
+       mode=st.sampled_from(static.MODES))
+def test_pressure_monotonic_in_force(values, forces, mode):
+    m = StaticModel(default().with_values(values), mode)
+    F = np.sort(np.asarray(forces))
+    p = m.pressure(F)
+    assert np.all(np.diff(p) >= 0)
+    assert np.all(p >= 0)
+
+
+# loss coefficients that, increased, add compliance (bulk and pipe modulus: decreased)
+MORE_COMPLIANCE = {
+    "lines.hose_expansion": (15.0, 100.0),
+    "lines.hose_length": (1.6, 10.0),
+    "lines.pipe_length": (7.5, 30.0),
+    "lines.pipe_modulus": (207.0, 50.0),
+    "lines.pipe_wall": (0.7, 0.2),
+    "front.caliper_compliance": (8.0, 100.0),
+    "rear.caliper_compliance": (3.5, 100.0),
+    "front.pad_compressibility": (1.8, 20.0),
+    "rear.pad_compressibility": (1.8, 20.0),
+    "front.running_clearance": (0.15, 3.0),
+    "rear.running_clearance": (0.15, 3.0),
+    "master_cylinder.compliance": (1.0, 100.0),
+    "master_cylinder.dead_stroke": (2.0, 10.0),
+    "master_cylinder.seal_volume_initial": (8.42, 100.0),
+    "master_cylinder.seal_volume_rate": (0.0425, 10.0),
+    "front.seal_volume_initial": (0.07, 100.0),
+    "rear.seal_volume_rate": (0.0316, 10.0),
+    "fluid.entrained_air": (0.1, 20.0),
+    "fluid.volume": (60.0, 1000.0),
+    "fluid.bulk_modulus": (1.6, 0.3),
+}
+
+
+@SETTINGS
+@given(path=st.sampled_from(sorted(MORE_COMPLIANCE)), t=st.floats(0.0, 1.0),
+       pressures=st.lists(st.floats(0.0, 250e5), min_size=1, max_size=20),
+       mode=st.sampled_from(static.MODES))
+def test_more_compliance_never_shortens_travel(path, t, pressures, mode):
+    base, extreme = MORE_COMPLIANCE[path]
+    softer = default().with_values({path: base + t * (extreme - base)})
+    p = np.asarray(pressures)
+    s0 = StaticModel(default(), mode).travel(p)
+    s1 = StaticModel(softer, mode).travel(p)
+    assert np.all(s1 >= s0 * (1 - 1e-12))
+
+
+@SETTINGS
+@given(pressures=st.lists(st.floats(0.0, 250e5), min_size=2, max_size=30))
+def test_travel_monotonic_in_pressure(pressures):
+    p = np.sort(np.asarray(pressures))
+    s = StaticModel(default()).travel(p)
+    assert np.all(np.diff(s) >= -1e-15)
+
+
+@SETTINGS
+@given(values=designs, p_bar=st.floats(0.0, 200.0),
+       mode=st.sampled_from(static.MODES), split=st.sampled_from(["diagonal", "front_rear"]))
+def test_volume_budget_sums_to_total(values, p_bar, mode, split):
+    params = default().with_values({**values, "lines.split": split})
+    r = static_characteristics(params, mode=mode, n_points=5, budget_pressure_bar=p_bar)
+    b, s = r.volume_budget, r.summary
+    assert b["volume_cm3"].sum() == pytest.approx(s["total_volume_cm3"], rel=1e-12)
+    m = StaticModel(params, mode)
+    travel_mm = float(m.travel(p_bar * BAR)) * 1e3
+    # pedal travel = L_p·ΣV/A_mc (zero at zero pressure: nothing has moved)
+    expected = m.L_p * s["total_volume_cm3"] * 1e-6 / m.A_mc * 1e3 if p_bar > 0 else 0.0
+    assert travel_mm == pytest.approx(expected, rel=1e-12, abs=1e-12)
+    if p_bar > 0:
+        assert b["pedal_travel_mm"].sum() == pytest.approx(travel_mm, rel=1e-12)
+
+
+@SETTINGS
+@given(B=st.floats(1.0, 15.0), F_th=st.floats(0.0, 300.0), F_jump=st.floats(0.0, 3000.0),
+       F_max=st.one_of(st.floats(0.0, 8000.0), st.just(np.inf)), F_in=st.floats(0.0, 5000.0))
+def test_booster_input_force_inverts_output_above_jump_in(B, F_th, F_jump, F_max, F_in):
+    F_out = float(booster_output_force(F_in, B, F_th, F_jump, F_max))
+    back = float(booster_input_force(F_out, B, F_th, F_jump, F_max))
+    if F_in >= F_th and F_out > F_jump * (1 + 1e-9) and F_out > B * F_th * (1 + 1e-9):
+        # strictly above the jump-in the output is one-to-one: the input comes back
+        assert back == pytest.approx(F_in, rel=1e-9, abs=1e-9)
+    # and in any case the force found reproduces the output (up to the jump-in)
+    again = float(booster_output_force(back, B, F_th, F_jump, F_max))
+    if F_out > F_jump:
+        assert again == pytest.approx(F_out, rel=1e-9, abs=1e-9)
+
+
+@SETTINGS
+@given(values=designs, a=st.floats(0.5, 10.0))
+def test_pedal_force_for_inverts_pressure(values, a):
+    m = StaticModel(default().with_values(values))
+    p = float(m.pressure_for(a))
+    # the pressure the brakes demand for a (before the road's adhesion limit)
+    assert sum(m.brake_forces(p)) * G / m.W == pytest.approx(a, rel=1e-9)
+    F = float(m.pedal_force_for(p))
+    # the lowest boosted pressure: the output at the threshold, max(F_jump, B·F_th)·η/A_mc
+    p_jump = max(m.F_jump, m.B * m.F_th) * m.eta / m.A_mc
+    if p > p_jump * (1 + 1e-9):
+        assert float(m.pressure(F)) == pytest.approx(p, rel=1e-9)
+    else:  # pressures up to the jump-in are all reached at the threshold force
+        assert F == pytest.approx(m.F_th / m.L_p)
+
+
+arrays = st.lists(st.floats(0.0, 1e3, allow_subnormal=False), min_size=1, max_size=12)
+
+
+def _elementwise(f, *columns):
+    """f called once per row of scalars, stacked like the vectorised call's output."""
+    rows = np.array([np.asarray(f(*row), dtype=float) for row in zip(*columns)])
+    return rows.T  # a tuple-valued f gives shape (n_outputs, n), like np.asarray(f(arrays))
+
+
+@SETTINGS
+@given(x=arrays, data=st.data())
+def test_vectorised_equals_elementwise(x, data):
+    n = len(x)
+    # no subnormal floats: 1e3 / 5e-324 overflows, which says nothing about vectorisation
+    def col(lo, hi):
+        values = st.floats(lo, hi, allow_subnormal=False)
+        return np.array(data.draw(st.lists(values, min_size=n, max_size=n)))
+
+    F = np.asarray(x)
+    B, th, jump, fmax = col(1.0, 10.0), col(0.0, 200.0), col(0.0, 2000.0), col(0.0, 5000.0)
+    d, p, p_th = col(0.015, 0.06), col(0.0, 200e5), col(0.0, 2e5)
+    # zero, or at least 1 Pa / 1 N: p/1e-300 overflows, which is not about vectorisation
+    p_th = np.where(p_th < 1.0, 0.0, p_th)
+    W_axle = col(0.0, 1e4)
+    W_axle = np.where(W_axle < 1.0, 0.0, W_axle)
+    mu, r, C = col(0.1, 0.6), col(0.08, 0.2), col(0.0, 3e-11)
+    cases = [
+        (pedal_ratio, (col(0.2, 0.4), col(0.08, 0.15))),
+        (pushrod_force, (F, col(1.5, 6.0))),
+        (booster_assist_force, (F, B)),
+        (max_assist_force, (col(0.0, 1e5), col(0.1, 0.4), col(0.5, 1.0))),
+        (booster_output_force, (F, B, th, jump, fmax)),
+        (booster_input_force, (F * 10, B, th, jump, fmax)),
+        (line_pressure, (F, d, col(0.5, 1.0))),
+        (piston_area, (d,)),
+        (brake_torque, (p, p_th, d, col(1, 4), mu, r)),
+        (axle_brake_force, (F, col(0.2, 0.4))),
+        (static.adhesion_limited_forces, (F * 20, F * 10, col(2e3, 2e4), col(2e3, 2e4),
+                                          col(0.3, 0.8), col(2.0, 3.5), col(0.1, 1.5))),
+        (deceleration, (F, col(5e3, 3e4))),
+        (adhesion_utilisation, (F, W_axle)),
+        (pipe_loss_coefficient, (col(2e-3, 6e-3), col(0.3e-3, 1e-3), col(50e9, 300e9))),
+        (proportional_loss, (C, p, col(0.0, 10.0))),
+        (pad_compression_loss, (d, col(1, 4), C, p)),
+        (fluid_compression_loss, (col(1e-6, 1e-3), col(0.3e9, 3e9), p)),
+        (air_compression_loss, (col(0.0, 1e-5), p, col(0.5e5, 1.1e5))),
+        (seal_deformation_loss, (col(0.0, 1e-8), C, p, col(0, 4))),
+        (clearance_loss, (d, col(1, 4), col(0.0, 3e-4), p, p_th)),
+        (pedal_travel, (col(0.0, 1e-5), d, col(0.0, 5e-3), col(1.5, 6.0))),
+        (knee_point, (fmax, B + 0.1, d)),
+        (dynamic_axle_loads, (F, F, col(0.0, 1.2), col(0.3, 0.8), col(2.0, 3.5))),
+    ]
+    for f, args in cases:
+        vectorised = np.asarray(f(*args), dtype=float)
+        assert vectorised.shape[-1] == n, f.__name__
+        assert_allclose(vectorised, _elementwise(f, *args), rtol=1e-12, err_msg=f.__name__)
+
+
+@SETTINGS
+@given(forces=st.lists(st.floats(0.0, 1500.0), min_size=1, max_size=20),
+       mode=st.sampled_from(static.MODES))
+def test_model_vectorised_equals_scalar(forces, mode):
+    m = StaticModel(default(), mode)
+    F = np.asarray(forces)
+    p = m.pressure(F)
+    assert_allclose(p, [float(m.pressure(f)) for f in forces], rtol=1e-12)
+    assert_allclose(m.travel(p), [float(m.travel(x)) for x in p], rtol=1e-12)
+    assert_allclose(m.deceleration(p), [float(m.deceleration(x)) for x in p], rtol=1e-12)
