@@ -491,7 +491,11 @@ def test_no_time_column(tmp_path):
 
 def test_empty_sheet_and_no_header(tmp_path):
     path = _xlsx(tmp_path / "empty.xlsx", {"data": []})
-    with pytest.raises(InputFileError, match=r"no sheet of 'empty.xlsx' holds rig data .* \(it is empty\)"):
+    with pytest.raises(InputFileError, match=r"sheet 'data' of 'empty.xlsx': no header row .* \(it is empty\)"):
+        read_rig_data(path)
+    path = _xlsx(tmp_path / "two.xlsx", {"a": [], "b": [["x"]]})
+    with pytest.raises(InputFileError, match=r"no sheet of 'two.xlsx' holds rig data \(sheets: 'a', 'b'\)"
+                                             r".*sheet 'b' .* reads \['x'\]"):
         read_rig_data(path)
     path = _xlsx(tmp_path / "words.xlsx", {"data": [["hello", "world"], [1, 2]]})
     with pytest.raises(InputFileError, match=r"first non-empty row 1 reads \['hello', 'world'\]"):
@@ -526,3 +530,21 @@ def test_input_never_modified_even_on_error(tmp_path):
         read_rig_data(path)
     assert _sha(path) == before and path.stat().st_mtime_ns == mtime
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run.xlsx"]
+
+
+def test_auto_sheet_skips_sheets_without_pressure_or_time(tmp_path, truth):
+    summary = [["Pedal force [N]", "Pedal travel [mm]"], [100, 20]]  # a table, but no pressure
+    path = _xlsx(tmp_path / "run.xlsx", {"summary": summary, "data": _good_rows()})
+    assert read_rig_data(path).meta["sheet"] == "data"
+    with pytest.raises(InputFileError, match="sheet 'summary' .* no recognisable pressure column"):
+        read_rig_data(path, sheet="summary")
+
+
+def test_nan_text_is_missing_but_infinity_is_refused(tmp_path):
+    path = tmp_path / "run.csv"
+    path.write_text("time_s,P1,P2\n0,1,NaN\n1,2,3\n")
+    rig = read_rig_data(path)
+    assert rig.meta["missing_values"] == {"pressure_secondary_bar": 1}
+    path.write_text("time_s,P1\n0,1\n1,inf\n")
+    with pytest.raises(InputFileError, match="line 3, column 2 holds the text 'inf'"):
+        read_rig_data(path)

@@ -17,8 +17,8 @@ import array
 import csv
 import datetime
 import hashlib
-import io
 import itertools
+import math
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -209,7 +209,7 @@ def _texts(row):
 
 
 def _check_columns(columns, header_row, source):
-    """Refuse two columns for one channel, no pressure, or no time; return ignored headers."""
+    """Refuse two columns for one channel, no pressure, or no time."""
     seen = {}
     for col in columns:
         if col.channel in seen:
@@ -222,15 +222,16 @@ def _check_columns(columns, header_row, source):
         seen[col.channel] = col
     headers = [c.header for c in columns]
     if not any(c.channel in _PRESSURES for c in columns):
-        raise InputFileError(
+        raise _NotRigData(
             f"{source}: no recognisable pressure column in the header row {header_row} "
-            f"(recognised: {headers}); name it as one of: {accepted_headers_text(_PRESSURES)}"
+            f"(recognised: {headers})",
+            f"name it as one of: {accepted_headers_text(_PRESSURES)}",
         )
     if "time_s" not in seen:
-        raise InputFileError(
-            f"{source}: no time column in the header row {header_row} (recognised: {headers}); "
+        raise _NotRigData(
+            f"{source}: no time column in the header row {header_row} (recognised: {headers})",
             f"add one named {accepted_headers_text(['time_s'])} -- brakecalc needs the time of "
-            "every sample"
+            "every sample",
         )
 
 
@@ -279,6 +280,17 @@ def _resolve_units(columns, header_row, units_row, source):
 # --- data rows ------------------------------------------------------------------------------
 
 
+def _parse_number(text, decimal_comma):
+    """float of a numeric text ("1.5", "1,5" when decimal_comma, "NaN" -> nan), else None."""
+    try:
+        return float(text)
+    except ValueError:
+        pass
+    if decimal_comma and re.fullmatch(r"[+-]?\d*,\d+(?:[eE][+-]?\d+)?", text):
+        return float(text.replace(",", "."))
+    return None
+
+
 def _to_float(value, col, row_number, source, decimal_comma):
     """A cell value as float (NaN when empty); text that is not a number is an error."""
     if value is None:
@@ -294,12 +306,9 @@ def _to_float(value, col, row_number, source, decimal_comma):
     text = str(value).strip()
     if not text:
         return np.nan
-    try:
-        return float(text)
-    except ValueError:
-        pass
-    if decimal_comma and re.fullmatch(r"[+-]?\d*,\d+(?:[eE][+-]?\d+)?", text):
-        return float(text.replace(",", "."))
+    number = _parse_number(text, decimal_comma)
+    if number is not None and not math.isinf(number):
+        return number
     raise InputFileError(
         f"{source.where(row_number, col.index + 1)} holds the text {text!r} in the numeric "
         f"column {col.header!r}; it must hold a number (delete or fix the cell, or move notes "
@@ -405,9 +414,10 @@ def _read_rows(rows, source, max_rows, decimal_comma=False):
     if position is None:
         non_empty = [(n, _texts(r)) for n, r in top if _texts(r)]
         seen = f"its first non-empty row {non_empty[0][0]} reads {non_empty[0][1]}" if non_empty else "it is empty"
-        raise _NoHeader(
+        raise _NotRigData(
             f"{source}: no header row naming at least two channels in the first "
-            f"{HEADER_SEARCH_ROWS} rows ({seen}); accepted headers: {accepted_headers_text()}"
+            f"{HEADER_SEARCH_ROWS} rows ({seen})",
+            f"accepted headers: {accepted_headers_text()}",
         )
     header_row, header = top[position]
     rest = itertools.chain(top[position + 1:], rows)
@@ -425,8 +435,13 @@ def _read_rows(rows, source, max_rows, decimal_comma=False):
     return data, {**meta, "ignored_columns": ignored, "title": title}
 
 
-class _NoHeader(InputFileError):
-    """A sheet without a header row (the reader may try the next sheet)."""
+class _NotRigData(InputFileError):
+    """A sheet without a usable header row (no header, pressure or time): when the user did
+    not name a sheet, the reader tries the next one."""
+
+    def __init__(self, reason, hint):
+        super().__init__(f"{reason}; {hint}")
+        self.reason, self.hint = reason, hint
 
 
 # --- xlsx -----------------------------------------------------------------------------------
@@ -484,21 +499,23 @@ def _read_xlsx(path, sheet, max_file_bytes, max_rows):
     wb = open_workbook_readonly(path, max_file_bytes=max_file_bytes, max_rows=max_rows)
     try:
         names = list(wb.sheetnames)
+        candidates = _pick_sheet(names, sheet, path)
         reasons = []
-        for name in _pick_sheet(names, sheet, path):
+        for name in candidates:
             source = _Source(path, name)
             try:
                 data, meta = _read_rows(_sheet_rows(wb, path, name), source, max_rows)
-            except _NoHeader as exc:
-                if sheet is not None:
+            except _NotRigData as exc:
+                if sheet is not None or len(candidates) == 1:
                     raise InputFileError(str(exc)) from None
-                reasons.append(str(exc))
+                reasons.append(exc)
                 continue
             metadata = _read_metadata_sheet(wb, path, names)
             return data, {"file_type": "xlsx", "sheet": name, **meta, "metadata": metadata}
         raise InputFileError(
-            f"no sheet of {path.name!r} holds rig data (sheets: {', '.join(map(repr, names))}). "
-            + " ".join(reasons)
+            f"no sheet of {path.name!r} holds rig data (sheets: {', '.join(map(repr, names))}): "
+            + "; ".join(exc.reason for exc in reasons)
+            + "; " + "; ".join(dict.fromkeys(exc.hint for exc in reasons))
         )
     finally:
         wb.close()
@@ -560,7 +577,7 @@ def _read_csv(path, max_rows):
             rows = _csv_rows(path, encoding, delimiter, metadata)
             try:
                 data, meta = _read_rows(rows, source, max_rows, decimal_comma=delimiter != ",")
-            except _NoHeader as exc:
+            except _NotRigData as exc:
                 raise InputFileError(str(exc)) from None
         except UnicodeDecodeError:
             continue
