@@ -912,18 +912,19 @@ def report_bytes(result: ComparisonResult) -> bytes:
 SAMPLE_NOTE = ("SIMULATED DATA, not a measurement: made by brakecalc.compare.sample_rig_frame "
                "from the {model} model of the built-in thesis car ({changes}), with a time base "
                "and Gaussian sensor noise, for trying the comparison. Regenerate with "
-               "`python -m brakecalc.compare --write-sample`.")
+               "`python -m brakecalc.compare --write-sample {model}`.")
 
 #: How the sample's "rig" differs from the default set, so that the comparison shows errors.
 SAMPLE_CHANGES = {"fluid.entrained_air": 0.4, "booster.jump_in_pressure": 12.0}
 
 
 def sample_rig_frame(seed: int = 4, rate_hz: float = 200.0, peak_N: float = 300.0,
-                     ramp_s: float = 2.0, hold_s: float = 1.0):
+                     ramp_s: float = 2.0, hold_s: float = 1.0, model: str = "auto"):
     """A simulated rig record: pedal force ramp, hold and release, with sensor noise.
 
-    Uses the dynamic model when it is available, else the static model with a friction-like
-    force offset on the release branch (the static model alone has no hysteresis).
+    ``model="auto"`` uses the dynamic model when it is available, else the static model with a
+    friction-like force offset on the release branch (the static model alone has no
+    hysteresis); ``"static"`` or ``"dynamic"`` force the choice.
 
     Returns
     -------
@@ -940,12 +941,14 @@ def sample_rig_frame(seed: int = 4, rate_hz: float = 200.0, peak_N: float = 300.
                   [0, 0, peak_N, peak_N, 0])
     frame = pd.DataFrame({"time_s": t, "pedal_force_N": F})
     used = "static"
-    if dynamic_available():
+    if model == "dynamic" or (model == "auto" and dynamic_available()):
         try:
             pred = predict_dynamic(frame, params, "full", "pedal_force_N")
             used = "dynamic"
         except BrakecalcError:
-            pred = None
+            if model == "dynamic":
+                raise
+            used = "static"
     if used == "static":
         branch = split_branches(F)
         # on release, seal friction and booster valve travel hold the pressure back: model it
@@ -971,17 +974,18 @@ def sample_rig_frame(seed: int = 4, rate_hz: float = 200.0, peak_N: float = 300.
     return data, meta
 
 
-def write_sample_rig_data(path=SAMPLE_RIG_DATA) -> Path:
+def write_sample_rig_data(path=SAMPLE_RIG_DATA, model: str = "auto") -> Path:
     """Regenerate the packaged sample rig data (``brakecalc/data/sample_rig_data.xlsx``)."""
     from brakecalc.fileio.rigtemplate import write_rig_data
 
-    data, meta = sample_rig_frame()
+    data, meta = sample_rig_frame(model=model)
     Path(path).parent.mkdir(parents=True, exist_ok=True)
     return write_rig_data(data, path, meta=meta)
 
 
 if __name__ == "__main__":  # pragma: no cover
-    if "--write-sample" in sys.argv[1:]:
-        print(write_sample_rig_data())
+    args = sys.argv[1:]
+    if args[:1] == ["--write-sample"]:
+        print(write_sample_rig_data(model=args[1] if len(args) > 1 else "auto"))
     else:
-        print("usage: python -m brakecalc.compare --write-sample")
+        print("usage: python -m brakecalc.compare --write-sample [auto|static|dynamic]")

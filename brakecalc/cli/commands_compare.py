@@ -1,0 +1,127 @@
+"""``brakecalc compare`` (model against a rig record) and ``brakecalc app`` (the web app)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import click
+
+from brakecalc.cli.common import load_params, params_option, without_option
+from brakecalc.errors import BrakecalcError
+
+REGION_ORDER = ("overall", "threshold_jump_in", "below_10_bar", "10_40_bar", "above_40_bar",
+                "hold", "release")
+
+
+def _num(value, digits=2):
+    if value is None or value != value:  # None or NaN: not reached
+        return "—"
+    return f"{value:.{digits}f}"
+
+
+def comparison_text(result) -> str:
+    """The readable report ``brakecalc compare`` prints."""
+    meta = result.provenance
+    lines = [f"brakecalc comparison: {Path(str(meta.get('file', 'record'))).name}"
+             f" (sheet {meta.get('sheet')!r}, {len(result.measured)} rows)",
+             f"configuration {result.config!r}, aligned on {result.align_on}"]
+    for model, channel in result.driven_by.items():
+        lines.append(f"  {model} model driven by the measured {channel}")
+    for note in result.notes:
+        lines.append(f"  note: {note}")
+    frame = result.metrics_frame()
+    for model in result.models:
+        lines += ["", f"{model} model: RMS error / largest error by region"]
+        part = frame[frame["model"] == model]
+        header = f"  {'channel':<24}" + "".join(f"{r:>19}" for r in REGION_ORDER)
+        lines.append(header)
+        for channel, rows in part.groupby("channel", sort=False):
+            by_region = {r.region: r for r in rows.itertuples()}
+            cells = []
+            for region in REGION_ORDER:
+                r = by_region.get(region)
+                cells.append(f"{_num(r.rmse) + ' / ' + _num(r.max_error):>19}" if r is not None
+                             and r.n else f"{'—':>19}")
+            lines.append(f"  {channel + ' [' + rows['unit'].iloc[0] + ']':<24}" + "".join(cells))
+    lines += ["", "Features" + "".join(f"{s:>12}" for s in result.features)]
+    for row in result.features_frame().itertuples():
+        values = [getattr(row, s) for s in result.features]
+        lines.append(f"  {row.feature + ' [' + row.unit + ']':<40}"
+                     + "".join(f"{_num(v):>12}" for v in values))
+    return "\n".join(lines)
+
+
+@click.command("compare")
+@click.option("--data", "data_file", required=True, type=click.Path(dir_okay=False),
+              help="Rig record (.xlsx, .csv or .txt; see `brakecalc template`).")
+@click.option("--sheet", default=None, help="Sheet of the workbook to read (default: the first "
+                                            "that holds rig data).")
+@params_option
+@click.option("--config", "config", default="full", show_default=True,
+              help="Rig or car configuration the record was measured in (see the dynamic model's "
+                   "configurations, e.g. full, no_booster, booster_failed).")
+@without_option
+@click.option("--model", "model", type=click.Choice(["both", "static", "dynamic"]), default="both",
+              show_default=True, help="Which model to compare.")
+@click.option("--align", "align_on", type=click.Choice(["time", "pedal_force_N", "pedal_travel_mm"]),
+              default="time", show_default=True,
+              help="Common independent variable of measured and predicted.")
+@click.option("--out", "out", type=click.Path(dir_okay=False),
+              help="Report workbook (.xlsx): aligned data, metrics, features, charts, parameters.")
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON document to stdout.")
+def compare(data_file, sheet, params_file, config, without, model, align_on, out, as_json):
+    """Compare the static and dynamic models with a rig record."""
+    from brakecalc.compare import compare as run_compare
+    from brakecalc.compare import write_report
+    from brakecalc.fileio.rigdata import read_rig_data
+
+    rig = read_rig_data(data_file, sheet=sheet)
+    params = load_params(params_file, without)
+    result = run_compare(rig, params, config=config, model=model, align_on=align_on)
+    if out:
+        write_report(result, out, refuse_overwrite_of=[p for p in (data_file, params_file) if p])
+    if as_json:
+        click.echo(json.dumps(result.to_dict(), ensure_ascii=False))
+    else:
+        click.echo(comparison_text(result))
+        if out:
+            click.echo(f"\nreport written to {out}")
+
+
+def app_script() -> Path:
+    """``app/streamlit_app.py`` of the repository checkout brakecalc is installed from."""
+    package = Path(__file__).resolve().parents[1]
+    script = package.parent / "app" / "streamlit_app.py"
+    if not script.is_file():
+        raise BrakecalcError(
+            f"the web app is not installed with this copy of brakecalc (looked for {script}); "
+            "the app lives in the repository checkout: install brakecalc from it with "
+            "`pip install -e .` and run `brakecalc app` again, or run "
+            "`streamlit run app/streamlit_app.py` in the checkout")
+    return script
+
+
+@click.command("app", context_settings={"ignore_unknown_options": True,
+                                        "allow_extra_args": True})
+@click.option("--port", type=click.IntRange(1, 65535), default=None,
+              help="Port to serve on (Streamlit's default is 8501).")
+@click.pass_context
+def app(ctx, port):
+    """Open the brakecalc web app (Streamlit options such as --server.headless true pass through)."""
+    script = app_script()
+    command = [sys.executable, "-m", "streamlit", "run", str(script)]
+    if port is not None:
+        command += ["--server.port", str(port)]
+    command += list(ctx.args)
+    try:
+        completed = subprocess.run(command, check=False)
+    except KeyboardInterrupt:  # pragma: no cover - Ctrl-C stops the server
+        return
+    if completed.returncode not in (0, -2, 130):
+        raise click.exceptions.Exit(completed.returncode)
+
+
+COMMANDS = [compare, app]
