@@ -259,3 +259,16 @@ def test_cell_ref():
     assert cell_ref("data", 17, 3) == "data!C17"
     assert cell_ref("Run 1", 2, 1) == "'Run 1'!A2"
     assert cell_ref("it's", 1, 16384) == "'it''s'!XFD1"
+
+
+def test_corrupt_deflate_stream_in_sheet(tmp_path):
+    good = _small_workbook(tmp_path / "good.xlsx")
+    data = bytearray(good.read_bytes())
+    with zipfile.ZipFile(good) as zf:
+        info = zf.getinfo("xl/worksheets/sheet1.xml")
+    start = info.header_offset + 30 + len(info.filename) + len(info.extra)
+    data[start:start + 20] = b"\xff" * 20  # garble the compressed sheet
+    bad = tmp_path / "garbled.xlsx"
+    bad.write_bytes(bytes(data))
+    with pytest.raises(InputFileError, match="'garbled.xlsx' is a damaged"):
+        check_xlsx_safe(bad)

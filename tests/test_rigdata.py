@@ -3,6 +3,7 @@ every bad file gives an InputFileError saying what and where."""
 
 import datetime
 import hashlib
+import json
 import zipfile
 from pathlib import Path
 
@@ -111,6 +112,7 @@ def test_xlsx_title_rows_imperial_units_extra_columns_blank_rows_metadata(tmp_pa
     assert meta["metadata"] == {"rig_configuration": "full rig", "vacuum_bar": 0.8,
                                 "date": "2026-03-14T00:00:00", "operator": "A. Driver"}
     assert rig.input_channel == "pedal_travel_mm"
+    assert json.loads(json.dumps(rig.meta)) == rig.meta  # provenance can go into a JSON report
 
 
 def test_csv_semicolon_decimal_comma(tmp_path, truth):

@@ -20,6 +20,7 @@ import os
 import re
 import tempfile
 import zipfile
+import zlib
 from pathlib import Path
 
 from brakecalc.errors import InputFileError
@@ -137,8 +138,12 @@ def check_xlsx_safe(
             members = zf.infolist()
             _check_zip_sizes(name, members, max_uncompressed_bytes, max_ratio)
             _check_sheet_dimensions(name, zf, members, max_rows)
-    except (zipfile.BadZipFile, zipfile.LargeZipFile, NotImplementedError, EOFError, OSError) as exc:
-        raise InputFileError(f"{name!r} is a damaged .xlsx workbook ({exc}); re-save it from Excel") from exc
+    except (zipfile.BadZipFile, zipfile.LargeZipFile, NotImplementedError, EOFError, OSError,
+            zlib.error, RuntimeError) as exc:  # RuntimeError: a password-protected zip member
+        raise InputFileError(
+            f"{name!r} is a damaged or password-protected .xlsx workbook ({exc}); re-save it "
+            "from Excel as an unencrypted .xlsx"
+        ) from exc
 
 
 def _check_zip_sizes(name, members, max_uncompressed_bytes, max_ratio):
@@ -235,8 +240,8 @@ def workbook_errors(path, doing="reading"):
         yield
     except InputFileError:
         raise
-    except (*_xml_errors(), zipfile.BadZipFile, KeyError, ValueError, TypeError, IndexError,
-            AttributeError, EOFError, OSError) as exc:
+    except (*_xml_errors(), zipfile.BadZipFile, zlib.error, KeyError, ValueError, TypeError,
+            IndexError, AttributeError, EOFError, OSError) as exc:
         xml_exc = _xml_cause(exc)
         if xml_exc is not None:
             raise InputFileError(
