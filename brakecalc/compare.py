@@ -51,7 +51,7 @@ from brakecalc.static import BAR, G, StaticModel, piston_area
 __all__ = [
     "MODELS", "ALIGN_ON", "STATIC_MODE_OF_CONFIG", "FEATURES", "SAMPLE_RIG_DATA",
     "ComparisonResult", "compare", "split_branches", "classify_regions", "predict_static",
-    "predict_dynamic", "dynamic_available", "align", "error_metrics", "extract_features",
+    "predict_dynamic", "dynamic_available", "simulate_drive", "align", "error_metrics", "extract_features",
     "remap_channels", "write_report", "report_workbook", "report_bytes", "sample_rig_frame",
     "write_sample_rig_data",
 ]
@@ -307,6 +307,47 @@ def predict_dynamic(data: pd.DataFrame, params: BrakeSystem, config: str = "full
             out[name] = np.interp(t - t[0], t_sim - t_sim[0], frame[name].to_numpy(float),
                                   right=np.nan)
     return pd.DataFrame(out)
+
+
+def simulate_drive(params: BrakeSystem, drive, config: str = "full", model: str = "dynamic",
+                   rate_hz: float = 200.0) -> pd.DataFrame:
+    """Run a drive profile (:mod:`brakecalc.dynamic.inputs`) through one model.
+
+    Parameters
+    ----------
+    params : BrakeSystem
+        Parameter set
+    drive : Drive
+        Pedal force or travel against time
+    config : str
+        Configuration (the static model maps it with :data:`STATIC_MODE_OF_CONFIG`)
+    model : str
+        ``dynamic`` or ``static`` (quasi-static: the static model at every sample, no
+        hysteresis)
+    rate_hz : float
+        Sample rate of the result [Hz]
+
+    Returns
+    -------
+    DataFrame
+        Canonical channels against ``time_s``.
+    """
+    if model == "dynamic":
+        from brakecalc.dynamic import simulate
+
+        frame = simulate(params, config, drive, rate_hz=rate_hz).to_frame()
+        return frame[[c for c in CHANNELS if c in frame.columns]]
+    if model != "static":
+        raise ParameterError(f"unknown model {model!r}; allowed: static, dynamic")
+    mode = _static_mode(config)
+    if mode is None:
+        raise ParameterError(f"the static model cannot represent configuration {config!r}; "
+                             "use the dynamic model")
+    t = np.arange(int(math.floor(drive.duration * rate_hz + 1e-9)) + 1) / rate_hz
+    value = drive.at(t)
+    channel = "pedal_force_N" if drive.kind == "force" else "pedal_travel_mm"
+    frame = pd.DataFrame({"time_s": t, channel: value if drive.kind == "force" else value * 1e3})
+    return predict_static(frame, params, mode, channel)
 
 
 # ----------------------------------------------------------------------------- alignment

@@ -1,0 +1,115 @@
+"""Simulate: a pedal apply over time, its hysteresis loops, and two parameter sets side by side."""
+
+import streamlit as st
+
+from brakecalc import plots
+from brakecalc.compare import dynamic_available, extract_features, simulate_drive
+from brakecalc.dynamic.configs import CONFIGS
+from brakecalc.dynamic.inputs import force_ramp, travel_ramp
+from brakecalc.errors import BrakecalcError
+from brakecalc.params import BrakeSystem, default, field_specs
+
+PROFILES = {"Force ramp (foot or dead weights)": "force",
+            "Travel ramp (brake robot)": "travel"}
+
+
+@st.cache_data(show_spinner=False, max_entries=32)
+def run(params_json: str, config: str, model: str, kind: str, peak: float, rate: float,
+        hold: float):
+    params = BrakeSystem.model_validate_json(params_json)
+    drive = (force_ramp(peak, rate, hold) if kind == "force" else travel_ramp(peak, rate, hold))
+    return simulate_drive(params, drive, config, model)
+
+
+st.session_state.setdefault("params", default())
+params: BrakeSystem = st.session_state["params"]
+
+st.title("Simulate")
+st.caption(f"Parameter set: **{params.name}** (edit it on the Design page)")
+
+models = ["dynamic", "static"] if dynamic_available() else ["static"]
+with st.form("simulate_setup"):
+    left, middle, right = st.columns(3)
+    with left:
+        config = st.selectbox("Configuration", list(CONFIGS), index=list(CONFIGS).index("full"),
+                              format_func=lambda n: f"{n}: {CONFIGS[n].description}")
+        model = st.radio("Model", models, horizontal=True,
+                         help="dynamic: the time-domain model with friction, damping and valve "
+                              "hysteresis; static: the closed-form model at every instant "
+                              "(no hysteresis)")
+    with middle:
+        profile = st.radio("Input profile", list(PROFILES))
+        kind = PROFILES[profile]
+    with right:
+        if kind == "force":
+            peak = st.number_input("Peak pedal force [N]", value=300.0, min_value=1.0)
+            rate = st.number_input("Apply rate [N/s]", value=200.0, min_value=1.0)
+        else:
+            peak = st.number_input("Peak pedal travel [mm]", value=60.0, min_value=0.5)
+            rate = st.number_input("Pedal speed [mm/s]", value=50.0, min_value=0.5)
+        hold = st.number_input("Hold at the peak [s]", value=1.0, min_value=0.0)
+    st.form_submit_button("Simulate")
+
+with st.spinner("Simulating…"):
+    try:
+        frame = run(params.model_dump_json(), config, model, kind, peak, rate, hold)
+    except BrakecalcError as exc:
+        st.error(str(exc))
+        st.stop()
+
+tab_time, tab_loops = st.tabs(["Time series", "Hysteresis loops"])
+with tab_time:
+    channels = st.multiselect(
+        "Channels", [c for c in frame.columns if c != "time_s"],
+        default=["pedal_force_N", "pedal_travel_mm", "pressure_primary_bar", "deceleration_mps2"])
+    if channels:
+        st.plotly_chart(plots.time_series(frame, channels), width="stretch")
+with tab_loops:
+    left, right = st.columns(2)
+    left.plotly_chart(plots.pedal_force_vs_travel(frame), width="stretch")
+    right.plotly_chart(plots.pressure_vs_pedal_travel(frame), width="stretch")
+
+st.subheader("Compare two parameter sets")
+st.caption("The current set against a copy with one parameter changed, same input profile.")
+specs = {p: s for p, s in field_specs().items() if s.kind in ("float", "int")}
+left, right = st.columns(2)
+path = left.selectbox("Parameter to change", list(specs), index=list(specs).index(
+    "booster.boost_ratio"), format_func=lambda p: f"{p} [{specs[p].unit}]")
+spec = specs[path]
+value = right.number_input(f"New value [{spec.unit}]", value=float(params.get(path)) * 0.8,
+                           format="%g", help=f"{spec.description}. Allowed: {spec.allowed}",
+                           key=f"changed_value_{path}")
+try:
+    changed = params.with_values({path: int(value) if spec.kind == "int" else value})
+except BrakecalcError as exc:
+    st.error(str(exc))
+    st.stop()
+
+with st.spinner("Simulating the changed set…"):
+    try:
+        frame_b = run(changed.model_dump_json(), config, model, kind, peak, rate, hold)
+    except BrakecalcError as exc:
+        st.error(str(exc))
+        st.stop()
+
+label_a = f"current ({path} = {params.get(path):g})"
+label_b = f"changed ({path} = {value:g})"
+both = {label_a: frame, label_b: frame_b}
+left, right = st.columns(2)
+left.plotly_chart(plots.pressure_vs_pedal_force(both), width="stretch")
+right.plotly_chart(plots.pedal_force_vs_travel(both), width="stretch")
+
+feature_rows = {label: extract_features(f, "pedal_travel_mm" if kind == "travel" else
+                                        "pedal_force_N", p)
+                for (label, f), p in zip(both.items(), (params, changed))}
+col_a, col_b = st.columns(2)
+for col, (label, feats), f in zip((col_a, col_b), feature_rows.items(), both.values()):
+    with col:
+        st.markdown(f"**{label}**")
+        st.metric("Peak pressure [bar]", f"{f['pressure_primary_bar'].max():.1f}")
+        st.metric("Peak pedal travel [mm]", f"{f['pedal_travel_mm'].max():.1f}")
+        travel50 = feats["travel_at_50_bar_mm"]
+        st.metric("Pedal travel at 50 bar [mm]", "not reached" if travel50 is None
+                  else f"{travel50:.1f}")
+        loop = feats["hysteresis_force_travel_J"]
+        st.metric("Force-travel loop area [J]", "—" if loop is None else f"{loop:.2f}")
