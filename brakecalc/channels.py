@@ -16,7 +16,7 @@ from brakecalc.units import parse_unit
 
 __all__ = [
     "Channel", "CHANNELS", "GLOSSARY", "EXAMPLE_HEADERS", "HEADER_ALIASES", "match_header",
-    "split_header_unit", "accepted_headers_text",
+    "split_header_unit", "UNIT_SUFFIX_FORMS", "accepted_headers_text",
 ]
 
 
@@ -77,7 +77,7 @@ HEADER_ALIASES: tuple[tuple[str, str], ...] = (
     (r"push ?rod force|input (rod )?force|booster input force|f ?(pushrod|input|in)",
      "pushrod_force_N"),
     (r"p ?1|p ?pri(mary)?|(pressure|press) (1|pri|primary)|pri(mary)? (line )?pressure"
-     r"|(mc|tmc|master cylinder|line|brake|hydraulic|system) pressure|pressure|press|p"
+     r"|(mc|tmc|master cylinder|line|brake|hydraulic|system) pressure|pressure|press|p|druck"
      r"|pressure (line|mc|tmc)", "pressure_primary_bar"),
     (r"p ?2|p ?sec(ondary)?|(pressure|press) (2|sec|secondary)|sec(ondary)? (line )?pressure",
      "pressure_secondary_bar"),
@@ -92,6 +92,15 @@ HEADER_ALIASES: tuple[tuple[str, str], ...] = (
 _COMPILED = tuple((re.compile(rf"(?:{pattern})"), channel) for pattern, channel in HEADER_ALIASES)
 _BRACKETED_UNIT = re.compile(r"^(?P<name>.*?)\s*[\(\[\{](?P<unit>[^\)\]\}]*)[\)\]\}]\s*$")
 _SEPARATORS = re.compile(r"[\s_\-.:]+")
+
+# Unbracketed ways of writing the unit after the name, tried in order; they count only when
+# the name is a channel and the unit one of that channel's units ("Travel in" is inches).
+UNIT_SUFFIX_FORMS: tuple[str, ...] = (
+    r"(?P<name>[^/]+?)\s*/\s*(?P<unit>.+)",       # "p/bar", "F / N" (DIN 461 style)
+    r"(?P<name>.+?)\s+in\s+(?P<unit>\S+)",        # "Pressure in bar"
+    r"(?P<name>.+?)[\s_\-]+(?P<unit>[^\s_\-]+)",  # "Pedal travel mm", "time_ms"
+)
+_SUFFIX_FORMS = tuple(re.compile(form) for form in UNIT_SUFFIX_FORMS)
 
 
 def _normalise(name):
@@ -141,8 +150,9 @@ def _is_unit_of(word, channel):
 def match_header(text):
     """Canonical channel and unit that a column header stands for.
 
-    The unit is read from (...) or [...] at the end ("Pedal force [lbf]"), else from a
-    trailing word ("Pedal travel mm", "pressure_primary_psi"); a canonical channel name
+    The unit is read from (...) or [...] at the end ("Pedal force [lbf]"), else from one of
+    :data:`UNIT_SUFFIX_FORMS` ("p/bar", "Pressure in bar", "Pedal travel mm",
+    "pressure_primary_psi"); a canonical channel name
     carries its own unit ("pedal_force_N" is in N). A lone line pressure ("Pressure (bar)",
     "Line pressure") is the primary circuit's.
 
@@ -166,6 +176,8 @@ def match_header(text):
     (('deceleration_mps2', 'g'), ('pressure_secondary_bar', None), ('time_s', 's'))
     >>> match_header("pedal_travel_mm"), match_header("Pedal travel in")
     (('pedal_travel_mm', 'mm'), ('pedal_travel_mm', 'in'))
+    >>> match_header("p/bar"), match_header("Pressure in psi")
+    (('pressure_primary_bar', 'bar'), ('pressure_primary_bar', 'psi'))
     >>> match_header("Ambient temperature (°C)")
     (None, '°C')
     """
@@ -178,13 +190,12 @@ def match_header(text):
     channel = _match_name(name)
     if channel is not None or unit is not None:
         return channel, unit
-    # a trailing unit word: "Pedal travel mm", "time_ms", "Decel g"
-    words = _SEPARATORS.split(name)
-    if len(words) >= 2:
-        head, last = " ".join(words[:-1]), words[-1]
-        channel = _match_name(head)
-        if channel is not None and _is_unit_of(last, channel):
-            return channel, last
+    for form in _SUFFIX_FORMS:
+        match = form.fullmatch(name)
+        if match:
+            channel = _match_name(match.group("name"))
+            if channel is not None and _is_unit_of(match.group("unit"), channel):
+                return channel, match.group("unit").strip()
     return None, None
 
 

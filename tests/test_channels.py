@@ -31,6 +31,12 @@ from brakecalc.units import parse_unit
         ("time_ms", "time_s", "ms"),
         ("Secondary pressure [MPa]", "pressure_secondary_bar", "MPa"),
         ("Pressure [furlong]", "pressure_primary_bar", "furlong"),  # unit checked by the reader
+        ("p/bar", "pressure_primary_bar", "bar"),
+        ("t / ms", "time_s", "ms"),
+        ("Druck in bar", "pressure_primary_bar", "bar"),
+        ("Pressure in psi", "pressure_primary_bar", "psi"),
+        ("Pedal-travel-mm", "pedal_travel_mm", "mm"),
+        ("P1 / furlong", None, None),  # unbracketed: a unit only if it is one
         ("Comment", None, None),
         ("Fluid temperature (°C)", None, "°C"),
         ("Pedal force comment", None, None),
