@@ -5,13 +5,13 @@ Each page is a script in app_pages/; every calculation lives in the brakecalc pa
 
 import streamlit as st
 
-st.set_page_config(page_title="brakecalc", page_icon="🛑", layout="wide")
+st.set_page_config(page_title="brakecalc", page_icon=":material/speed:", layout="wide")
 
 pages = st.navigation([
-    st.Page("app_pages/design.py", title="Design", icon="📐", default=True),
-    st.Page("app_pages/simulate.py", title="Simulate", icon="⏱️"),
-    st.Page("app_pages/compare.py", title="Compare", icon="📈"),
-    st.Page("app_pages/diagnose.py", title="Diagnose", icon="🩺"),
+    st.Page("app_pages/design.py", title="Design", icon=":material/architecture:", default=True),
+    st.Page("app_pages/simulate.py", title="Simulate", icon=":material/timeline:"),
+    st.Page("app_pages/compare.py", title="Compare", icon=":material/compare_arrows:"),
+    st.Page("app_pages/diagnose.py", title="Diagnose", icon=":material/troubleshoot:"),
 ])
 st.sidebar.caption("brakecalc: hydraulic brake sizing and pedal feel. "
                    "The parameter set of the Design page is used on every page.")

@@ -1,0 +1,160 @@
+"""Tests of brakecalc.compare: metrics against hand-made cases, features, report, CLI."""
+
+import json
+
+import numpy as np
+import openpyxl
+import pandas as pd
+import pytest
+
+from brakecalc.cli import main
+from brakecalc.compare import (SAMPLE_RIG_DATA, align, classify_regions, compare, error_metrics,
+                               extract_features, predict_static, remap_channels, split_branches,
+                               write_report)
+from brakecalc.effects import REGIONS
+from brakecalc.errors import InputFileError, ParameterError
+from brakecalc.fileio.rigdata import RigData, read_rig_data
+from brakecalc.fileio.rigtemplate import write_rig_data
+from brakecalc.params import default
+
+
+def ramp_record(n=301, peak=250.0):
+    """Force ramp up, hold, down: 0 → peak → 0 N, 1 kHz."""
+    up = np.linspace(0.0, peak, n)
+    force = np.r_[up, np.full(20, peak), up[::-1]]
+    return pd.DataFrame({"time_s": np.arange(force.size) * 1e-3, "pedal_force_N": force})
+
+
+def static_as_measured(offset_bar=0.0):
+    """A 'measurement' that is the static model itself, its pressure shifted by an offset."""
+    frame = ramp_record()
+    pred = predict_static(frame, default())
+    data = pred[["time_s", "pedal_force_N", "pedal_travel_mm", "pressure_primary_bar",
+                 "deceleration_mps2"]].copy()
+    data["pressure_primary_bar"] += offset_bar
+    return RigData(data=data, meta={"file": "hand-made", "sheet": None})
+
+
+def test_error_metrics_by_hand():
+    # errors 3, -4: rmse = sqrt((9 + 16) / 2) = 3.5355, largest 4, bias -0.5
+    m = error_metrics([3.0, -4.0, np.nan], "bar")
+    assert m["rmse"] == pytest.approx(np.sqrt(12.5))
+    assert m["max_error"] == 4.0 and m["bias"] == -0.5 and m["n"] == 2 and m["unit"] == "bar"
+    assert error_metrics([], "bar")["rmse"] is None
+
+
+def test_known_offset_gives_rmse_and_max_of_the_offset():
+    result = compare(static_as_measured(offset_bar=-2.0), default(), model="static")
+    pressure = result.metrics["static"]["pressure_primary_bar"]
+    for region in ("overall", *REGIONS):
+        assert pressure[region]["n"] > 0, region
+        assert pressure[region]["rmse"] == pytest.approx(2.0, abs=1e-9), region
+        assert pressure[region]["max_error"] == pytest.approx(2.0, abs=1e-9), region
+        assert pressure[region]["bias"] == pytest.approx(2.0, abs=1e-9)  # predicted above
+    # the other channels were not shifted
+    assert result.metrics["static"]["pedal_travel_mm"]["overall"]["rmse"] == pytest.approx(0.0)
+
+
+def test_identical_data_gives_zero_error_and_equal_features():
+    result = compare(static_as_measured(), default(), model="static")
+    frame = result.metrics_frame()
+    assert (frame["rmse"].fillna(0) == 0).all() and (frame["max_error"].fillna(0) == 0).all()
+    assert set(frame["channel"]) == {"pedal_travel_mm", "pressure_primary_bar",
+                                     "deceleration_mps2"}  # not the driving force itself
+    meas, stat = result.features["measured"], result.features["static"]
+    for key, value in meas.items():
+        assert value == pytest.approx(stat[key]), key
+    assert result.driven_by == {"static": "pedal_force_N"}
+
+
+@pytest.mark.parametrize("on", ["pedal_force_N", "pedal_travel_mm"])
+def test_alignment_on_force_or_travel_keeps_the_offset(on):
+    result = compare(static_as_measured(offset_bar=-2.0), default(), model="static", align_on=on)
+    p = result.metrics["static"]["pressure_primary_bar"]
+    if on == "pedal_force_N":
+        # the curves are identical in force, so the error is the offset everywhere
+        assert p["overall"]["rmse"] == pytest.approx(2.0, abs=1e-6)
+    assert p["overall"]["n"] > 100
+    assert set(result.aligned["branch"]) == {"apply", "release"}
+    assert on in result.aligned.columns
+
+
+def test_branches_and_regions():
+    labels = split_branches([0, 1, 2, 3, 3, 2, 0])
+    assert labels.tolist() == ["apply"] * 3 + ["hold"] * 2 + ["release"] * 2
+    branch = np.array(["apply"] * 6 + ["hold", "release"], dtype=object)
+    band, window = classify_regions(branch, [0, 0, 15, 30, 45, 60, 60, 20], jump_in_bar=15)
+    assert band.tolist() == ["below_10_bar", "below_10_bar", "10_40_bar", "10_40_bar",
+                             "above_40_bar", "above_40_bar", "hold", "release"]
+    # starts one sample before the pressure leaves zero, ends at 15 + 5 bar
+    assert window.tolist() == [False, True, True, True, False, False, False, False]
+
+
+def test_features_of_the_default_static_curve():
+    frame = predict_static(ramp_record(n=2001, peak=300.0), default())
+    f = extract_features(frame, "pedal_force_N", default())
+    s = default()
+    # threshold: 70 N pushrod / pedal ratio 2.602 = 26.9 N; jump-in 15 bar; boost ratio 6
+    assert f["threshold_force_N"] == pytest.approx(70.0 / s.pedal.effective_ratio, abs=0.2)
+    assert f["jump_in_pressure_bar"] == pytest.approx(15.0, abs=0.01)
+    assert f["boost_ratio"] == pytest.approx(6.0, rel=1e-3)
+    assert f["knee_pressure_bar"] == pytest.approx(118, abs=3)  # calc summary: 118.0 bar
+    assert f["hysteresis_pressure_travel_bar_mm"] == pytest.approx(0.0, abs=1e-6)  # no memory
+    assert f["pedal_force_at_0_3g_N"] is not None and f["pedal_force_at_0_5g_N"] is not None
+
+
+def test_static_driven_by_travel_inverts_the_travel_curve():
+    forward = predict_static(ramp_record(), default())
+    travel_only = forward[["time_s", "pedal_travel_mm"]]
+    back = predict_static(travel_only, default(), driven_by="pedal_travel_mm")
+    applied = forward["pressure_primary_bar"] > 16  # above the jump-in, travel is one-to-one
+    np.testing.assert_allclose(back["pressure_primary_bar"][applied],
+                               forward["pressure_primary_bar"][applied], rtol=1e-3, atol=0.05)
+
+
+def test_to_dict_and_report(tmp_path):
+    rig = read_rig_data(SAMPLE_RIG_DATA)
+    result = compare(rig, default(), model="static")
+    doc = json.loads(json.dumps(result.to_dict()))
+    overall = doc["metrics"]["static"]["pressure_primary_bar"]["overall"]
+    assert set(overall) >= {"rmse", "max_error", "unit", "n"} and overall["unit"] == "bar"
+    assert doc["provenance"]["sheet"] == "data" and doc["driven_by"] == {"static": "pedal_force_N"}
+    assert "SIMULATED" in doc["provenance"]["metadata"]["notes"]
+    out = write_report(result, tmp_path / "report.xlsx")
+    wb = openpyxl.load_workbook(out)
+    assert {"summary", "charts", "metrics", "features", "aligned", "parameters"} <= set(wb.sheetnames)
+    assert len(wb["charts"]._charts) >= 3
+    with pytest.raises(InputFileError, match="input file"):
+        write_report(result, SAMPLE_RIG_DATA)
+
+
+def test_remap_channels():
+    rig = RigData(data=pd.DataFrame({"time_s": [0.0, 1.0], "pedal_force_N": [0.0, 10.0],
+                                     "pressure_primary_bar": [0.0, 5.0]}),
+                  meta={"columns": {"t": "time_s", "F": "pedal_force_N", "P": "pressure_primary_bar"}})
+    moved = remap_channels(rig, {"P": "pressure_front_bar"})
+    assert list(moved.data.columns) == ["time_s", "pedal_force_N", "pressure_front_bar"]
+    assert moved.meta["mapping_overrides"] == {"P": "pressure_front_bar"}
+    with pytest.raises(ParameterError, match="kind|force"):
+        remap_channels(rig, {"F": "pedal_travel_mm"})
+
+
+def test_cli_compare(tmp_path, capsys):
+    out = tmp_path / "r.xlsx"
+    assert main(["compare", "--data", str(SAMPLE_RIG_DATA), "--model", "static", "--json",
+                 "--out", str(out)]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["metrics"]["static"]["pressure_primary_bar"]["overall"]["rmse"] > 0
+    assert out.exists()
+    assert main(["compare", "--data", str(tmp_path / "missing.xlsx")]) == 2
+    assert "does not exist" in capsys.readouterr().err
+    assert main(["compare", "--data", str(SAMPLE_RIG_DATA), "--config", "mc_only",
+                 "--model", "static"]) == 2
+    assert main(["compare", "--data", str(SAMPLE_RIG_DATA), "--out",
+                 str(SAMPLE_RIG_DATA)]) == 2
+
+
+def test_sample_data_round_trips_through_the_template_writer(tmp_path):
+    rig = read_rig_data(SAMPLE_RIG_DATA)
+    copy = write_rig_data(rig.data, tmp_path / "copy.csv", meta=rig.meta["metadata"])
+    pd.testing.assert_frame_equal(read_rig_data(copy).data, rig.data)
