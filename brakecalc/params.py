@@ -45,12 +45,14 @@ SI_FACTOR: dict[str, float] = {
     "mm³/(bar·m)": 1e-9 / 1e5,
     "µm/bar": 1e-6 / 1e5,
     "s": 1.0,
+    "bar·s/cm³": 1e5 / 1e-6,
 }
 # The SI unit each engineering unit converts to (for documentation and the pint cross-check).
 SI_UNIT: dict[str, str] = {
     "-": "-", "N": "N", "N/m": "N/m", "N·s/m": "N·s/m", "kg": "kg", "m": "m", "mm": "m",
     "bar": "Pa", "GPa": "Pa", "cm³": "m³", "mm³": "m³", "mm³/bar": "m³/Pa",
     "mm³/(bar·m)": "m³/(Pa·m)", "µm/bar": "m/Pa", "s": "s",
+    "bar·s/cm³": "Pa·s/m³",
 }
 
 THESIS = "Ho 2009 thesis"
@@ -97,12 +99,19 @@ class Pedal(Group):
                            f"{THESIS}, section 3.3.1")
     lever_pushrod: float = P(119.7, "mm", 10, 300, "Lever length, pivot to pushrod (d_in)",
                              f"{THESIS}, section 3.3.1")
-    return_spring_rate: float = P(1500.0, "N/m", 0, 50000, "Pedal return spring rate, at the pad",
-                                  f"{THESIS}, Table 5.2")
+    return_spring_rate: float = P(222.0, "N/m", 0, 50000, "Pedal return spring rate, at the pad",
+                                  f"{THESIS}, Table 5.2's 1500 N/m read as at the pushrod (the "
+                                  "AMESim lever output), i.e. 1500/2.6² at the pad; 1500 N/m at "
+                                  "the pad would take ≈ 97 N of the ≈ 150 N that gives 70 bar on "
+                                  "the rig (Fig 6.4) and cannot be what was measured")
     return_spring_preload: float = P(0.0, "N", 0, 200, "Pedal return spring preload, at the pad",
                                      "assumed: not given in the thesis")
     mass: float = P(0.5, "kg", 0.01, 5, "Pedal and pushrod mass referred to the pushrod",
                     "assumed: typical pressed-steel pedal")
+    pushrod_stiffness: float = P(1e6, "N/m", 1e4, 1e8,
+                                 "Stiffness of pedal lever, pivot and pushrod, at the pushrod "
+                                 "(dynamic model: links pedal-pad travel and pushrod)",
+                                 "assumed: 0.4 mm at 400 N; the thesis gives no value")
 
     @model_validator(mode="after")
     def _levers_make_a_lever(self) -> "Pedal":
@@ -157,6 +166,24 @@ class Booster(Group):
                                 f"{THESIS}, Table 5.3")
     reaction_disc_stiffness: float = P(2000.0, "N/m", 0, 1e7, "Reaction disc rubber stiffness",
                                        f"{THESIS}, Table 5.3")
+    plunger_stiffness: float = P(17500.0, "N/m", 1000, 1e6,
+                                 "Stiffness between plunger force imbalance and plunger stroke "
+                                 "(valve springs and the rubber under the plunger); the stroke at "
+                                 "lap is threshold_force / plunger_stiffness (dynamic model)",
+                                 f"chosen: 4 mm at lap (≈ 10 mm pedal), {THESIS} Fig 6.2 "
+                                 "(≈ 8 mm to initiate the booster) and the 65 mm at 70 bar of "
+                                 "Fig 6.6 against 52 mm at 58 bar without booster (Fig 4.17)")
+    fill_time_constant: float = P(0.035, "s", 0.001, 1.0,
+                                  "Apply-chamber filling time constant, air valve fully open "
+                                  "(dynamic model)",
+                                  "assumed: ≈ 0.5 l chamber through a ≈ 5 mm² poppet; the thesis "
+                                  "notes the filling is felt at 100 mm/s pedal speed (6.10.1.1)")
+    exhaust_time_constant: float = P(0.035, "s", 0.001, 1.0,
+                                     "Apply-chamber exhaust time constant, vacuum valve fully "
+                                     "open (dynamic model)", "assumed: as the filling")
+    valve_opening_stroke: float = P(0.5, "mm", 0.01, 5.0,
+                                    "Plunger stroke from a valve seat lifting to full flow "
+                                    "(dynamic model)", "assumed")
 
     @model_validator(mode="after")
     def _vacuum_below_atmosphere(self) -> "Booster":
@@ -209,6 +236,10 @@ class MasterCylinder(Group):
                                    f"{THESIS}, Table C1 (FEA): 8.42 mm³ at 1 bar")
     seal_volume_rate: float = P(0.0425, "mm³/bar", 0, 10, "Seal deformation volume rate, per seal",
                                 f"{THESIS}, Table C1: 8.42 mm³ at 1 bar to 10.52 mm³ at 50 bar")
+    secondary_stroke: float = P(18.0, "mm", 2, 40,
+                                "Secondary (floating) piston stroke to the bottom of the bore "
+                                "(reached when the secondary circuit has failed)",
+                                "assumed: half of a 36 mm tandem MC stroke")
 
     @model_validator(mode="after")
     def _coulomb_below_stiction(self) -> "MasterCylinder":
@@ -290,6 +321,14 @@ class Lines(Group):
     hose_expansion: float = P(15.0, "mm³/(bar·m)", 0, 100, "Hose volume expansion coefficient K_BH",
                               f"{CORRECTED}: 1e-13 … 4e-13 m³/(Pa·m); FMVSS 106 low-expansion "
                               "hose ≈ 16 mm³/(bar·m)")
+    front_restriction: float = P(0.0, "bar·s/cm³", 0, 100,
+                                 "Laminar flow resistance of the line to each front caliper "
+                                 "(dynamic model; 0: none)", "assumed: short front lines")
+    rear_restriction: float = P(0.0, "bar·s/cm³", 0, 100,
+                                "Laminar flow resistance of the line to each rear caliper "
+                                "(dynamic model; 0: none)",
+                                f"{THESIS} 6.10.1.1: the rear lags the front at 100 mm/s "
+                                "(15 vs 10 bar at 32 N); see the dynamic tests for the value")
 
     @model_validator(mode="after")
     def _wall_fits(self) -> "Lines":

@@ -1,0 +1,84 @@
+"""Rig and car configurations of the dynamic model, as data.
+
+A configuration says which components of the parameter set are in the hydraulic and mechanical
+chain: the booster (present, assisting or failed), which calipers the two master-cylinder
+circuits feed (the thesis rig closed calipers off with line valves, [1]_ section 4.5), and
+whether a circuit has failed (a leak: that circuit cannot hold pressure).
+
+Calipers are counted per circuit and axle. How the four wheels are distributed over the two
+circuits follows ``lines.split`` of the parameter set: in a diagonal split each circuit feeds one
+front and one rear wheel, in a front/rear split the primary circuit feeds the front axle.
+
+References
+----------
+.. [1] H. P. Ho, "The influence of braking system component design parameters on pedal force
+   and displacement characteristics", PhD thesis, University of Bradford, 2009.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from brakecalc.errors import ParameterError
+
+
+@dataclass(frozen=True)
+class Config:
+    """One configuration: which components are connected."""
+
+    name: str
+    description: str
+    #: wheels connected, per axle: how many front and how many rear calipers take fluid
+    front_wheels: int
+    rear_wheels: int
+    #: "assisting", "failed" (no depression; the mechanics stay) or "absent" (pushrod on the MC)
+    booster: str
+    #: None, or "secondary": the secondary circuit leaks (cannot hold pressure)
+    failed_circuit: str | None
+    #: where the thesis measured it
+    source: str
+    #: a single front and a single rear caliper on different circuits (the rig's "1 front and
+    #: 1 rear"): the front goes on the primary circuit, the rear on the secondary
+    one_per_circuit: bool = False
+
+    def wheel_counts(self, split: str) -> tuple[tuple[int, int], tuple[int, int]]:
+        """Calipers ``((primary_front, primary_rear), (secondary_front, secondary_rear))``."""
+        if self.one_per_circuit:
+            return (self.front_wheels, 0), (0, self.rear_wheels)
+        if split == "front_rear":
+            return (self.front_wheels, 0), (0, self.rear_wheels)
+        # diagonal: wheel i of an axle goes to circuit i (FL+RR primary, FR+RL secondary)
+        prim = (min(self.front_wheels, 1), min(self.rear_wheels, 1))
+        sec = (self.front_wheels - prim[0], self.rear_wheels - prim[1])
+        return prim, sec
+
+
+CONFIGS: dict[str, Config] = {c.name: c for c in (
+    Config("mc_only", "Master cylinder alone, outlets closed, no booster",
+           0, 0, "absent", None, "thesis 4.5.4, Fig 4.17 (≈ 10 mm pedal travel)"),
+    Config("mc_front", "Master cylinder with the two front calipers, no booster",
+           2, 0, "absent", None, "thesis 4.5.4, Fig 4.17"),
+    Config("mc_rear", "Master cylinder with the two rear calipers, no booster",
+           0, 2, "absent", None, "thesis 4.5.4, Fig 4.17"),
+    Config("mc_front_rear", "Master cylinder with one front and one rear caliper, no booster",
+           1, 1, "absent", None, "thesis 4.5.4, Fig 4.17", one_per_circuit=True),
+    Config("no_booster", "Full hydraulic system (four calipers), pushrod directly on the MC",
+           2, 2, "absent", None, "thesis 4.5.4, Figs 4.17, 4.18 (58 bar at 800 N, ≈ 52 mm)"),
+    Config("full", "Full system with the vacuum booster",
+           2, 2, "assisting", None, "thesis 4.5.4, 6.2.3, 6.6.2 (Figs 4.19, 4.20, 6.16)"),
+    Config("booster_failed", "Full system, booster without depression (mechanics remain)",
+           2, 2, "failed", None, "UN R13-H failure of energy assistance"),
+    Config("circuit_failed", "Full system with booster, secondary circuit leaking",
+           2, 2, "assisting", "secondary", "UN R13-H failure of one circuit"),
+)}
+
+
+def get_config(name: str | Config) -> Config:
+    """The configuration of that name (or the Config itself)."""
+    if isinstance(name, Config):
+        return name
+    try:
+        return CONFIGS[name]
+    except KeyError:
+        raise ParameterError(
+            f"unknown configuration {name!r}; available: {', '.join(CONFIGS)}") from None

@@ -1,0 +1,377 @@
+"""The dynamic simulation orchestrator: :func:`simulate`, :func:`quasi_static`, the result.
+
+Numerics (issue 3, a design decision)
+-------------------------------------
+Production formulation: **massless pistons, fixed-step backward Euler, exact stick/slip by
+return mapping**, compiled with numba when it is installed (pure-Python fallback otherwise).
+
+* The moving masses are tiny against the hydraulic stiffness (MC pistons tens of grams, the
+  caliper piston 0.3 kg against 10⁶-10⁷ N/m: natural frequencies of 0.3-3 kHz, far above the
+  ≤ 10 Hz content of a pedal apply). Dropping them removes the stiffest modes without changing
+  anything a pedal-feel record can show; viscous damping then sets the piston speed.
+* With massless pistons a seal is either stuck (its net force within ± stiction) or sliding
+  (net force = ± Coulomb friction, velocity of that sign). Each backward-Euler step solves the
+  algebraic equations for a trial status per piston and switches status until consistent —
+  the return-mapping of plasticity. Breakaway needs the stiction force, sliding continues at
+  the Coulomb force, so the stick/slip hysteresis is exact, with none of the chatter of
+  ``sign(v)`` in an adaptive ODE solver or the lost breakaway of ``tanh`` friction.
+* Backward Euler is L-stable: the stiff fluid (10⁷ N/m), the valve and the line restrictions
+  are integrated at the output step (1 ms) without instability. Its first-order error is a lag
+  of about h/2 on the slow booster and line states; the test against the event-based
+  reference (:mod:`brakecalc.dynamic.reference`) bounds it.
+* The same step with ``h = 0`` is the quasi-static (rate-independent) limit: no damping, no
+  line flow lag, the booster valve exactly at its lap point (with its release dead band) and
+  the seals' stick/slip still exact. :func:`quasi_static` evaluates it at a few hundred drive
+  points, for fits that need thousands of runs.
+
+Every run checks its result: a step that does not converge, a NaN, or a negative absolute
+pressure raises :class:`~brakecalc.errors.SolverError`; none is returned as a result.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+
+from brakecalc import static
+from brakecalc.dynamic import _kernels as K
+from brakecalc.dynamic.configs import Config, get_config
+from brakecalc.dynamic.inputs import Drive
+from brakecalc.dynamic.model import Model, build_model
+from brakecalc.errors import ParameterError, SolverError
+from brakecalc.params import BrakeSystem
+
+BAR = 1e5
+G = static.G
+
+#: canonical channels first, then the internal states with their units in the names
+COLUMNS: tuple[str, ...] = (
+    "time_s", "pedal_force_N", "pedal_travel_mm", "pushrod_force_N", "pressure_primary_bar",
+    "pressure_secondary_bar", "pressure_front_bar", "pressure_rear_bar", "deceleration_mps2",
+    "primary_piston_travel_mm", "secondary_piston_travel_mm", "booster_output_force_N",
+    "booster_assist_pressure_bar", "plunger_stroke_mm", "pressure_primary_front_bar",
+    "pressure_primary_rear_bar", "pressure_secondary_front_bar", "pressure_secondary_rear_bar",
+    "primary_seal_state", "secondary_seal_state",
+)
+
+
+@dataclass
+class SolverInfo:
+    """How a result was computed."""
+
+    method: str
+    wall_time_s: float  # the integration alone, without model building and output
+    n_steps: int
+    n_newton_iterations: int
+    step_s: float
+    compiled: bool
+
+    def to_dict(self) -> dict:
+        return {"method": self.method, "wall_time_s": self.wall_time_s, "n_steps": self.n_steps,
+                "n_newton_iterations": self.n_newton_iterations, "step_s": self.step_s,
+                "compiled": self.compiled}
+
+
+@dataclass
+class DynamicResult:
+    """A simulated pedal apply: channels against time, key figures, solver information."""
+
+    frame: pd.DataFrame
+    solver: SolverInfo
+    config: str
+    effects: tuple[str, ...]
+    drive: Drive
+    notes: list[str] = field(default_factory=list)
+
+    def to_frame(self) -> pd.DataFrame:
+        """The channels (canonical names first), one row per output sample."""
+        return self.frame
+
+    def summary(self) -> dict:
+        """Key figures with their units in the names (see :func:`summarize`)."""
+        return summarize(self.frame)
+
+    def to_dict(self) -> dict:
+        """JSON-ready: configuration, effects, summary, solver block."""
+        return {"config": self.config, "effects": list(self.effects),
+                "drive": self.drive.description, "summary": self.summary(),
+                "solver": self.solver.to_dict(), "notes": self.notes}
+
+
+# ---- running ------------------------------------------------------------------------------
+
+def _targets(drive: Drive, times: np.ndarray) -> tuple[int, np.ndarray]:
+    mode = 0 if drive.kind == "force" else 1
+    return mode, drive.at(times)
+
+
+def _rest_state(model: Model, mode: int) -> np.ndarray:
+    """State at rest (zero drive): pistons against their stops, valves at rest."""
+    s = np.zeros(K.NS)
+    s[K.S_ST1] = s[K.S_ST2] = 0.0
+    s_new = np.empty_like(s)
+    if K.step(model.q, s, s_new, 0.0, mode, 0.0) < 0:
+        raise SolverError(f"the model has no rest state in configuration "
+                          f"{model.config.name!r}: check the spring preloads and stops")
+    s_new[K.S_VALVE] = 0.0
+    return s_new
+
+
+def _integrate(model: Model, drive: Drive, times: np.ndarray, quasi: bool):
+    mode, targets = _targets(drive, times)
+    s0 = _rest_state(model, mode)
+    states = np.zeros((len(times), K.NS))
+    t0 = time.perf_counter()
+    failed = K.run(model.q, s0, times, mode, targets, quasi, states)
+    wall = time.perf_counter() - t0
+    if failed >= 0:
+        raise SolverError(
+            f"the dynamic model did not converge at t = {times[failed]:.4f} s "
+            f"(configuration {model.config.name!r}, drive {drive.description}); try a smaller "
+            f"step (--rate-hz) or check parameters that make the system singular, such as a "
+            f"zero compliance with zero damping")
+    return states, targets, wall
+
+
+def _frame(model: Model, states: np.ndarray, times: np.ndarray, targets, kind: str):
+    q = model.q
+    L_p = q[K.L_P]
+    x_in = states[:, K.S_XIN]
+    F_in = states[:, K.S_FIN]
+    s_pedal = L_p * x_in
+    if kind == "force":
+        F_pedal = targets
+    else:
+        F_pedal = F_in / L_p + q[K.FPS0] + q[K.KPS] * s_pedal
+        # the pedal pad is not pushed before the pushrod touches: no negative foot force
+        F_pedal = np.where(F_in > 0, F_pedal, 0.0)
+    p1, p2 = states[:, K.S_P1], states[:, K.S_P2]
+    pw = states[:, K.S_PW0:K.S_PW0 + 4]
+    # the pressure at a front/rear transducer: the first circuit feeding that axle, else the
+    # line pressure upstream of the closed valve (the MC pressure of the primary circuit)
+    mc_of = (p1, p1, p2, p2)
+    groups = [pw[:, g] if q[K.GRP0 + g * K.GRP_LEN + K.G_ON] > 0 else mc_of[g] for g in range(4)]
+    on = [q[K.GRP0 + g * K.GRP_LEN + K.G_ON] > 0 for g in range(4)]
+    front = groups[0] if on[0] else (groups[2] if on[2] else p1)
+    rear = groups[1] if on[1] else (groups[3] if on[3] else (p2 if not on[0] else p1))
+    decel = _deceleration(model, pw, on)
+    frame = pd.DataFrame({
+        "time_s": times,
+        "pedal_force_N": F_pedal,
+        "pedal_travel_mm": s_pedal * 1e3,
+        "pushrod_force_N": F_in,
+        "pressure_primary_bar": p1 / BAR,
+        "pressure_secondary_bar": p2 / BAR,
+        "pressure_front_bar": front / BAR,
+        "pressure_rear_bar": rear / BAR,
+        "deceleration_mps2": decel,
+        "primary_piston_travel_mm": np.maximum(states[:, K.S_X1], 0.0) * 1e3,
+        "secondary_piston_travel_mm": np.maximum(states[:, K.S_X2], 0.0) * 1e3,
+        "booster_output_force_N": np.maximum(states[:, K.S_FOUT], 0.0),
+        "booster_assist_pressure_bar": states[:, K.S_DP] / BAR,
+        "plunger_stroke_mm": states[:, K.S_XREL] * 1e3,
+        "pressure_primary_front_bar": groups[0] / BAR,
+        "pressure_primary_rear_bar": groups[1] / BAR,
+        "pressure_secondary_front_bar": groups[2] / BAR,
+        "pressure_secondary_rear_bar": groups[3] / BAR,
+        "primary_seal_state": states[:, K.S_ST1].astype(int),
+        "secondary_seal_state": states[:, K.S_ST2].astype(int),
+    }, columns=list(COLUMNS))
+    _check(frame, model)
+    return frame
+
+
+def _deceleration(model: Model, pw: np.ndarray, on) -> np.ndarray:
+    """Deceleration [m/s²] from the wheel pressures: 2 μ (p - p_th) A r / R per caliper."""
+    si = model.si
+    v = si.vehicle
+    W = v.front_axle_load + v.rear_axle_load
+    force = np.zeros(len(pw))
+    for c in range(2):
+        for axle, brake in enumerate((si.front, si.rear)):
+            g = 2 * c + axle
+            n_cal = model.wheels[c][axle]
+            if not on[g] or n_cal == 0:
+                continue
+            T = static.brake_torque(pw[:, g], brake.threshold_pressure,
+                                    static.piston_area(brake.piston_diameter),
+                                    brake.pistons_per_caliper, brake.pad_friction,
+                                    brake.effective_radius)
+            force = force + n_cal * np.asarray(T) / v.tyre_radius
+    return np.asarray(static.deceleration(force, W), dtype=float)
+
+
+def _check(frame: pd.DataFrame, model: Model) -> None:
+    """Refuse non-physical results instead of returning them."""
+    numeric = frame.to_numpy(dtype=float)
+    if not np.all(np.isfinite(numeric)):
+        bad = frame.columns[~np.all(np.isfinite(numeric), axis=0)].tolist()
+        raise SolverError(f"the dynamic model produced non-finite values in {', '.join(bad)} "
+                          f"(configuration {model.config.name!r})")
+    p_atm = model.q[K.P_ATM] / BAR
+    for col in ("pressure_primary_bar", "pressure_secondary_bar", "pressure_front_bar",
+                "pressure_rear_bar"):
+        low = float(frame[col].min())
+        if low < -p_atm:
+            raise SolverError(f"the dynamic model produced a negative absolute pressure in {col} "
+                              f"({low:.3f} bar gauge) in configuration {model.config.name!r}")
+
+
+def _prepare(params: BrakeSystem | Model, config, drive: Drive) -> Model:
+    if not isinstance(drive, Drive):
+        raise ParameterError("drive must be a brakecalc.dynamic.inputs.Drive "
+                             "(use force_ramp, travel_ramp, from_table or from_frame)")
+    if isinstance(params, Model):
+        if config is not None and get_config(config).name != params.config.name:
+            raise ParameterError("a prebuilt Model carries its own configuration")
+        return params
+    return build_model(params, config or "full")
+
+
+def simulate(params: BrakeSystem | Model, config: str | Config | None = "full",
+             drive: Drive | None = None, rate_hz: float = 1000.0,
+             step_s: float | None = None) -> DynamicResult:
+    """Simulate a pedal apply with the dynamic model.
+
+    Parameters
+    ----------
+    params : BrakeSystem or Model
+        Parameter set (effects out of the model take their neutral values), or a Model from
+        :func:`brakecalc.dynamic.model.build_model` to skip the set-up in a fit loop.
+    config : str or Config
+        Configuration name (see :data:`brakecalc.dynamic.configs.CONFIGS`).
+    drive : Drive
+        Pedal force or travel against time (:mod:`brakecalc.dynamic.inputs`).
+    rate_hz : float
+        Output sample rate [Hz]
+    step_s : float, optional
+        Integration step [s]; default the output interval, never longer than 2 ms.
+
+    Returns
+    -------
+    DynamicResult
+
+    Raises
+    ------
+    SolverError
+        The integration failed or gave a non-physical state.
+    """
+    if drive is None:
+        raise ParameterError("simulate needs a drive (e.g. inputs.force_ramp(150.0))")
+    if not (rate_hz > 0 and math.isfinite(rate_hz)) or rate_hz > 100_000:
+        raise ParameterError(f"rate_hz must be between 0 and 100000 Hz, not {rate_hz!r}")
+    model = _prepare(params, config, drive)
+    dt_out = 1.0 / rate_hz
+    h = min(step_s or dt_out, 2e-3, dt_out)
+    n_sub = max(1, int(round(dt_out / h)))
+    h = dt_out / n_sub
+    n_out = int(math.floor(drive.duration * rate_hz + 1e-9)) + 1
+    times = np.arange((n_out - 1) * n_sub + 1) * h
+    states, targets, wall = _integrate(model, drive, times, quasi=False)
+    keep = slice(None, None, n_sub)
+    frame = _frame(model, states[keep], times[keep], targets[keep], drive.kind)
+    info = SolverInfo("implicit_euler_return_mapping", wall, len(times) - 1,
+                      int(states[:, K.S_NIT].sum()), h, K.HAVE_NUMBA)
+    return DynamicResult(frame, info, model.config.name, model.effects, drive)
+
+
+def quasi_static(params: BrakeSystem | Model, config: str | Config | None = "full",
+                 drive: Drive | None = None, n_points: int = 400,
+                 rate_hz: float | None = None) -> DynamicResult:
+    """The massless, rate-independent limit of the model along a drive, much faster.
+
+    No damping, no line flow lag, booster valve at its lap point; seal stick/slip and the
+    booster valve's release dead band are kept (they are rate-independent hysteresis).
+
+    Parameters
+    ----------
+    params, config, drive
+        As :func:`simulate`.
+    n_points : int
+        Points along the drive (its corners are always included) [-]
+    rate_hz : float, optional
+        Resample the result to this rate [Hz] (linear interpolation); default: the points.
+
+    Returns
+    -------
+    DynamicResult
+    """
+    if drive is None:
+        raise ParameterError("quasi_static needs a drive (e.g. inputs.force_ramp(150.0))")
+    model = _prepare(params, config, drive)
+    times = np.union1d(np.linspace(0.0, drive.duration, max(int(n_points), 2)), drive.time)
+    states, targets, wall = _integrate(model, drive, times, quasi=True)
+    frame = _frame(model, states, times, targets, drive.kind)
+    if rate_hz:
+        t_out = np.arange(int(math.floor(drive.duration * rate_hz + 1e-9)) + 1) / rate_hz
+        frame = pd.DataFrame({c: np.interp(t_out, frame["time_s"], frame[c])
+                              for c in frame.columns})
+        for c in ("primary_seal_state", "secondary_seal_state"):
+            frame[c] = np.rint(frame[c]).astype(int)
+    info = SolverInfo("quasi_static_return_mapping", wall, len(times) - 1,
+                      int(states[:, K.S_NIT].sum()), 0.0, K.HAVE_NUMBA)
+    return DynamicResult(frame, info, model.config.name, model.effects, drive)
+
+
+# ---- key figures --------------------------------------------------------------------------
+
+def _apply_branch(frame: pd.DataFrame) -> pd.DataFrame:
+    """Rows up to the peak of the drive (pedal travel, else pressure)."""
+    i = int(np.argmax(frame["pedal_travel_mm"].to_numpy()))
+    return frame.iloc[: i + 1]
+
+
+def _first_crossing(x: np.ndarray, y: np.ndarray, level: float) -> float | None:
+    above = np.nonzero(y >= level)[0]
+    if len(above) == 0:
+        return None
+    i = int(above[0])
+    if i == 0:
+        return float(x[0])
+    return float(np.interp(level, [y[i - 1], y[i]], [x[i - 1], x[i]]))
+
+
+def summarize(frame: pd.DataFrame) -> dict:
+    """Key figures of a simulated (or measured) apply-release record.
+
+    ``threshold_force_N``: pedal force where the primary pressure first exceeds 0.5 bar;
+    ``jump_in_pressure_bar``: the pressure when the force has risen max(5 N, 10 %) past
+    the threshold (the step of a boosted system; small without booster); ``travel_mm_at_10_bar`` / ``_50_bar``: pedal travel
+    on the apply branch; ``hysteresis_area_bar_N``: area enclosed by the pressure-force loop
+    (positive when the release branch lies above the apply branch, as seal friction and the
+    booster valve dead band make it).
+    """
+    t = frame["time_s"].to_numpy()
+    F = frame["pedal_force_N"].to_numpy()
+    s = frame["pedal_travel_mm"].to_numpy()
+    p = frame["pressure_primary_bar"].to_numpy()
+    apply = _apply_branch(frame)
+    Fa, sa, pa = (apply["pedal_force_N"].to_numpy(), apply["pedal_travel_mm"].to_numpy(),
+                  apply["pressure_primary_bar"].to_numpy())
+    F_th = _first_crossing(Fa, pa, 0.5)
+    jump = None
+    if F_th is not None:
+        # the pressure reached by the time the force has risen a little past the threshold:
+        # a boosted system jumps there (jump-in), an unboosted one barely moves
+        F_after = F_th + max(5.0, 0.1 * F_th)
+        k = np.nonzero((Fa >= F_after) & (pa >= 0.5))[0]
+        jump = float(pa[k[0]]) if len(k) else None
+    # loop area in the pressure-force plane (shoelace formula over the closed record)
+    area = 0.5 * float(np.sum(F[:-1] * p[1:] - F[1:] * p[:-1]))
+    return {
+        "peak_pressure_bar": float(p.max()),
+        "peak_pressure_secondary_bar": float(frame["pressure_secondary_bar"].max()),
+        "peak_pedal_force_N": float(F.max()),
+        "peak_pedal_travel_mm": float(s.max()),
+        "peak_deceleration_mps2": float(frame["deceleration_mps2"].max()),
+        "threshold_force_N": F_th,
+        "jump_in_pressure_bar": jump,
+        "travel_mm_at_10_bar": _first_crossing(sa, pa, 10.0),
+        "travel_mm_at_50_bar": _first_crossing(sa, pa, 50.0),
+        "hysteresis_area_bar_N": area,
+        "duration_s": float(t[-1]),
+    }
