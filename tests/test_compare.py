@@ -158,3 +158,9 @@ def test_sample_data_round_trips_through_the_template_writer(tmp_path):
     rig = read_rig_data(SAMPLE_RIG_DATA)
     copy = write_rig_data(rig.data, tmp_path / "copy.csv", meta=rig.meta["metadata"])
     pd.testing.assert_frame_equal(read_rig_data(copy).data, rig.data)
+
+
+def test_app_command_finds_the_app_of_the_checkout():
+    from brakecalc.cli.commands_compare import app_script
+
+    assert app_script().name == "streamlit_app.py" and app_script().is_file()

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -116,12 +117,19 @@ def app(ctx, port):
     if port is not None:
         command += ["--server.port", str(port)]
     command += list(ctx.args)
+    server = subprocess.Popen(command)
+
+    def stop(signum, _frame):  # a terminated `brakecalc app` takes its server with it
+        server.send_signal(signum)
+
+    previous = {sig: signal.signal(sig, stop) for sig in (signal.SIGTERM, signal.SIGINT)}
     try:
-        completed = subprocess.run(command, check=False)
-    except KeyboardInterrupt:  # pragma: no cover - Ctrl-C stops the server
-        return
-    if completed.returncode not in (0, -2, 130):
-        raise click.exceptions.Exit(completed.returncode)
+        returncode = server.wait()
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+    if returncode not in (0, -signal.SIGINT, -signal.SIGTERM, 130):
+        raise click.exceptions.Exit(returncode)
 
 
 COMMANDS = [compare, app]
