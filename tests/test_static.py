@@ -353,6 +353,14 @@ def test_boost_start_and_jump_in(normal):
     assert float(m.pressure(26.0)) == 0.0
     # at 27 N the output jumps to the 15 bar jump-in (6 · 27 · 2.60234 = 421.6 N < 501.9 N)
     assert float(m.pressure(27.0)) / BAR == pytest.approx(15.0)
+    # the jump-in is a line pressure: with η = 0.8 it is still 15 bar at 27 N
+    # (0.8 · 6 · 27 · 2.60234 / 334.587 mm² = 10.08 bar < 15 bar), and 0.8 · 100 N · 2.60234 · 6
+    # / 334.587 mm² = 37.33 bar at 100 N
+    m = StaticModel(default().with_values({"master_cylinder.efficiency": 0.8}))
+    assert float(m.pressure(27.0)) / BAR == pytest.approx(15.0)
+    assert float(m.pressure(100.0)) / BAR == pytest.approx(37.33, abs=0.01)
+    assert static_characteristics(default().with_values(
+        {"master_cylinder.efficiency": 0.8})).summary["jump_in_pressure_bar"] == pytest.approx(15.0)
 
 
 def test_curve_columns_and_ranges():
