@@ -257,6 +257,9 @@ def test_write_then_read_round_trip(tmp_path, truth, suffix):
         # openpyxl writes 16 significant digits
         assert_allclose(rig.data.to_numpy(), data.to_numpy(), rtol=2e-16 * 8, atol=0)
     assert rig.meta["metadata"] == {"operator": "=HYPERLINK(1)", "note": "re-export"}
+    if suffix == ".xlsx":  # the size is declared, so readers need not scan the sheet for it
+        with zipfile.ZipFile(path) as zf:
+            assert b'<dimension ref="A1:F41"' in zf.read("xl/worksheets/sheet1.xml")[:2000]
 
 
 def test_write_rig_data_refuses_its_input_and_bad_frames(tmp_path, truth):

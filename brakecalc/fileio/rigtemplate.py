@@ -164,8 +164,14 @@ def _plain(value):
 def _write_xlsx(frame, metadata, path, refuse):
     import openpyxl
 
+    from openpyxl.utils import get_column_letter
+
     wb = openpyxl.Workbook(write_only=True)
     ws = wb.create_sheet("data")
+    # A write-only sheet has no <dimension>, and without one openpyxl's reader parses the whole
+    # sheet once more just to look for it; declare the size we know (read at the first append).
+    ref = f"A1:{get_column_letter(len(frame.columns))}{len(frame) + 1}"
+    ws.calculate_dimension = lambda: ref
     append_row(ws, list(frame.columns))
     for row in frame.itertuples(index=False, name=None):
         ws.append([None if math.isnan(v) else v for v in row])
