@@ -324,18 +324,20 @@ class Lines(Group):
     front_restriction: float = P(0.0, "bar·s/cm³", 0, 100,
                                  "Laminar flow resistance of the line to each front caliper "
                                  "(dynamic model; 0: none)", "assumed: short front lines")
-    rear_restriction: float = P(0.0, "bar·s/cm³", 0, 100,
+    rear_restriction: float = P(2.0, "bar·s/cm³", 0, 100,
                                 "Laminar flow resistance of the line to each rear caliper "
                                 "(dynamic model; 0: none)",
-                                f"{THESIS} 6.10.1.1: the rear lags the front at 100 mm/s "
-                                "(15 vs 10 bar at 32 N); see the dynamic tests for the value")
+                                f"chosen: {THESIS} 6.10.1.1, the rear lags the front at 100 mm/s "
+                                "pedal speed (15 vs 10 bar); ≈ 15 × a plain 4 m pipe, i.e. "
+                                "including valves in the rear line (tests/dynamic)")
 
     @model_validator(mode="after")
     def _wall_fits(self) -> "Lines":
         if 2 * self.pipe_wall >= self.pipe_outer_diameter:
             raise ValueError(
                 f"lines.pipe_wall = {self.pipe_wall:g} mm leaves no bore in a pipe of "
-                f"lines.pipe_outer_diameter = {self.pipe_outer_diameter:g} mm")
+                f"lines.pipe_outer_diameter = {self.pipe_outer_diameter:g} mm; allowed: less "
+                f"than half the outer diameter, {self.pipe_outer_diameter / 2:g} mm")
         return self
 
 
@@ -462,6 +464,8 @@ class FieldSpec:
             return " or ".join(self.choices)
         unit = "" if self.unit == "-" else f" {self.unit}"
         text = f"{self.ge:g} … {self.le:g}{unit}"
+        if self.kind == "int":
+            text = f"a whole number {text}"
         return text + (" (or empty)" if self.kind == "optional_float" else "")
 
 
