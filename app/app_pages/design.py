@@ -146,7 +146,7 @@ row2[4].metric("System compliance [mm³/bar]", fmt(s["system_compliance_mm3_per_
 
 st.subheader("Checks")
 checks = result.checks.copy()
-checks["result"] = checks["passed"].map({True: "✅ pass", False: "❌ fail"}).fillna("n/a")
+checks["result"] = checks["passed"].map({True: "PASS", False: "FAIL"}).fillna("n/a")
 n_fail = int((checks["passed"] == False).sum())  # noqa: E712 - None means not applicable
 if n_fail:
     st.warning(f"{n_fail} check(s) fail.")
