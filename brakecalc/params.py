@@ -108,10 +108,10 @@ class Pedal(Group):
                                      "assumed: not given in the thesis")
     mass: float = P(0.5, "kg", 0.01, 5, "Pedal and pushrod mass referred to the pushrod",
                     "assumed: typical pressed-steel pedal")
-    pushrod_stiffness: float = P(1e6, "N/m", 1e4, 1e8,
+    pushrod_stiffness: float = P(2e6, "N/m", 1e4, 1e8,
                                  "Stiffness of pedal lever, pivot and pushrod, at the pushrod "
                                  "(dynamic model: links pedal-pad travel and pushrod)",
-                                 "assumed: 0.4 mm at 400 N; the thesis gives no value")
+                                 "assumed: 1 mm at 2 kN; the thesis gives no value")
 
     @model_validator(mode="after")
     def _levers_make_a_lever(self) -> "Pedal":
@@ -128,10 +128,12 @@ class Pedal(Group):
 
 
 class Booster(Group):
-    boost_ratio: float = P(6.0, "-", 1.0, 15.0,
-                           "Boost ratio B = output force / input force below the knee (Eq. 3.15)",
-                           f"{THESIS}, Fig 6.1 (ratios 4 and 6 compared); the rig's 20 bar at 50 N "
-                           "and 70 bar at 150 N pedal force give a slope of about 6")
+    boost_ratio: float = P(6.4, "-", 1.0, 15.0,
+                           "Boost ratio B: slope of output force over input force below the "
+                           "knee (Eq. 3.15)",
+                           f"{THESIS}, sections 4.5.4/6.2.3: the rig's 20 bar at 50 N and 70 bar "
+                           "at 150 N pedal force give 0.5 bar/N, B = 6.4 with the 200 N return-"
+                           "spring preload taken off the output (Fig 6.1 compares 4 and 6)")
     threshold_force: float = P(70.0, "N", 0, 500,
                                "Input (pushrod) force at which the booster starts to assist",
                                f"{THESIS}, section 4.5.4: 25-30 N at the pedal × ratio 2.6")
@@ -166,10 +168,11 @@ class Booster(Group):
                                 f"{THESIS}, Table 5.3")
     reaction_disc_stiffness: float = P(2000.0, "N/m", 0, 1e7, "Reaction disc rubber stiffness",
                                        f"{THESIS}, Table 5.3")
-    plunger_stiffness: float = P(17500.0, "N/m", 1000, 1e6,
-                                 "Stiffness between plunger force imbalance and plunger stroke "
-                                 "(valve springs and the rubber under the plunger); the stroke at "
-                                 "lap is threshold_force / plunger_stiffness (dynamic model)",
+    plunger_stiffness: float = P(16000.0, "N/m", 1000, 1e6,
+                                 "Stiffness of the plunger besides the air-valve spring (vacuum "
+                                 "valve spring, rubber under the plunger), in parallel with it; "
+                                 "the stroke at lap is threshold_force / (air_valve_spring_rate + "
+                                 "plunger_stiffness) (dynamic model)",
                                  f"chosen: 4 mm at lap (≈ 10 mm pedal), {THESIS} Fig 6.2 "
                                  "(≈ 8 mm to initiate the booster) and the 65 mm at 70 bar of "
                                  "Fig 6.6 against 52 mm at 58 bar without booster (Fig 4.17)")
@@ -236,6 +239,10 @@ class MasterCylinder(Group):
                                    f"{THESIS}, Table C1 (FEA): 8.42 mm³ at 1 bar")
     seal_volume_rate: float = P(0.0425, "mm³/bar", 0, 10, "Seal deformation volume rate, per seal",
                                 f"{THESIS}, Table C1: 8.42 mm³ at 1 bar to 10.52 mm³ at 50 bar")
+    primary_stroke: float = P(18.0, "mm", 2, 40,
+                              "Primary piston free travel until it meets the secondary piston "
+                              "(reached when the primary circuit has failed)",
+                              "assumed: half of a 36 mm tandem MC stroke")
     secondary_stroke: float = P(18.0, "mm", 2, 40,
                                 "Secondary (floating) piston stroke to the bottom of the bore "
                                 "(reached when the secondary circuit has failed)",

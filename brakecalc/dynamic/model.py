@@ -333,9 +333,9 @@ def build_model(params: BrakeSystem, config: str | Config = "full") -> Model:
     q = np.zeros(K.NQ)
     A = float(static.piston_area(mc.bore))
     q[K.A_MC] = A
-    # dead stroke: each chamber has its own port / centre valve (the primary piston travels
-    # both lost strokes; static.py counts it once)
-    q[K.S0P] = q[K.S0S] = mc.dead_stroke
+    # dead stroke: the lost stroke of the primary piston (as in static.py), shared by the two
+    # ports / centre valves: each chamber closes after half of it
+    q[K.S0P] = q[K.S0S] = mc.dead_stroke / 2
     q[K.K1], q[K.F1] = mc.primary_spring_rate, mc.primary_spring_preload
     q[K.K2], q[K.F2] = mc.secondary_spring_rate, mc.secondary_spring_preload
     q[K.FS1], q[K.FC1] = mc.primary_stiction, mc.primary_coulomb
@@ -387,7 +387,7 @@ def build_model(params: BrakeSystem, config: str | Config = "full") -> Model:
 
     q[K.L_P] = ped.ratio
     q[K.FPS0], q[K.KPS] = ped.return_spring_preload, ped.return_spring_rate
-    q[K.KPR] = _get(ped, "pushrod_stiffness", 1e6)
+    q[K.KPR] = _get(ped, "pushrod_stiffness", 2e6)
 
     effects = active(params)
     if config.booster != "absent":
@@ -408,7 +408,8 @@ def build_model(params: BrakeSystem, config: str | Config = "full") -> Model:
         q[K.B_DPMAX] = depression if q[K.B_KNEE] else 1e12
         q[K.B_DPREF] = max(b.vacuum, 1e3)
         q[K.B_FR0], q[K.B_KR] = b.return_spring_preload, b.return_spring_rate
-        q[K.B_KPL] = _get(b, "plunger_stiffness", 17500.0)
+        # the air-valve spring and the rest of the plunger's stiffness act in parallel
+        q[K.B_KPL] = b.air_valve_spring_rate + _get(b, "plunger_stiffness", 16000.0)
         q[K.B_SAV] = b.air_valve_clearance
         q[K.B_SVV] = b.vacuum_valve_clearance
         q[K.B_TAUF] = _get(b, "fill_time_constant", 0.035)
