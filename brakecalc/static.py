@@ -144,19 +144,24 @@ def max_assist_force(p_vac, D_diaphragm, area_factor=1.0):
     return np.multiply(p_vac, np.pi / 4 * np.square(D_diaphragm) * area_factor)
 
 
-def booster_output_force(F_in, B, F_threshold=0.0, F_jump=0.0, F_max=np.inf):
-    r"""Booster output (master-cylinder pushrod) force, with threshold, jump-in and knee.
+def booster_output_force(F_in, B, F_threshold=0.0, F_jump=0.0, F_max=np.inf, F_return=0.0):
+    r"""Booster output (master-cylinder pushrod) force, with threshold, jump-in, knee and return spring.
 
     .. math::
         F_{out} = \begin{cases}
             0 & F_{in} < F_{th} \\
-            \min\left(\max(F_{jump}, B F_{in}),\; F_{in} + F_{max}\right) & F_{in} \ge F_{th}
+            \max\left(0,\ \min\left(\max(F_{jump},\, B F_{in} - F_{ret}),\;
+                    F_{in} + F_{max} - F_{ret}\right)\right) & F_{in} \ge F_{th}
         \end{cases}
 
-    Below the threshold the valve and return springs take the input and nothing reaches the
-    master cylinder; at the threshold the output jumps to ``F_jump`` (the jump-in), follows
-    the boost ratio (Eq. 3.15) and, once the assist reaches ``F_max`` (the knee), rises only
-    by the input force.
+    Below the threshold the valve springs take the input and nothing reaches the master
+    cylinder; at the threshold the output jumps to ``F_jump`` (the jump-in), then follows the
+    boost ratio (Eq. 3.15) less the diaphragm return-spring preload ``F_ret``, which the
+    thesis's spreadsheet leaves out ([1]_ section 3.3.2) but which its rig shows: 20 bar at
+    50 N and 70 bar at 150 N pedal force lie on a line of slope B that does not pass through
+    zero. Once the assist reaches ``F_max`` (the knee) the output rises only by the input
+    force. With the booster failed (B = 1, no assist) the input must still compress the
+    return spring.
 
     Parameters
     ----------
@@ -170,6 +175,8 @@ def booster_output_force(F_in, B, F_threshold=0.0, F_jump=0.0, F_max=np.inf):
         Output force reached at the threshold (jump-in) [N]
     F_max : float or array
         Maximum assist force, :func:`max_assist_force` [N]
+    F_return : float or array
+        Diaphragm return-spring preload [N]
 
     Returns
     -------
@@ -180,13 +187,16 @@ def booster_output_force(F_in, B, F_threshold=0.0, F_jump=0.0, F_max=np.inf):
     --------
     >>> booster_output_force([50.0, 100.0, 1000.0], 6.0, 70.0, 500.0, 3300.0).tolist()
     [0.0, 600.0, 4300.0]
+    >>> booster_output_force([100.0, 1000.0], 6.0, 70.0, 500.0, 3300.0, 200.0).tolist()
+    [500.0, 4100.0]
     """
     F_in = np.asarray(F_in, dtype=float)
-    boosted = np.minimum(np.maximum(F_jump, np.multiply(B, F_in)), F_in + F_max)
-    return np.where(F_in < F_threshold, 0.0, boosted)
+    boosted = np.minimum(np.maximum(F_jump, np.multiply(B, F_in) - F_return),
+                         F_in + F_max - F_return)
+    return np.where(F_in < F_threshold, 0.0, np.maximum(boosted, 0.0))
 
 
-def booster_input_force(F_out, B, F_threshold=0.0, F_jump=0.0, F_max=np.inf):
+def booster_input_force(F_out, B, F_threshold=0.0, F_jump=0.0, F_max=np.inf, F_return=0.0):
     """Input force that gives an output force: the inverse of :func:`booster_output_force`.
 
     Output forces up to the jump-in are all reached at the threshold force.
@@ -203,6 +213,8 @@ def booster_input_force(F_out, B, F_threshold=0.0, F_jump=0.0, F_max=np.inf):
         Output force at the threshold (jump-in) [N]
     F_max : float or array
         Maximum assist force [N]
+    F_return : float or array
+        Diaphragm return-spring preload [N]
 
     Returns
     -------
@@ -213,20 +225,22 @@ def booster_input_force(F_out, B, F_threshold=0.0, F_jump=0.0, F_max=np.inf):
     --------
     >>> booster_input_force([300.0, 600.0, 4300.0], 6.0, 70.0, 500.0, 3300.0).tolist()
     [70.0, 100.0, 1000.0]
+    >>> booster_input_force([500.0, 4100.0], 6.0, 70.0, 400.0, 3300.0, 200.0).tolist()
+    [116.66666666666667, 1000.0]
     """
     F_out = np.asarray(F_out, dtype=float)
-    below_knee = np.divide(F_out, B)
-    above_knee = F_out - F_max
+    below_knee = np.divide(F_out + F_return, B)
+    above_knee = F_out + F_return - F_max
     F_in = np.where(np.multiply(B, below_knee) <= below_knee + F_max, below_knee, above_knee)
     F_in = np.where(F_out <= F_jump, F_threshold, np.maximum(F_in, F_threshold))
     return np.where(F_out <= 0.0, 0.0, F_in)
 
 
-def knee_point(F_max, B, A_mc, eta=1.0):
+def knee_point(F_max, B, A_mc, eta=1.0, F_return=0.0):
     r"""Input force and line pressure at the booster knee point.
 
     .. math:: F_{in,knee} = \frac{F_{max}}{B - 1}, \qquad
-              p_{knee} = \eta \frac{B F_{max}}{(B - 1) A_{mc}}
+              p_{knee} = \eta \frac{B F_{in,knee} - F_{ret}}{A_{mc}}
 
     Parameters
     ----------
@@ -238,6 +252,8 @@ def knee_point(F_max, B, A_mc, eta=1.0):
         Master cylinder piston area [m²]
     eta : float or array
         Mechanical efficiency [-]
+    F_return : float or array
+        Diaphragm return-spring preload [N]
 
     Returns
     -------
@@ -252,7 +268,7 @@ def knee_point(F_max, B, A_mc, eta=1.0):
     """
     with np.errstate(divide="ignore"):
         F_knee = np.divide(F_max, np.subtract(B, 1.0))
-    return F_knee, eta * np.multiply(B, F_knee) / A_mc
+    return F_knee, eta * (np.multiply(B, F_knee) - F_return) / A_mc
 
 
 def line_pressure(F_out, A_mc, eta=1.0):
@@ -775,6 +791,7 @@ LOSS_NAMES: dict[str, str] = {
     "calipers": "caliper deformation",
     "pads": "pad compression",
     "fluid": "fluid compression",
+    "failed_chamber": "free stroke of the failed circuit's piston",
 }
 
 
@@ -799,12 +816,14 @@ def working_wheels(split: str, mode: str) -> Wheels:
     return Wheels(0, 2) if mode == "primary_failed" else Wheels(2, 0)
 
 
-def volume_losses(si: SimpleNamespace, p, wheels: Wheels = Wheels(2, 2)) -> dict[str, np.ndarray]:
+def volume_losses(si: SimpleNamespace, p, wheels: Wheels = Wheels(2, 2),
+                  free_stroke: float = 0.0) -> dict[str, np.ndarray]:
     """Every volume loss [m³] of the circuits still working, at line pressure ``p`` [Pa].
 
     ``si`` is :func:`brakecalc.effects.resolve` output, so effects out of the model already
-    carry their neutral values. The dead stroke is given as its equivalent volume
-    (stroke × MC area) so that the entries add up to the MC displacement.
+    carry their neutral values. The dead stroke and, with a circuit failed, the free stroke of
+    its piston [m] are given as their equivalent volumes (stroke × MC area), so that the
+    entries add up to the MC displacement.
     """
     p = np.asarray(p, dtype=float)
     mc, f, r, lines, fluid = si.master_cylinder, si.front, si.rear, si.lines, si.fluid
@@ -833,6 +852,7 @@ def volume_losses(si: SimpleNamespace, p, wheels: Wheels = Wheels(2, 2)) -> dict
         "pads": pad_compression_loss(A_f, n_f, f.pad_compressibility, p)
         + pad_compression_loss(A_r, n_r, r.pad_compressibility, p),
         "fluid": fluid_compression_loss(fluid.volume * share, fluid.bulk_modulus, p),
+        "failed_chamber": zero + free_stroke * A_mc,
     }
 
 
@@ -883,6 +903,11 @@ class StaticModel:
         self.F_th = b.threshold_force if self.boosted else 0.0
         self.F_jump = b.jump_in_pressure * self.A_mc / self.eta if self.boosted else 0.0
         self.F_max = b.max_assist_force if self.boosted else 0.0
+        self.F_return = b.return_spring_preload  # also to be compressed with the booster failed
+        # With a circuit failed its chamber gives no pressure: the piston first travels freely
+        # until it bottoms (secondary) or meets the secondary piston (primary).
+        self.free_stroke = {"primary_failed": mc.primary_stroke,
+                            "secondary_failed": mc.secondary_stroke}.get(mode, 0.0)
         f, r, R = si.front, si.rear, si.vehicle.tyre_radius
         # Axle braking force per pascal above the threshold: working wheels × 2 μ n A r / R.
         self.gain_front = self.wheels.front * float(
@@ -897,7 +922,8 @@ class StaticModel:
     def pressure(self, F_pedal):
         """Line pressure [Pa] at pedal force [N]."""
         F_in = pushrod_force(F_pedal, self.L_p)
-        F_out = booster_output_force(F_in, self.B, self.F_th, self.F_jump, self.F_max)
+        F_out = booster_output_force(F_in, self.B, self.F_th, self.F_jump, self.F_max,
+                                     self.F_return)
         return line_pressure(F_out, self.A_mc, self.eta)
 
     def brake_forces(self, p):
@@ -917,8 +943,12 @@ class StaticModel:
 
     def travel(self, p):
         """Pedal travel [m] at line pressure [Pa] (dead stroke included as a volume)."""
-        V = sum(volume_losses(self.si, p, self.wheels).values())
+        V = sum(self.losses(p).values())
         return pedal_travel(V, self.A_mc, 0.0, self.L_p) * np.where(np.asarray(p) > 0, 1.0, 0.0)
+
+    def losses(self, p) -> dict[str, np.ndarray]:
+        """The volume losses [m³] at line pressure [Pa] in this mode (see volume_losses)."""
+        return volume_losses(self.si, p, self.wheels, self.free_stroke)
 
     # inverse: what it takes to reach a deceleration
     def pressure_for(self, a):
@@ -939,7 +969,8 @@ class StaticModel:
     def pedal_force_for(self, p):
         """Pedal force [N] that gives line pressure [Pa]."""
         F_out = np.asarray(p, dtype=float) * self.A_mc / self.eta
-        F_in = booster_input_force(F_out, self.B, self.F_th, self.F_jump, self.F_max)
+        F_in = booster_input_force(F_out, self.B, self.F_th, self.F_jump, self.F_max,
+                                   self.F_return)
         return F_in / self.L_p
 
     def knee(self) -> dict:
@@ -947,7 +978,7 @@ class StaticModel:
         if not self.boosted or not math.isfinite(self.F_max) or self.B <= 1.0:
             return {"pushrod_force_N": None, "pedal_force_N": None, "pressure_bar": None,
                     "deceleration_mps2": None}
-        F_in, p = knee_point(self.F_max, self.B, self.A_mc, self.eta)
+        F_in, p = knee_point(self.F_max, self.B, self.A_mc, self.eta, self.F_return)
         F_in = max(float(F_in), self.F_th)
         p = float(self.pressure(F_in / self.L_p))
         return {"pushrod_force_N": F_in, "pedal_force_N": F_in / self.L_p,
@@ -1011,7 +1042,7 @@ def static_characteristics(params: BrakeSystem, mode: str = "normal", n_points: 
     travel_09 = float(model.travel(p_09)) * 1e3 if reachable else None
     budget_p = (budget_pressure_bar * BAR if budget_pressure_bar is not None
                 else (p_09 if reachable else float(p.max())))
-    losses = {k: float(v_) for k, v_ in volume_losses(model.si, budget_p, model.wheels).items()}
+    losses = {k: float(v_) for k, v_ in model.losses(budget_p).items()}
     total = sum(losses.values())
     budget = pd.DataFrame([{
         "loss": name, "description": LOSS_NAMES[name],
@@ -1020,7 +1051,7 @@ def static_characteristics(params: BrakeSystem, mode: str = "normal", n_points: 
         "pedal_travel_mm": vol / model.A_mc * model.L_p * 1e3,
         "share_percent": 100 * vol / total if total > 0 else 0.0,
     } for name, vol in losses.items()])
-    compliance = (sum(volume_losses(model.si, budget_p + 1e5, model.wheels).values()) - total) / 1e5
+    compliance = (sum(model.losses(budget_p + 1e5).values()) - total) / 1e5
     summary = {
         "name": params.name,
         "mode": mode,

@@ -279,6 +279,8 @@ def test_volume_losses_thesis_car_by_hand():
         "pads": (2 * 2551.76 + 2 * 1134.115) * 1.8e-3 * 50,
         # 60 000 mm³ · 50e5 / 1.6e9 = 187.5 mm³
         "fluid": 60000 * 50e5 / 1.6e9,
+        # no circuit failed: no free piston stroke
+        "failed_chamber": 0.0,
     }
     assert set(V) == set(expected) == set(LOSS_NAMES)
     for name, value in expected.items():
@@ -293,8 +295,10 @@ def test_volume_losses_thesis_car_by_hand():
 def test_fig_6_1_knee_points_from_3_3_kN(B, p_knee_bar, F_knee_N):
     # F_max = 3289 N (0.7 bar on 0.92 of Ø255 mm). B = 4: 3289/3 = 1096 N, 4·1096/334.587 mm²
     # = 131.1 bar; B = 6: 3289/5 = 658 N, 117.96 bar (Fig 6.1: ≈ 1100 N/130 bar, ≈ 650 N/120 bar)
-    knee = static_characteristics(default().with_values({"booster.boost_ratio": B})).summary[
-        "knee_point"]
+    # Fig 6.1 is the thesis's spreadsheet, which leaves the return spring out (section 3.3.2):
+    # reproduce it under that assumption.
+    spreadsheet = {"booster.boost_ratio": B, "booster.return_spring_preload": 0.0}
+    knee = static_characteristics(default().with_values(spreadsheet)).summary["knee_point"]
     assert knee["pushrod_force_N"] == pytest.approx(F_knee_N, rel=0.10)
     assert knee["pressure_bar"] == pytest.approx(p_knee_bar, rel=0.10)
     # the knee pressure is F_max·B/((B − 1)·A_mc), exactly
@@ -341,9 +345,9 @@ def test_done_when_issue_2(normal):
 
 
 def test_pedal_force_at_0_9_g_by_hand(normal):
-    # 56.374 bar · 334.587 mm² = 1886.2 N on the MC piston; below the knee F_in = 1886.2/6
-    # = 314.37 N; pedal 314.37 / 2.60234 = 120.80 N
-    assert normal.summary["pedal_force_N_at_0_9g"] == pytest.approx(120.80, abs=0.02)
+    # 56.374 bar · 334.587 mm² = 1886.2 N on the MC piston; below the knee
+    # F_in = (1886.2 + 200 N return-spring preload)/6.4 = 325.97 N; pedal 325.97/2.60234 = 125.26 N
+    assert normal.summary["pedal_force_N_at_0_9g"] == pytest.approx(125.26, abs=0.02)
 
 
 def test_boost_start_and_jump_in(normal):
@@ -351,14 +355,14 @@ def test_boost_start_and_jump_in(normal):
     assert normal.summary["boost_start_pedal_force_N"] == pytest.approx(26.90, abs=0.01)
     m = StaticModel(default())
     assert float(m.pressure(26.0)) == 0.0
-    # at 27 N the output jumps to the 15 bar jump-in (6 · 27 · 2.60234 = 421.6 N < 501.9 N)
+    # at 27 N the output jumps to the 15 bar jump-in (6.4 · 27 · 2.60234 − 200 = 249.7 N < 501.9 N)
     assert float(m.pressure(27.0)) / BAR == pytest.approx(15.0)
     # the jump-in is a line pressure: with η = 0.8 it is still 15 bar at 27 N
-    # (0.8 · 6 · 27 · 2.60234 / 334.587 mm² = 10.08 bar < 15 bar), and 0.8 · 100 N · 2.60234 · 6
-    # / 334.587 mm² = 37.33 bar at 100 N
+    # (0.8 · 249.7 N / 334.587 mm² = 5.97 bar < 15 bar), and at 100 N
+    # 0.8 · (6.4 · 260.234 − 200) N / 334.587 mm² = 0.8 · 1465.5 / 334.587 = 35.04 bar
     m = StaticModel(default().with_values({"master_cylinder.efficiency": 0.8}))
     assert float(m.pressure(27.0)) / BAR == pytest.approx(15.0)
-    assert float(m.pressure(100.0)) / BAR == pytest.approx(37.33, abs=0.01)
+    assert float(m.pressure(100.0)) / BAR == pytest.approx(35.04, abs=0.01)
     assert static_characteristics(default().with_values(
         {"master_cylinder.efficiency": 0.8})).summary["jump_in_pressure_bar"] == pytest.approx(15.0)
 
@@ -372,8 +376,9 @@ def test_curve_columns_and_ranges():
     assert len(c) == 11
     assert c["pedal_force_N"].iloc[-1] == 200.0
     assert_allclose(c["pushrod_force_N"], c["pedal_force_N"] * L_P, rtol=1e-5)
-    # 200 N · 2.60234 · 6 / 334.587e-6 = 93.33 bar (below the 118 bar knee)
-    assert c["pressure_bar"].iloc[-1] == pytest.approx(93.33, abs=0.01)
+    # (6.4 · 200 N · 2.60234 − 200) / 334.587e-6 = 3131.0 N / 334.587 mm² = 93.58 bar
+    # (below the 110.5 bar knee)
+    assert c["pressure_bar"].iloc[-1] == pytest.approx(93.58, abs=0.01)
 
 
 def test_unknown_mode_is_refused():
@@ -388,15 +393,17 @@ def test_unknown_mode_is_refused():
 def test_booster_failed_has_no_assist():
     r = static_characteristics(default(), mode="booster_failed")
     m = StaticModel(default(), "booster_failed")
-    # p = L_p·F_app/A_mc: 500 N · 2.60234 = 1301.17 N / 334.587 mm² = 38.89 bar
-    assert float(m.pressure(500.0)) / BAR == pytest.approx(38.89, abs=0.01)
+    # p = (L_p·F_app − F_ret)/A_mc: the input still compresses the 200 N return spring
+    # (500 N · 2.60234 − 200) = 1101.17 N / 334.587 mm² = 32.91 bar
+    assert float(m.pressure(500.0)) / BAR == pytest.approx(32.91, abs=0.01)
     c = r.curve
-    assert_allclose(c["pressure_bar"], c["pushrod_force_N"] / A_MC / BAR, rtol=1e-5)
+    assert_allclose(c["pressure_bar"], np.maximum(c["pushrod_force_N"] - 200.0, 0) / A_MC / BAR,
+                    rtol=1e-5)
     assert r.summary["knee_point"]["pressure_bar"] is None
     assert r.summary["jump_in_pressure_bar"] == 0.0
-    # 0.9 g still needs 56.37 bar, now 56.374e5 · 334.587e-6 / 2.60234 = 724.8 N at the pedal
+    # 0.9 g still needs 56.37 bar, now (56.374e5 · 334.587e-6 + 200) / 2.60234 = 801.7 N
     assert r.summary["pressure_bar_at_0_9g"] == pytest.approx(56.37, abs=0.02)
-    assert r.summary["pedal_force_N_at_0_9g"] == pytest.approx(724.8, abs=0.2)
+    assert r.summary["pedal_force_N_at_0_9g"] == pytest.approx(801.7, abs=0.2)
 
 
 # Adhesion ceilings of the failed modes on μ = 1, h/L = 0.45/2.754 = 0.163399, W = 16 780 N:
@@ -485,14 +492,18 @@ def test_failed_circuit_losses_are_those_of_the_working_circuit():
         assert float(half[name]) == pytest.approx(float(full[name])), name
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "model gap: with one circuit of a tandem MC failed, the failed chamber's piston strokes "
-    "freely (primary piston until it touches the secondary, or secondary to the bore end) "
-    "before the working chamber builds pressure, so the pedal goes further, not less far; "
-    "static.py has no parameter for that free stroke and halves the losses instead"))
 @pytest.mark.parametrize("mode", ["primary_failed", "secondary_failed"])
 def test_failed_circuit_pedal_travel_is_not_shorter(mode):
+    # With one circuit of a tandem MC failed, the failed chamber's piston strokes freely
+    # (primary until it touches the secondary, secondary to the bore end: 18 mm each by
+    # default) before the working chamber builds pressure, so the pedal goes further.
     p = 56e5
+    failed, normal = StaticModel(default(), mode), StaticModel(default())
+    # the free stroke adds L_p · 18 mm = 46.84 mm; the working circuit's losses are about half
+    half_losses = L_P * sum(float(v) for k, v in normal.losses(p).items()
+                            if k not in ("dead_stroke", "master_cylinder", "seal_deformation")) / 2
+    assert float(failed.travel(p)) == pytest.approx(
+        float(normal.travel(p)) + L_P * 18e-3 - half_losses / A_MC, rel=0.02)
     assert float(StaticModel(default(), mode).travel(p)) >= float(StaticModel(default()).travel(p))
 
 
@@ -557,15 +568,16 @@ def test_dynamic_only_effects_leave_the_static_curve_alone(normal, effect):
 
 def test_without_booster_knee_the_assist_never_saturates():
     m = StaticModel(without(default(), "booster_knee"))
-    # 1000 N at the pedal: 6 · 2602.34 N / 334.587 mm² = 466.67 bar, no knee
-    assert float(m.pressure(1000.0)) / BAR == pytest.approx(466.67, abs=0.01)
+    # 1000 N at the pedal: (6.4 · 2602.34 − 200) N / 334.587 mm² = 491.80 bar, no knee
+    assert float(m.pressure(1000.0)) / BAR == pytest.approx(491.80, abs=0.01)
     assert m.knee()["pressure_bar"] is None
 
 
 def test_without_jump_in_the_boost_starts_at_b_times_threshold():
     m = StaticModel(without(default(), "booster_jump_in"))
-    # at 27 N: 6 · 27 · 2.60234 = 421.58 N / 334.587 mm² = 12.60 bar (not the 15 bar jump-in)
-    assert float(m.pressure(27.0)) / BAR == pytest.approx(12.60, abs=0.01)
+    # at 27 N: 6.4 · 27 · 2.60234 − 200 = 249.68 N / 334.587 mm² = 7.46 bar (not the 15 bar
+    # jump-in)
+    assert float(m.pressure(27.0)) / BAR == pytest.approx(7.46, abs=0.01)
 
 
 # ------------------------------------------------------------------------------------------
@@ -589,7 +601,7 @@ def test_pressure_linear_between_jump_in_and_knee(values, u, v):
     m = StaticModel(default().with_values(values))
     # pedal force where B·F_in takes over; one part in 1e12 inside, since (F_th/L_p)·L_p can
     # round one ulp below F_th, where the booster has not started
-    F_start = max(m.F_th, m.F_jump / m.B) / m.L_p * (1 + 1e-12)
+    F_start = max(m.F_th, (m.F_jump + m.F_return) / m.B) / m.L_p * (1 + 1e-12)
     F_knee = m.F_max / (m.B - 1) / m.L_p
     if F_knee <= F_start * 1.001:
         return  # jump-in above the knee: no linear range to test
@@ -667,6 +679,7 @@ def test_volume_budget_sums_to_total(values, p_bar, mode, split):
     m = StaticModel(params, mode)
     travel_mm = float(m.travel(p_bar * BAR)) * 1e3
     # pedal travel = L_p·ΣV/A_mc (zero at zero pressure: nothing has moved)
+    # (the free stroke of a failed circuit's piston is a row of the budget too)
     expected = m.L_p * s["total_volume_cm3"] * 1e-6 / m.A_mc * 1e3 if p_bar > 0 else 0.0
     assert travel_mm == pytest.approx(expected, rel=1e-12, abs=1e-12)
     if p_bar > 0:
@@ -697,7 +710,7 @@ def test_pedal_force_for_inverts_pressure(values, a):
     assert sum(m.brake_forces(p)) * G / m.W == pytest.approx(a, rel=1e-9)
     F = float(m.pedal_force_for(p))
     # the lowest boosted pressure: the output at the threshold, max(F_jump, B·F_th)·η/A_mc
-    p_jump = max(m.F_jump, m.B * m.F_th) * m.eta / m.A_mc
+    p_jump = max(m.F_jump, m.B * m.F_th - m.F_return) * m.eta / m.A_mc
     if p > p_jump * (1 + 1e-9):
         assert float(m.pressure(F)) == pytest.approx(p, rel=1e-9)
     else:  # pressures up to the jump-in are all reached at the threshold force
