@@ -553,3 +553,38 @@ def test_nan_text_is_missing_but_infinity_is_refused(tmp_path):
     path.write_text("time_s,P1\n0,1\n1,inf\n")
     with pytest.raises(InputFileError, match="line 3, column 2 holds the text 'inf'"):
         read_rig_data(path)
+
+
+# --- the user's own column mapping ---------------------------------------------------------
+
+
+def _odd_headers_csv(tmp_path):
+    path = tmp_path / "odd.csv"
+    path.write_text("t (s),Kanal 3 [psi],Pedal force (N),Front pressure (bar)\n"
+                    "0.0,0.0,0,0\n0.1,145.0377,50,9\n0.2,290.0755,100,19\n")
+    return path
+
+
+def test_column_override_takes_up_an_unrecognised_column_with_its_unit(tmp_path):
+    path = _odd_headers_csv(tmp_path)
+    rig = read_rig_data(path, columns={"Kanal 3 [psi]": "pressure_primary_bar"})
+    # 145.0377 psi = 10 bar: the unit in the header still counts
+    np.testing.assert_allclose(rig.data["pressure_primary_bar"], [0.0, 10.0, 20.0], rtol=1e-6)
+    assert rig.meta["columns"]["Kanal 3 [psi]"] == "pressure_primary_bar"
+    assert rig.meta["mapping_overrides"] == {"Kanal 3 [psi]": "pressure_primary_bar"}
+
+
+def test_column_override_can_ignore_and_move_a_column(tmp_path):
+    path = _odd_headers_csv(tmp_path)
+    automatic = read_rig_data(path, columns={"Kanal 3 [psi]": "pressure_rear_bar"})
+    assert "pressure_front_bar" in automatic.data  # "Front pressure (bar)" read automatically
+    rig = read_rig_data(path, columns={"Kanal 3 [psi]": "pressure_rear_bar",
+                                       "Front pressure (bar)": None})
+    assert "pressure_front_bar" not in rig.data
+    np.testing.assert_allclose(rig.data["pressure_rear_bar"], [0.0, 10.0, 20.0], rtol=1e-6)
+
+
+def test_column_override_with_an_unknown_channel_is_refused(tmp_path):
+    path = _odd_headers_csv(tmp_path)
+    with pytest.raises(InputFileError, match="unknown channels"):
+        read_rig_data(path, columns={"Kanal 3 [psi]": "pressure_middle_bar"})

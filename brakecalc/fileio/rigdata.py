@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from brakecalc.channels import CHANNELS, accepted_headers_text, match_header
+from brakecalc.channels import CHANNELS, accepted_headers_text, match_header, split_header_unit
 from brakecalc.errors import InputFileError, UnitError
 from brakecalc.fileio.excel import (
     EXCEL_MAX_ROWS,
@@ -107,7 +107,8 @@ class _Source:
         return repr(self.path.name)
 
 
-def read_rig_data(path, sheet=None, max_file_bytes=50 * MB, max_rows=EXCEL_MAX_ROWS):
+def read_rig_data(path, sheet=None, max_file_bytes=50 * MB, max_rows=EXCEL_MAX_ROWS,
+                  columns=None):
     """Read a rig measurement into canonical channels and units.
 
     Parameters
@@ -120,6 +121,12 @@ def read_rig_data(path, sheet=None, max_file_bytes=50 * MB, max_rows=EXCEL_MAX_R
         Largest file accepted [byte]
     max_rows : int, default 1048576
         Most rows read (the Excel limit) [-]
+    columns : dict, optional
+        The user's own reading of headers: ``{header as in the file: channel or None}``. A
+        header mapped to a channel is read as that channel (its unit still comes from the
+        header, else the channel's canonical unit); one mapped to None is ignored. Headers
+        not named keep the automatic reading. For when the automatic map guessed wrong or
+        did not recognise a column [-]
 
     Returns
     -------
@@ -156,13 +163,16 @@ def read_rig_data(path, sheet=None, max_file_bytes=50 * MB, max_rows=EXCEL_MAX_R
             f"{path.name!r} is {size / MB:.1f} MB, more than the {max_file_bytes / MB:.1f} MB "
             "allowed for rig data; split the record or remove unused columns and sheets"
         )
+    overrides = _check_overrides(columns)
     if suffix == ".xlsx":
-        data, meta = _read_xlsx(path, sheet, max_file_bytes, max_rows)
+        data, meta = _read_xlsx(path, sheet, max_file_bytes, max_rows, overrides)
     else:
         if sheet is not None:
             raise InputFileError(f"{path.name!r} is a text file, it has no sheet {sheet!r}")
-        data, meta = _read_csv(path, max_rows)
+        data, meta = _read_csv(path, max_rows, overrides)
     meta = {"file": str(path), "sha256": _sha256(path), **meta}
+    if overrides:
+        meta["mapping_overrides"] = dict(overrides)
     return RigData(data=data, meta=meta)
 
 
@@ -177,24 +187,42 @@ def _sha256(path):
 # --- header row -----------------------------------------------------------------------------
 
 
-def _header_columns(row):
+def _check_overrides(columns):
+    """The user's header → channel map, checked against the canonical channels."""
+    if not columns:
+        return {}
+    bad = {h: c for h, c in columns.items() if c is not None and c not in CHANNELS}
+    if bad:
+        raise InputFileError(
+            f"column mapping names unknown channels {bad}; allowed: {', '.join(CHANNELS)} "
+            "or None to ignore a column")
+    return {str(h).strip(): c for h, c in columns.items()}
+
+
+def _header_columns(row, overrides=None):
     """Recognised columns of a candidate header row (may be empty)."""
+    overrides = overrides or {}
     columns = []
     for index, value in enumerate(row):
         if isinstance(value, str) and value.strip():
+            text = value.strip()
             channel, unit = match_header(value)
+            if text in overrides:
+                channel = overrides[text]
+                if channel is not None:
+                    _, unit = split_header_unit(text)
             if channel is not None:
-                columns.append(_Column(index, value.strip(), channel, unit))
+                columns.append(_Column(index, text, channel, unit))
     return columns
 
 
-def _find_header(rows):
+def _find_header(rows, overrides=None):
     """Position of the header row in `rows` (a list of the top rows) and its columns.
 
     Returns (None, []) when no row names at least two channels.
     """
     for position, row in enumerate(rows[:HEADER_SEARCH_ROWS]):
-        columns = _header_columns(row)
+        columns = _header_columns(row, overrides)
         if len(columns) >= 2:
             return position, columns
     return None, []
@@ -404,13 +432,13 @@ def _build_frame(rows, columns, header_row, units_row, source, max_rows, decimal
     return data, meta
 
 
-def _read_rows(rows, source, max_rows, decimal_comma=False):
+def _read_rows(rows, source, max_rows, decimal_comma=False, overrides=None):
     """Find the header in a stream of (row number, values) and read the data below it.
 
     Returns (data, meta), or raises the reason the stream holds no rig data.
     """
     top = list(itertools.islice(rows, HEADER_SEARCH_ROWS))
-    position, columns = _find_header([r for _, r in top])
+    position, columns = _find_header([r for _, r in top], overrides)
     if position is None:
         non_empty = [(n, _texts(r)) for n, r in top if _texts(r)]
         seen = f"its first non-empty row {non_empty[0][0]} reads {non_empty[0][1]}" if non_empty else "it is empty"
@@ -495,7 +523,7 @@ def _read_metadata_sheet(wb, path, names):
     return metadata
 
 
-def _read_xlsx(path, sheet, max_file_bytes, max_rows):
+def _read_xlsx(path, sheet, max_file_bytes, max_rows, overrides=None):
     wb = open_workbook_readonly(path, max_file_bytes=max_file_bytes, max_rows=max_rows)
     try:
         names = list(wb.sheetnames)
@@ -504,7 +532,8 @@ def _read_xlsx(path, sheet, max_file_bytes, max_rows):
         for name in candidates:
             source = _Source(path, name)
             try:
-                data, meta = _read_rows(_sheet_rows(wb, path, name), source, max_rows)
+                data, meta = _read_rows(_sheet_rows(wb, path, name), source, max_rows,
+                                        overrides=overrides)
             except _NotRigData as exc:
                 if sheet is not None or len(candidates) == 1:
                     raise InputFileError(str(exc)) from None
@@ -553,22 +582,22 @@ def _csv_rows(path, encoding, delimiter, metadata):
             yield reader.line_num, cells
 
 
-def _sniff_delimiter(path, encoding):
+def _sniff_delimiter(path, encoding, overrides=None):
     """The delimiter that splits a header row into at least two channel names."""
     with open(path, newline="", encoding=encoding) as fh:
         sample = list(itertools.islice(fh, HEADER_SEARCH_ROWS))
     for delimiter in _CSV_DELIMITERS:
         rows = list(csv.reader(sample, delimiter=delimiter))
-        if _find_header(rows)[0] is not None:
+        if _find_header(rows, overrides)[0] is not None:
             return delimiter
     return None
 
 
-def _read_csv(path, max_rows):
+def _read_csv(path, max_rows, overrides=None):
     _check_text_file(path)
     for encoding in ("utf-8-sig", "cp1252", "latin-1"):
         try:
-            delimiter = _sniff_delimiter(path, encoding)
+            delimiter = _sniff_delimiter(path, encoding, overrides)
             source = _Source(path)
             if delimiter is None:
                 # no header with any delimiter: let the comma reader explain what it saw
@@ -576,7 +605,8 @@ def _read_csv(path, max_rows):
             metadata = {}
             rows = _csv_rows(path, encoding, delimiter, metadata)
             try:
-                data, meta = _read_rows(rows, source, max_rows, decimal_comma=delimiter != ",")
+                data, meta = _read_rows(rows, source, max_rows, decimal_comma=delimiter != ",",
+                                        overrides=overrides)
             except _NotRigData as exc:
                 raise InputFileError(str(exc)) from None
         except UnicodeDecodeError:
