@@ -52,7 +52,7 @@ __all__ = [
     "MODELS", "ALIGN_ON", "STATIC_MODE_OF_CONFIG", "FEATURES", "SAMPLE_RIG_DATA",
     "ComparisonResult", "compare", "split_branches", "classify_regions", "predict_static",
     "predict_dynamic", "dynamic_available", "simulate_drive", "align", "error_metrics", "extract_features",
-    "remap_channels", "write_report", "report_workbook", "report_bytes", "sample_rig_frame",
+    "write_report", "report_workbook", "report_bytes", "sample_rig_frame",
     "write_sample_rig_data",
 ]
 
@@ -782,67 +782,6 @@ def compare(rig, params: BrakeSystem, config: str = "full", model: str = "both",
 
 
 # ----------------------------------------------------------------------------- mapping fix
-
-
-def remap_channels(rig, mapping: dict[str, str | None]):
-    """A copy of a record with channels renamed or dropped, e.g. after a user fixed a header.
-
-    Parameters
-    ----------
-    rig : RigData
-        The record as read
-    mapping : dict
-        Source column header → canonical channel, or None to ignore the column. Only columns
-        the reader recognised can be remapped, and only to a channel of the same kind (the
-        values were already converted to the canonical unit of that kind).
-
-    Returns
-    -------
-    RigData
-        With ``meta["columns"]`` updated and ``meta["mapping_overrides"]`` recording the change.
-    """
-    from brakecalc.fileio.rigdata import RigData
-
-    columns = dict(rig.meta.get("columns", {}))
-    rename, drop = {}, []
-    for header, target in mapping.items():
-        if header not in columns:
-            raise ParameterError(f"column {header!r} is not one the reader recognised; "
-                                 f"recognised: {', '.join(map(repr, columns))}")
-        source = columns[header]
-        if target == source:
-            continue
-        if source not in rig.data.columns:
-            continue
-        if target is None:
-            drop.append(source)
-            continue
-        if target not in CHANNELS:
-            raise ParameterError(f"{target!r} is not a channel; allowed: {', '.join(CHANNELS)}")
-        if CHANNELS[target].kind != CHANNELS[source].kind:
-            raise ParameterError(
-                f"column {header!r} was read as {source} ({CHANNELS[source].kind} in "
-                f"{CHANNELS[source].unit}); it can become another {CHANNELS[source].kind} "
-                f"channel but not {target} ({CHANNELS[target].kind}). Fix the header in the "
-                "file and load it again")
-        rename[source] = target
-    data = rig.data.drop(columns=drop).rename(columns=rename)
-    if data.columns.duplicated().any():
-        dup = data.columns[data.columns.duplicated()].tolist()
-        raise ParameterError(f"two columns would both be {', '.join(dup)}; map one of them "
-                             "elsewhere or ignore it")
-    if "time_s" not in data.columns:
-        raise ParameterError("the record needs its time_s column")
-    if not any(c in data.columns for c in PRESSURES):
-        raise ParameterError("the record needs at least one pressure channel")
-    order = [c for c in CHANNELS if c in data.columns]
-    meta = dict(rig.meta)
-    meta["columns"] = {h: (None if c in drop else rename.get(c, c)) for h, c in columns.items()}
-    meta["mapping_overrides"] = {h: t for h, t in mapping.items() if t != columns.get(h)}
-    return RigData(data=data[order], meta=meta)
-
-
-# ----------------------------------------------------------------------------- report
 
 
 def report_workbook(result: ComparisonResult):

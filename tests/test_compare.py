@@ -9,7 +9,7 @@ import pytest
 
 from brakecalc.cli import main
 from brakecalc.compare import (SAMPLE_RIG_DATA, align, classify_regions, compare, error_metrics,
-                               extract_features, predict_static, remap_channels, split_branches,
+                               extract_features, predict_static, split_branches,
                                write_report)
 from brakecalc.effects import REGIONS
 from brakecalc.errors import InputFileError, ParameterError
@@ -94,11 +94,12 @@ def test_features_of_the_default_static_curve():
     frame = predict_static(ramp_record(n=2001, peak=300.0), default())
     f = extract_features(frame, "pedal_force_N", default())
     s = default()
-    # threshold: 70 N pushrod / pedal ratio 2.602 = 26.9 N; jump-in 15 bar; boost ratio 6
+    # threshold: 70 N pushrod / pedal ratio 2.602 = 26.9 N; jump-in 15 bar; boost ratio 6.4
     assert f["threshold_force_N"] == pytest.approx(70.0 / s.pedal.effective_ratio, abs=0.2)
     assert f["jump_in_pressure_bar"] == pytest.approx(15.0, abs=0.01)
-    assert f["boost_ratio"] == pytest.approx(6.0, rel=1e-3)
-    assert f["knee_pressure_bar"] == pytest.approx(118, abs=3)  # calc summary: 118.0 bar
+    assert f["boost_ratio"] == pytest.approx(6.4, rel=1e-3)
+    # knee: F_in = 3289/5.4 = 609 N, (6.4 · 609 − 200) N / 334.6 mm² = 110.5 bar (calc summary)
+    assert f["knee_pressure_bar"] == pytest.approx(110.5, abs=3)
     assert f["hysteresis_pressure_travel_bar_mm"] == pytest.approx(0.0, abs=1e-6)  # no memory
     assert f["pedal_force_at_0_3g_N"] is not None and f["pedal_force_at_0_5g_N"] is not None
 
@@ -126,17 +127,6 @@ def test_to_dict_and_report(tmp_path):
     assert len(wb["charts"]._charts) >= 3
     with pytest.raises(InputFileError, match="input file"):
         write_report(result, SAMPLE_RIG_DATA)
-
-
-def test_remap_channels():
-    rig = RigData(data=pd.DataFrame({"time_s": [0.0, 1.0], "pedal_force_N": [0.0, 10.0],
-                                     "pressure_primary_bar": [0.0, 5.0]}),
-                  meta={"columns": {"t": "time_s", "F": "pedal_force_N", "P": "pressure_primary_bar"}})
-    moved = remap_channels(rig, {"P": "pressure_front_bar"})
-    assert list(moved.data.columns) == ["time_s", "pedal_force_N", "pressure_front_bar"]
-    assert moved.meta["mapping_overrides"] == {"P": "pressure_front_bar"}
-    with pytest.raises(ParameterError, match="kind|force"):
-        remap_channels(rig, {"F": "pedal_travel_mm"})
 
 
 def test_cli_compare(tmp_path, capsys):

@@ -1,5 +1,6 @@
 """Compare: a rig record against the static and dynamic models, by region, with a report."""
 
+import json
 import tempfile
 from pathlib import Path
 
@@ -7,8 +8,7 @@ import streamlit as st
 
 from brakecalc import plots
 from brakecalc.channels import CHANNELS
-from brakecalc.compare import (SAMPLE_RIG_DATA, compare, dynamic_available, remap_channels,
-                               report_bytes)
+from brakecalc.compare import SAMPLE_RIG_DATA, compare, dynamic_available, report_bytes
 from brakecalc.dynamic.configs import CONFIGS
 from brakecalc.errors import BrakecalcError
 from brakecalc.fileio.rigdata import read_rig_data
@@ -20,9 +20,10 @@ IGNORE = "(ignore this column)"
 
 
 @st.cache_data(show_spinner=False, max_entries=16)
-def load(path: str, sha: str):
-    """Read a record; `sha` (file size and time) makes a changed file a new cache entry."""
-    return read_rig_data(path)
+def load(path: str, sha: str, mapping_json: str):
+    """Read a record with the user's column mapping (JSON); `sha` (file size and time) makes a
+    changed file a new cache entry."""
+    return read_rig_data(path, columns=json.loads(mapping_json) or None)
 
 
 @st.cache_data(show_spinner=False, max_entries=16)
@@ -70,11 +71,15 @@ if not path:
     st.info("Upload a rig record, or press **Use the sample data** to try the comparison.")
     st.stop()
 
+mapping = st.session_state.get("mapping", {})
 try:
     with st.spinner("Reading the record…"):
-        rig = load(path, file_key(path))
+        rig = load(path, file_key(path), json.dumps(mapping, sort_keys=True))
 except (BrakecalcError, OSError) as exc:
     st.error(f"{Path(path).name} could not be read: {exc}")
+    if mapping and st.button("Forget my column mapping"):
+        st.session_state.pop("mapping", None)
+        st.rerun()
     st.stop()
 
 meta = rig.meta
@@ -96,22 +101,15 @@ with st.expander("Column mapping" + (" — please check" if uncertain else ""), 
                                              for c in meta["unit_conversions"]))
     with st.form("mapping_form"):
         choices = list(CHANNELS) + [IGNORE]
-        current = st.session_state.get("mapping", {})
         chosen = {}
-        for header, channel in meta.get("columns", {}).items():
-            value = current.get(header, channel) or IGNORE
+        read_as = {**{h: None for h in meta.get("ignored_columns", [])}, **meta.get("columns", {})}
+        for header, channel in read_as.items():
+            value = mapping.get(header, channel) or IGNORE
             chosen[header] = st.selectbox(f"{header!r} is", choices, index=choices.index(value),
                                           key=f"map_{header}")
         if st.form_submit_button("Apply the mapping"):
             st.session_state["mapping"] = {h: (None if c == IGNORE else c) for h, c in chosen.items()}
-
-mapping = st.session_state.get("mapping")
-if mapping:
-    try:
-        rig = remap_channels(rig, mapping)
-    except BrakecalcError as exc:
-        st.error(f"That mapping cannot be used: {exc}")
-        st.stop()
+            st.rerun()
 
 models = ["both", "static", "dynamic"] if dynamic_available() else ["static"]
 left, middle, right = st.columns(3)

@@ -93,6 +93,23 @@ def test_compare_page_with_a_filled_template(filled_template):
     assert "Apply the mapping" in labels(at.button)
 
 
+def test_compare_page_column_mapping_takes_up_an_unrecognised_column(tmp_path, filled_template):
+    from brakecalc.fileio.rigdata import read_rig_data
+
+    data = read_rig_data(filled_template).data
+    odd = tmp_path / "odd.csv"
+    # the primary pressure under a header the reader does not know, in psi
+    data.assign(**{"Kanal 3 [psi]": data["pressure_primary_bar"] * 14.503774}).drop(
+        columns=[c for c in data.columns if c.startswith("pressure_")]).to_csv(odd, index=False)
+    at = page("compare")
+    at.session_state["compare_path"] = str(odd)
+    at.run()
+    assert any("no recognisable pressure column" in e.value for e in at.error)
+    at.session_state["mapping"] = {"Kanal 3 [psi]": "pressure_primary_bar"}
+    at.run()
+    _assert_comparison_shown(at)
+
+
 def test_compare_page_reports_a_bad_file_and_keeps_working(tmp_path):
     bad = tmp_path / "notes.csv"
     bad.write_text("just some notes\nnothing here\n")
