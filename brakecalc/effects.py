@@ -71,7 +71,9 @@ CATALOGUE: dict[str, Effect] = {e.id: e for e in (
            ("threshold_jump_in", "below_10_bar"),
            (_p("front.running_clearance", 0.0, 0.0, 1.0, 0.1),
             _p("rear.running_clearance", 0.0, 0.0, 1.0, 0.1)),
-           ("front.running_clearance", "rear.running_clearance")),
+           # one parameter: in a diagonal split front and rear clearance only trade volume
+           # against each other, and a fit of both wanders along that valley
+           ("front.running_clearance",)),
     Effect("seal_deformation", "seal deformation",
            "Volume taken by the elastic deformation of master-cylinder and caliper seals, mostly "
            "in the first bar (thesis Appendix C-1, Table C1).",

@@ -1,0 +1,1113 @@
+"""Diagnosis: where model and measurement disagree, which missing effect explains it, how sure.
+
+The diagnosis job of brakecalc (issue 5). :func:`diagnose` drives the given dynamic model with
+the rig record's own input (its pedal travel when it has one, else its force) on the record's
+time base, measures the residual by channel and region, and then searches the effect catalogue
+(:data:`brakecalc.effects.CATALOGUE`) for what is missing:
+
+1. **greedy forward selection**: each catalogue effect not yet in the model is added in turn
+   and its parameters fitted (together with the effects the diagnosis added before) by
+   multi-start bounded :func:`scipy.optimize.least_squares`. Threshold-type parameters have
+   zero gradient at their neutral value, so no start is ever neutral; every candidate is fitted
+   from the current fit and from the nominal base (the earlier additions back at their
+   catalogue start values);
+2. **scoring**: the Bayesian information criterion with the sensor noise estimated from the
+   record and an effective sample count from the residual's autocorrelation,
+   ``BIC = χ² n_eff / n + k ln n_eff`` (χ² of the residual normalised by the noise of each
+   channel, ``n_eff = Σ n_c (1 - ρ_c) / (1 + ρ_c)`` with ``ρ_c`` the lag-1 autocorrelation of
+   the better model's residual, so that a smooth misfit does not count as n independent
+   samples);
+3. the best candidate is added when it lowers the BIC by more than :data:`SIGNIFICANCE`;
+   candidates within :data:`AMBIGUITY` of it are reported as alternatives ("ambiguous between A
+   and B", with the measurement that would separate them); after each addition a **backward
+   pass** drops earlier additions that are no longer significant;
+4. the search stops when nothing improves significantly, when the residual is at the noise
+   level (score ≤ :data:`AT_NOISE`), or after ``max_steps`` additions.
+
+Speed: rate-independent effects are fitted with the quasi-static (massless) path of the model
+on a few hundred points along the drive, corrected by the difference between the full
+simulation and the quasi-static path at the current model (a defect correction: the
+surrogate equals the full simulation at the reference point and follows its changes). Every
+candidate's result is re-checked with the full simulation, and re-fitted once around its own
+point when the two disagree. Rate-dependent effects (viscous damping) are fitted with the full
+simulation. A record of 2000 samples with the whole catalogue takes a few thousand model
+evaluations.
+
+JSON contract (``brakecalc diagnose --json``, ``DiagnosisResult.to_dict()``)
+----------------------------------------------------------------------------
+
+.. code-block:: text
+
+    {
+      "format": "brakecalc-diagnose/1",
+      "config": "full", "input_channel": "pedal_travel_mm", "n_samples": 1360,
+      "start_effects": [...],                       # effects in the model given
+      "noise": {"<channel>": {"value": 0.1, "unit": "bar"}},   # estimated sensor noise
+      "initial_error": ERROR, "final_error": ERROR,
+      "steps": [                                    # effects added, in the order added
+        {"effect": "pad_clearance",                 # catalogue id
+         "title": "pad running clearance",
+         "description": "pad running clearance: the model needs 1.9 cm³ more fluid below 1 bar",
+         "alternatives": ["residual_air"],          # ids it cannot be told apart from ([] if none)
+         "separate_by": "data from 0-5 bar at fine resolution ...",   # null without alternatives
+         "parameters": {"front.running_clearance":
+                        {"value": 0.21, "stderr": 0.004, "unit": "mm", "at_bound": false}},
+         "region": "below_10_bar",                  # the region it fixed most
+         "delta_bic": 812.4,
+         "error_before": ERROR, "error_after": ERROR}
+      ],
+      "removed": [{"effect": "...", "after_step": 2, "delta_bic": 1.3}],  # backward pass
+      "final_parameters": {"<path>": {"value": ..., "stderr": ..., "unit": ...}},
+      "stop_reason": "at_noise" | "not_significant" | "max_steps" | "no_candidates",
+      "not_detected": ["..."],                      # best candidates that were not significant
+      "verdict": "one sentence",
+      "n_evaluations": 1834, "wall_time_s": 12.3
+    }
+
+    ERROR = {"score": 1.02,                         # RMS of the residual / noise, all channels;
+                                                    # ≈ 1 means "at noise"; lower is better
+             "rmse": {"pressure_primary_bar": {"value": 0.11, "unit": "bar"}, ...},
+             "regions": {"below_10_bar": {"score": 1.1,
+                                          "rmse": {"pressure_primary_bar": 0.12, ...}}, ...}}
+
+Regions are those of :mod:`brakecalc.compare` (``threshold_jump_in``, ``below_10_bar``,
+``10_40_bar``, ``above_40_bar``, ``hold``, ``release``), classified per apply-release cycle of
+the record.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+import pandas as pd
+from scipy.optimize import least_squares
+
+from brakecalc.channels import CHANNELS
+from brakecalc.compare import classify_regions, extract_features, split_branches
+from brakecalc.effects import CATALOGUE, REGIONS, active, with_effects
+from brakecalc.errors import BrakecalcError, ParameterError, SolverError
+from brakecalc.jsonable import clean
+from brakecalc.params import BrakeSystem, field_specs
+
+__all__ = ["diagnose", "DiagnosisResult", "Step", "Record", "prepare_record", "effect_visibility",
+           "write_report", "report_workbook", "report_bytes", "SIGNIFICANCE", "AMBIGUITY",
+           "AT_NOISE", "SEPARATING_MEASUREMENTS"]
+
+JSON_FORMAT = "brakecalc-diagnose/1"
+#: BIC decrease an effect must bring to be added (and keep to stay) [-]
+SIGNIFICANCE = 10.0
+#: Candidates whose BIC is within this of the best cannot be told apart [-]
+AMBIGUITY = 6.0
+#: Score (RMS residual / noise) at which the model counts as fitting within noise [-]
+AT_NOISE = 1.05
+#: A fitted parameter within this share of its fit range from a bound is "at the bound" [-]
+BOUND_TOLERANCE = 0.01
+#: Effects the quasi-static path cannot see (rate-dependent): fitted with the full simulation
+RATE_DEPENDENT = frozenset({"viscous_damping"})
+#: Points along the drive for the quasi-static surrogate [-]
+QS_POINTS = 320
+#: Most re-centrings of the surrogate on a candidate's own fit [-]
+RECENTRE = 4
+#: Multipliers of the catalogue start value for the multi-start fits [-]
+START_FACTORS = (1.0, 0.3, 3.0)
+#: Largest number of least-squares function evaluations per start [-]
+MAX_NFEV = 40
+#: Regions reported (overall first)
+REPORT_REGIONS = ("overall", *REGIONS)
+
+#: Which measurement separates effects that leave the same mark: (effects, measurement)
+SEPARATING_MEASUREMENTS: tuple[tuple[frozenset, str], ...] = (
+    (frozenset({"seal_friction", "viscous_damping"}),
+     "a hold phase (seal friction keeps its force offset in a hold, damping relaxes to zero)"),
+    (frozenset({"viscous_damping", "residual_air"}),
+     "applies at two pedal speeds (damping grows with speed, air compression does not)"),
+    (frozenset({"dead_travel", "pad_clearance", "residual_air", "seal_deformation"}),
+     "data from 0-5 bar at fine pressure resolution (dead stroke, clearance, air and seal "
+     "deformation take their volume at different pressures)"),
+    (frozenset({"booster_hysteresis", "seal_friction"}),
+     "a force-controlled apply with a hold (seal friction also offsets the apply branch, the "
+     "booster valve dead band only the release)"),
+    (frozenset({"booster_jump_in", "dead_travel"}),
+     "pedal force near the threshold at fine resolution (jump-in is a pressure step at the "
+     "booster threshold force, dead stroke travel without force)"),
+)
+
+ProgressCallback = Callable[[dict], None]
+
+
+# ----------------------------------------------------------------------------- the record
+
+
+@dataclass
+class Record:
+    """A rig record prepared for the diagnosis: outputs, noise, regions, drives."""
+
+    data: pd.DataFrame
+    input_channel: str
+    channels: tuple[str, ...]  # the outputs compared
+    time: np.ndarray  # [s], starting at 0
+    y: dict  # channel -> measured values
+    sigma: dict  # channel -> noise estimate (canonical unit)
+    region: np.ndarray  # per sample: pressure band, hold or release
+    window: np.ndarray  # per sample: in the threshold / jump-in window
+    cycles: np.ndarray  # per sample: index of the apply-release cycle
+    rate_hz: float
+    drive: object  # Drive from the record's input (every sample)
+    qs_drive: object  # Drive at the surrogate's points
+
+    @property
+    def n(self) -> int:
+        return len(self.time) * len(self.channels)
+
+    def masks(self) -> dict[str, np.ndarray]:
+        out = {"overall": np.ones(len(self.time), bool)}
+        for region in REGIONS:
+            out[region] = self.window if region == "threshold_jump_in" else self.region == region
+        return out
+
+
+def _cycles(x: np.ndarray) -> np.ndarray:
+    """Apply-release cycles of an input channel: runs above 3 % of its range, split between."""
+    x = np.nan_to_num(np.asarray(x, float))
+    level = np.min(x) + 0.03 * (np.max(x) - np.min(x))
+    up = x > level
+    starts = np.flatnonzero(up & ~np.r_[False, up[:-1]])
+    ends = np.flatnonzero(up & ~np.r_[up[1:], False])
+    labels = np.zeros(x.size, int)
+    if len(starts) <= 1:
+        return labels
+    cuts = [(ends[i] + starts[i + 1]) // 2 for i in range(len(starts) - 1)]
+    for i, cut in enumerate(cuts):
+        labels[cut + 1:] = i + 1
+    return labels
+
+
+def _noise(residual: np.ndarray, scale: float) -> float:
+    """Noise of a residual from its second differences, robust to a few outliers (MAD)."""
+    r = np.asarray(residual, float)
+    r = r[np.isfinite(r)]
+    if r.size < 5:
+        return max(scale * 1e-3, 1e-9)
+    d = r[2:] - 2 * r[1:-1] + r[:-2]
+    mad = 1.4826 * np.median(np.abs(d - np.median(d)))
+    return float(max(mad / math.sqrt(6.0), 1e-4 * scale, 1e-9))
+
+
+def _qs_points(t: np.ndarray, x: np.ndarray, n_points: int) -> np.ndarray:
+    """Sample indices for the surrogate: even in input path length, plus one per 0.1 s."""
+    k = max(3, min(len(x) // 8, 9))
+    smooth = pd.Series(x).rolling(k, center=True, min_periods=1).median().to_numpy()
+    path = np.r_[0.0, np.cumsum(np.abs(np.diff(smooth)))]
+    marks = np.linspace(0.0, path[-1], n_points) if path[-1] > 0 else np.array([0.0])
+    by_path = np.searchsorted(path, marks).clip(0, len(x) - 1)
+    by_time = np.searchsorted(t, np.arange(0.0, t[-1], 0.1)).clip(0, len(x) - 1)
+    return np.unique(np.r_[0, by_path, by_time, len(x) - 1]), smooth
+
+
+def prepare_record(rig, config: str = "full") -> Record:
+    """The record as the diagnosis uses it (see :class:`Record`).
+
+    Parameters
+    ----------
+    rig : RigData
+        Measured record in canonical channels (``read_rig_data``)
+    config : str
+        Configuration name, only checked here
+    """
+    from brakecalc.dynamic.inputs import from_frame, from_table
+
+    data = rig.data
+    if "time_s" not in data.columns:
+        raise ParameterError("the rig record needs a time_s column for the dynamic model")
+    input_channel = rig.input_channel
+    if input_channel not in data.columns:
+        raise ParameterError(
+            "the rig record has neither pedal_travel_mm nor pedal_force_N: there is nothing to "
+            f"drive the model with (channels: {', '.join(map(str, data.columns))})")
+    other = "pedal_force_N" if input_channel == "pedal_travel_mm" else "pedal_travel_mm"
+    pressures = [c for c, ch in CHANNELS.items() if ch.kind == "pressure" and c in data.columns]
+    if not pressures:
+        raise ParameterError("the rig record has no pressure channel to compare the model with")
+    channels = tuple(pressures + [c for c in (other, "deceleration_mps2") if c in data.columns])
+    data = data.dropna(subset=[input_channel]).reset_index(drop=True)
+    if len(data) < 20:
+        raise ParameterError(f"the rig record has only {len(data)} usable rows; the diagnosis "
+                             "needs at least 20")
+    t = data["time_s"].to_numpy(float)
+    t = t - t[0]
+    dt = np.diff(t)
+    if np.any(dt <= 0):
+        raise ParameterError("time_s of the rig record must increase strictly")
+    rate = 1.0 / float(np.median(dt))
+    x = data[input_channel].to_numpy(float)
+    cycles = _cycles(x)
+    region = np.empty(len(t), dtype=object)
+    window = np.zeros(len(t), bool)
+    p_ref = data[pressures[0]].to_numpy(float)
+    for c in np.unique(cycles):
+        rows = cycles == c
+        branch = split_branches(x[rows])
+        part = data[rows].assign(branch=branch)
+        feats = extract_features(part, input_channel)
+        band, win = classify_regions(branch, p_ref[rows], feats.get("jump_in_pressure_bar"))
+        region[rows], window[rows] = band, win
+    drive = from_frame(data.assign(time_s=t), input_channel)
+    idx, smooth = _qs_points(t, np.clip(x, 0.0, None), QS_POINTS)
+    qs_values = np.clip(smooth[idx], 0.0, None)
+    qs_drive = from_table(t[idx], qs_values, drive.kind, "surrogate points of the record")
+    y = {c: data[c].to_numpy(float) for c in channels}
+    sigma = {c: 1.0 for c in channels}  # replaced by the noise of the initial residual
+    return Record(data=data, input_channel=input_channel, channels=channels, time=t, y=y,
+                  sigma=sigma, region=region, window=window, cycles=cycles, rate_hz=rate,
+                  drive=drive, qs_drive=qs_drive)
+
+
+# ----------------------------------------------------------------------------- evaluation
+
+
+class _Evaluator:
+    """Model predictions at the record's samples: full simulation or quasi-static surrogate."""
+
+    def __init__(self, record: Record, config: str):
+        self.record = record
+        self.config = config
+        self.n_full = 0
+        self.n_qs = 0
+
+    def _at_record(self, frame: pd.DataFrame) -> dict:
+        t_sim = frame["time_s"].to_numpy(float)
+        return {c: np.interp(self.record.time, t_sim, frame[c].to_numpy(float), right=np.nan)
+                for c in self.record.channels}
+
+    def full(self, params: BrakeSystem) -> dict:
+        from brakecalc.dynamic import simulate
+
+        self.n_full += 1
+        rate = min(self.record.rate_hz, 2000.0)
+        try:
+            frame = simulate(params, self.config, self.record.drive, rate_hz=rate).to_frame()
+        except SolverError:
+            # a step that does not converge at the record's rate often does at a finer one
+            self.n_full += 1
+            frame = simulate(params, self.config, self.record.drive, rate_hz=rate,
+                             step_s=0.25e-3).to_frame()
+        return self._at_record(frame)
+
+    def qs(self, params: BrakeSystem) -> dict:
+        from brakecalc.dynamic import quasi_static
+
+        self.n_qs += 1
+        try:
+            frame = quasi_static(params, self.config, self.record.qs_drive, n_points=2).to_frame()
+        except SolverError:
+            # the return mapping can miss at one point set; a denser one usually does not
+            try:
+                frame = quasi_static(params, self.config, self.record.qs_drive,
+                                     n_points=len(self.record.qs_drive.time) + 7).to_frame()
+            except SolverError:
+                return self.full(params)
+        return self._at_record(frame)
+
+    def residual(self, prediction: dict) -> np.ndarray:
+        """Normalised residual (predicted - measured) / noise, channels concatenated."""
+        rec = self.record
+        parts = []
+        for c in rec.channels:
+            r = (prediction[c] - rec.y[c]) / rec.sigma[c]
+            parts.append(np.nan_to_num(r, nan=0.0))
+        return np.concatenate(parts)
+
+
+def _rho(r: np.ndarray) -> float:
+    r = r - r.mean()
+    den = float(np.dot(r, r))
+    if den <= 0:
+        return 0.0
+    return float(np.clip(np.dot(r[1:], r[:-1]) / den, 0.0, 0.999))
+
+
+def _n_eff(residual: np.ndarray, n_channels: int) -> float:
+    """Effective number of independent samples of a residual, per channel by lag-1 AR."""
+    parts = np.split(residual, n_channels)
+    total = sum(len(p) * (1 - _rho(p)) / (1 + _rho(p)) for p in parts)
+    return float(max(total, 10.0))
+
+
+def _bic(chi2: float, k: int, n: int, n_eff: float) -> float:
+    return chi2 * n_eff / n + k * math.log(n_eff)
+
+
+# ----------------------------------------------------------------------------- parameters
+
+
+def _effect_values(effect_id: str, fit_values: dict, reference: BrakeSystem) -> dict:
+    """All parameters of an effect from its fitted ones: the others scale with the first."""
+    effect = CATALOGUE[effect_id]
+    specs = field_specs()
+    first = effect.fit[0]
+    base = reference.get(first)
+    ratio = fit_values[first] / base if base and math.isfinite(base) and base > 0 else None
+    out = dict(fit_values)
+    for par in effect.parameters:
+        if par.path in fit_values or ratio is None or par.neutral is None:
+            continue
+        value = reference.get(par.path)
+        value = value / ratio if math.isinf(par.neutral) else value * ratio
+        if math.isinf(par.neutral) and ratio == 0:
+            value = specs[par.path].le
+        spec = specs[par.path]
+        lo = spec.ge if spec.ge is not None else -math.inf
+        hi = spec.le if spec.le is not None else math.inf
+        out[par.path] = float(min(max(value, lo), hi))
+    return out
+
+
+def _fit_parameters(effect_id: str):
+    """(path, low, high, start) of the parameters a diagnosis fits for an effect."""
+    effect = CATALOGUE[effect_id]
+    pars = {p.path: p for p in effect.parameters}
+    return [(path, pars[path].fit_low, pars[path].fit_high, pars[path].fit_start)
+            for path in effect.fit]
+
+
+def _start_points(effect_id: str) -> list[dict]:
+    """Multi-start values for an effect: never at the neutral value."""
+    out = []
+    for factor in START_FACTORS:
+        point = {}
+        for path, lo, hi, start in _fit_parameters(effect_id):
+            neutral = next(p.neutral for p in CATALOGUE[effect_id].parameters if p.path == path)
+            value = min(max(start * factor, lo), hi)
+            if neutral is not None and math.isfinite(neutral) and abs(value - neutral) < 1e-12:
+                value = lo + 0.1 * (hi - lo)
+            point[path] = value
+        out.append(point)
+    return out
+
+
+@dataclass
+class _Fit:
+    """One fitted model: which added effects, their fitted values, the residual."""
+
+    effects: tuple[str, ...]
+    values: dict  # path -> value (fitted paths only)
+    stderr: dict
+    params: BrakeSystem
+    residual: np.ndarray  # normalised, full simulation
+    chi2: float
+    k: int
+    prediction: dict
+    ok: bool = True
+
+
+class _Search:
+    """The state of one diagnosis: record, evaluator, the base set and the fits."""
+
+    def __init__(self, record: Record, params: BrakeSystem, config: str,
+                 progress: ProgressCallback | None):
+        self.record = record
+        self.base = params
+        self.config = config
+        self.ev = _Evaluator(record, config)
+        self.progress = progress or (lambda info: None)
+        self.reference = params  # values the scaled companions scale from
+
+    # -- building parameter sets
+    def params_for(self, effects, values: dict) -> BrakeSystem:
+        params = with_effects(self.base, effects) if effects else self.base
+        updates = {}
+        for e in effects:
+            fit_values = {p: values[p] for p in CATALOGUE[e].fit if p in values}
+            if fit_values:
+                updates.update(_effect_values(e, fit_values, self.reference))
+        return params.with_values(updates) if updates else params
+
+    def evaluate(self, effects, values) -> _Fit:
+        params = self.params_for(effects, values)
+        k = sum(len(CATALOGUE[e].fit) for e in effects)
+        try:
+            prediction = self.ev.full(params)
+        except SolverError:
+            return _Fit(tuple(effects), dict(values), {}, params, np.zeros(self.record.n),
+                        math.inf, k, {}, ok=False)
+        r = self.ev.residual(prediction)
+        return _Fit(tuple(effects), dict(values), {}, params, r, float(r @ r), k, prediction)
+
+    # -- fitting
+    def fit(self, effects: tuple[str, ...], free: list[str], starts: list[dict],
+            fixed: dict, reference: _Fit, use_full: bool) -> _Fit:
+        """Fit the ``free`` paths of ``effects`` from each start; the best, checked in full."""
+        bounds = {}
+        for e in effects:
+            for path, lo, hi, start in _fit_parameters(e):
+                bounds[path] = (lo, hi, start)
+        free = [p for p in free if p in bounds]
+        if not free:
+            return self.evaluate(effects, fixed)
+        scale = np.array([bounds[p][2] if bounds[p][2] > 0 else (bounds[p][1] - bounds[p][0])
+                          for p in free])
+        lo = np.array([bounds[p][0] for p in free]) / scale
+        hi = np.array([bounds[p][1] for p in free]) / scale
+        correction = None
+        if not use_full:
+            ref_params = reference.params
+            qs_ref = self.ev.residual(self.ev.qs(ref_params))
+            correction = reference.residual - qs_ref
+
+        def fun(u):
+            values = dict(fixed)
+            values.update({p: float(v) for p, v in zip(free, u * scale)})
+            try:
+                params = self.params_for(effects, values)
+                if use_full:
+                    return self.ev.residual(self.ev.full(params))
+                return self.ev.residual(self.ev.qs(params)) + correction
+            except (SolverError, ParameterError):
+                return np.full(self.record.n, 1e3)
+
+        sols = []
+        for start in starts:
+            u0 = np.clip(np.array([start.get(p, fixed.get(p, bounds[p][2])) for p in free]) / scale,
+                         lo, hi)
+            try:
+                sols.append(least_squares(fun, u0, bounds=(lo, hi), diff_step=1e-3, x_scale=1.0,
+                                          max_nfev=MAX_NFEV if not use_full else 12,
+                                          method="trf"))
+            except ValueError:
+                continue
+        result = best = None
+        for sol in sorted(sols, key=lambda s: s.cost):
+            values = dict(fixed)
+            values.update({p: float(v) for p, v in zip(free, sol.x * scale)})
+            result, best = self.evaluate(effects, values), sol
+            if result.ok:
+                break
+        if result is None or not result.ok:
+            return result or self.evaluate(effects, fixed)
+        for _ in range(RECENTRE if not use_full else 0):
+            if abs(result.chi2 - 2 * best.cost) <= 0.01 * result.chi2 + 2.0:
+                break  # the surrogate agrees with the full model at its optimum
+            # the surrogate drifted from the full model here: re-centre it on this point, refit
+            correction = result.residual - self.ev.residual(self.ev.qs(result.params))
+            try:
+                sol = least_squares(fun, best.x, bounds=(lo, hi), diff_step=1e-3,
+                                    max_nfev=MAX_NFEV // 2, method="trf")
+            except ValueError:
+                break
+            values = dict(fixed)
+            values.update({p: float(v) for p, v in zip(free, sol.x * scale)})
+            second = self.evaluate(effects, values)
+            if not second.ok or second.chi2 >= result.chi2:
+                break
+            gain = result.chi2 - second.chi2
+            result, best = second, sol
+            if gain < 0.01 * result.chi2:
+                break
+        result.stderr = self._stderr(best, free, scale, result)
+        return result
+
+    def _stderr(self, sol, free, scale, result: _Fit) -> dict:
+        J = np.asarray(sol.jac, float)
+        n = self.record.n
+        k = len(free)
+        n_eff = _n_eff(result.residual, len(self.record.channels))
+        s2 = max(result.chi2 / max(n - k, 1), 1.0) * n / n_eff
+        try:
+            cov = np.linalg.pinv(J.T @ J) * s2
+            err = np.sqrt(np.clip(np.diag(cov), 0.0, None)) * scale
+        except np.linalg.LinAlgError:
+            err = np.full(k, np.nan)
+        return {p: float(e) for p, e in zip(free, err)}
+
+    def fit_candidate(self, current: _Fit, candidate: str, added: tuple[str, ...]) -> _Fit:
+        """Add one effect to the current model and fit it (and the earlier additions)."""
+        effects = (*added, candidate)
+        rate_dep = candidate in RATE_DEPENDENT
+        if rate_dep:
+            free = list(CATALOGUE[candidate].fit)
+            fixed = dict(current.values)
+            starts = _start_points(candidate)[:2]
+            return self.fit(effects, free, starts, fixed, current, use_full=True)
+        refit = [p for e in added if e not in RATE_DEPENDENT for p in CATALOGUE[e].fit]
+        free = refit + list(CATALOGUE[candidate].fit)
+        fixed = {p: v for p, v in current.values.items() if p not in refit}
+        starts = []
+        for point in _start_points(candidate):  # from the current fit
+            starts.append({**{p: current.values[p] for p in refit}, **point})
+        if refit:  # from the nominal base: earlier additions back at their start values
+            nominal = {p: s for e in added if e not in RATE_DEPENDENT
+                       for p, _, _, s in _fit_parameters(e)}
+            starts.append({**nominal, **_start_points(candidate)[0]})
+        return self.fit(effects, free, starts, fixed, current, use_full=False)
+
+    def refit_without(self, current: _Fit, drop: str) -> _Fit:
+        effects = tuple(e for e in current.effects if e != drop)
+        values = {p: v for p, v in current.values.items() if p not in CATALOGUE[drop].fit}
+        free = [p for e in effects if e not in RATE_DEPENDENT for p in CATALOGUE[e].fit]
+        fixed = {p: v for p, v in values.items() if p not in free}
+        starts = [{p: values[p] for p in free}]
+        return self.fit(effects, free, starts, fixed, current, use_full=False)
+
+
+# ----------------------------------------------------------------------------- results
+
+
+@dataclass
+class Step:
+    """One effect added by the diagnosis."""
+
+    effect: str
+    alternatives: list
+    parameters: dict  # path -> {value, stderr, unit, at_bound}
+    region: str
+    delta_bic: float
+    error_before: dict
+    error_after: dict
+    description: str
+    separate_by: str | None
+    prediction: pd.DataFrame  # the model after this step at the record's times
+    candidates: list  # [{effect, delta_bic, score}] of the step, best first
+
+    def to_dict(self) -> dict:
+        return {"effect": self.effect, "title": CATALOGUE[self.effect].title,
+                "description": self.description, "alternatives": list(self.alternatives),
+                "separate_by": self.separate_by, "parameters": clean(self.parameters),
+                "region": self.region, "delta_bic": clean(self.delta_bic),
+                "error_before": clean(self.error_before), "error_after": clean(self.error_after),
+                "candidates": clean(self.candidates)}
+
+
+@dataclass
+class DiagnosisResult:
+    """What the diagnosis found: errors before and after, the steps, the verdict."""
+
+    config: str
+    input_channel: str
+    record: Record
+    start_effects: tuple
+    noise: dict
+    initial_error: dict
+    final_error: dict
+    steps: list
+    removed: list
+    final_parameters: dict
+    stop_reason: str
+    not_detected: list
+    verdict: str
+    initial_prediction: pd.DataFrame
+    final_prediction: pd.DataFrame
+    params: BrakeSystem  # the starting set
+    final_params: BrakeSystem
+    provenance: dict = field(default_factory=dict)
+    n_evaluations: int = 0
+    wall_time_s: float = 0.0
+    notes: list = field(default_factory=list)
+
+    @property
+    def found(self) -> list[str]:
+        """Effects in the final model that the diagnosis added."""
+        dropped = {r["effect"] for r in self.removed}
+        out = []
+        for s in self.steps:
+            if s.effect not in dropped or s.effect in out:
+                out.append(s.effect)
+        return [e for e in dict.fromkeys(out) if e in active(self.final_params)
+                and e not in self.start_effects]
+
+    def to_dict(self) -> dict:
+        """The JSON document of ``brakecalc diagnose --json`` (see the module docstring)."""
+        units = {c: CHANNELS[c].unit for c in self.noise}
+        return {
+            "format": JSON_FORMAT,
+            "config": self.config,
+            "input_channel": self.input_channel,
+            "n_samples": len(self.record.time),
+            "start_effects": list(self.start_effects),
+            "noise": {c: {"value": clean(v), "unit": units[c]} for c, v in self.noise.items()},
+            "initial_error": clean(self.initial_error),
+            "final_error": clean(self.final_error),
+            "steps": [s.to_dict() for s in self.steps],
+            "removed": clean(self.removed),
+            "final_parameters": clean(self.final_parameters),
+            "stop_reason": self.stop_reason,
+            "not_detected": list(self.not_detected),
+            "verdict": self.verdict,
+            "n_evaluations": self.n_evaluations,
+            "wall_time_s": self.wall_time_s,
+            "notes": list(self.notes),
+        }
+
+    def summary(self) -> dict:
+        return {"verdict": self.verdict, "config": self.config,
+                "initial_score": self.initial_error["score"],
+                "final_score": self.final_error["score"],
+                "effects_added": ", ".join(s.effect for s in self.steps) or "-",
+                "effects_removed": ", ".join(r["effect"] for r in self.removed) or "-",
+                "stop_reason": self.stop_reason, "n_evaluations": self.n_evaluations,
+                "wall_time_s": self.wall_time_s}
+
+    def errors_frame(self) -> pd.DataFrame:
+        """Score and RMSE per model (original, after each step), region and channel."""
+        rows = []
+        models = [("original", self.initial_error)] + [
+            (f"step {i + 1}: +{s.effect}", s.error_after) for i, s in enumerate(self.steps)]
+        for label, err in models:
+            for region, values in err["regions"].items():
+                row = {"model": label, "region": region, "score": values["score"]}
+                for c, v in values["rmse"].items():
+                    row[f"rmse_{c}"] = v
+                rows.append(row)
+        return pd.DataFrame(rows)
+
+    def steps_frame(self) -> pd.DataFrame:
+        rows = []
+        for i, s in enumerate(self.steps, start=1):
+            for path, p in s.parameters.items():
+                rows.append({"step": i, "effect": s.effect,
+                             "alternatives": ", ".join(s.alternatives) or "-",
+                             "region": s.region, "delta_bic": s.delta_bic,
+                             "score_before": s.error_before["score"],
+                             "score_after": s.error_after["score"], "parameter": path,
+                             "value": p["value"], "stderr": p["stderr"], "unit": p["unit"],
+                             "at_bound": p["at_bound"], "description": s.description})
+        return pd.DataFrame(rows, columns=["step", "effect", "alternatives", "region",
+                                           "delta_bic", "score_before", "score_after",
+                                           "parameter", "value", "stderr", "unit", "at_bound",
+                                           "description"])
+
+    def overlay_frame(self) -> pd.DataFrame:
+        """time_s, the input, and measured / original / each step's channels side by side."""
+        rec = self.record
+        out = {"time_s": rec.time, rec.input_channel: rec.data[rec.input_channel].to_numpy(float),
+               "region": rec.region, "threshold_jump_in": rec.window}
+        for c in rec.channels:
+            out[f"measured_{c}"] = rec.y[c]
+        for c in rec.channels:
+            out[f"original_{c}"] = self.initial_prediction[c].to_numpy(float)
+        for i, s in enumerate(self.steps, start=1):
+            for c in rec.channels:
+                out[f"step{i}_{c}"] = s.prediction[c].to_numpy(float)
+        return pd.DataFrame(out)
+
+
+# ----------------------------------------------------------------------------- errors
+
+
+def _errors(record: Record, prediction: dict) -> dict:
+    """Score and RMSE per channel, overall and by region."""
+    out = {}
+    for region, mask in record.masks().items():
+        rmse, z2, n = {}, 0.0, 0
+        for c in record.channels:
+            e = (prediction[c] - record.y[c])[mask]
+            e = e[np.isfinite(e)]
+            rmse[c] = float(np.sqrt(np.mean(e ** 2))) if e.size else None
+            z2 += float(np.sum((e / record.sigma[c]) ** 2))
+            n += e.size
+        out[region] = {"score": math.sqrt(z2 / n) if n else None, "rmse": rmse}
+    overall = out.pop("overall")
+    return {"score": overall["score"],
+            "rmse": {c: {"value": v, "unit": CHANNELS[c].unit} for c, v in overall["rmse"].items()},
+            "regions": out}
+
+
+def _region_fixed(record: Record, before: np.ndarray, after: np.ndarray) -> str:
+    """The region whose squared normalised residual fell most."""
+    nc = len(record.channels)
+    b = np.split(before ** 2, nc)
+    a = np.split(after ** 2, nc)
+    gain = {}
+    for region, mask in record.masks().items():
+        if region == "overall" or not mask.any():
+            continue
+        gain[region] = sum(float(bb[mask].sum() - aa[mask].sum()) for bb, aa in zip(b, a))
+    return max(gain, key=gain.get) if gain else "overall"
+
+
+def _separating(a: str, b: str) -> str:
+    for group, text in SEPARATING_MEASUREMENTS:
+        if a in group and b in group:
+            return text
+    ra, rb = set(CATALOGUE[a].regions), set(CATALOGUE[b].regions)
+    differ = sorted((ra ^ rb) & set(REGIONS), key=REGIONS.index)
+    if differ:
+        return ("a record that resolves the " + ", ".join(r.replace("_", " ") for r in differ)
+                + " region" + ("s" if len(differ) > 1 else "") + " well")
+    return "a second record in another configuration (e.g. no_booster or mc_front)"
+
+
+def _describe(effect_id: str, params: BrakeSystem, config: str) -> str:
+    """Plain words: what the fitted effect means, with its size."""
+    from brakecalc.dynamic.configs import get_config
+
+    e = CATALOGUE[effect_id]
+    g = params.get
+    cfg = get_config(config)
+    ratio = params.pedal.effective_ratio
+
+    def area_mm2(axle):
+        return math.pi / 4 * g(f"{axle}.piston_diameter") ** 2 * g(f"{axle}.pistons_per_caliper")
+
+    if effect_id == "pad_clearance":
+        v = (cfg.front_wheels * area_mm2("front") * g("front.running_clearance")
+             + cfg.rear_wheels * area_mm2("rear") * g("rear.running_clearance")) / 1e3
+        return (f"{e.title}: the model needs {v:.2g} cm³ more fluid below 1 bar "
+                f"({g('front.running_clearance'):.2g} mm front, "
+                f"{g('rear.running_clearance'):.2g} mm rear per piston)")
+    if effect_id == "dead_travel":
+        s = g("master_cylinder.dead_stroke")
+        return (f"{e.title}: {s:.2g} mm of master-cylinder stroke (≈ {s * ratio:.2g} mm of pedal "
+                "travel) before any pressure builds")
+    if effect_id == "residual_air":
+        v = g("fluid.entrained_air")
+        return (f"{e.title}: the model needs {v * 10 / 11:.2g} cm³ more fluid by 10 bar, half of "
+                f"it below 1 bar ({v:.2g} cm³ of air at atmospheric pressure)")
+    if effect_id == "seal_deformation":
+        v0 = g("master_cylinder.seal_volume_initial")
+        rate = g("master_cylinder.seal_volume_rate")
+        return (f"{e.title}: the master-cylinder seals take {v0 + rate:.3g} mm³ of fluid by 1 bar "
+                f"and {v0 + 50 * rate:.3g} mm³ by 50 bar")
+    if effect_id == "line_compliance":
+        k = g("lines.hose_expansion")
+        return (f"{e.title}: hoses, pipes and calipers take more volume per bar (hose expansion "
+                f"{k:.3g} mm³/(bar·m)): pressure rises more slowly with pedal travel above 10 bar")
+    if effect_id == "seal_friction":
+        f = g("master_cylinder.primary_coulomb")
+        return (f"{e.title}: a friction force of {f:.3g} N at the primary piston that reverses on "
+                "release (force hysteresis, also in a hold)")
+    if effect_id == "viscous_damping":
+        c = g("master_cylinder.damping")
+        return (f"{e.title}: {c:.3g} N·s/m at the master-cylinder piston, "
+                f"{c * 0.1 / ratio:.2g} N at 100 mm/s pedal speed, gone in a hold")
+    if effect_id == "booster_jump_in":
+        return (f"{e.title}: the pressure jumps to {g('booster.jump_in_pressure'):.3g} bar when "
+                "the booster starts to assist")
+    if effect_id == "booster_knee":
+        return (f"{e.title}: the assist saturates at a depression of {g('booster.vacuum'):.2g} "
+                "bar; above the knee the pressure rises with the foot force alone")
+    if effect_id == "booster_hysteresis":
+        return (f"{e.title}: on release the vacuum valve travels "
+                f"{g('booster.vacuum_valve_clearance'):.2g} mm before it re-opens, so the release "
+                "branch lags the apply branch")
+    return e.title
+
+
+def _parameter_block(fit: _Fit, effect_ids) -> dict:
+    specs = field_specs()
+    out = {}
+    for e in effect_ids:
+        for path, lo, hi, _ in _fit_parameters(e):
+            if path not in fit.values:
+                continue
+            v = fit.values[path]
+            out[path] = {"value": v, "stderr": fit.stderr.get(path), "unit": specs[path].unit,
+                         "at_bound": bool(min(v - lo, hi - v) <= BOUND_TOLERANCE * (hi - lo))}
+    return out
+
+
+def _frame_of(record: Record, prediction: dict) -> pd.DataFrame:
+    return pd.DataFrame({"time_s": record.time, **{c: prediction[c] for c in record.channels}})
+
+
+def _names(ids) -> str:
+    ids = list(ids)
+    return ids[0] if len(ids) == 1 else ", ".join(ids[:-1]) + " and " + ids[-1]
+
+
+# ----------------------------------------------------------------------------- the job
+
+
+def diagnose(rig, params: BrakeSystem, config: str = "full", max_steps: int = 4,
+             progress: ProgressCallback | None = None,
+             candidates: list[str] | None = None) -> DiagnosisResult:
+    """Find which catalogue effect the model is missing to explain a rig record.
+
+    Parameters
+    ----------
+    rig : RigData
+        Measured record in canonical channels (``read_rig_data``); driven by its pedal travel
+        when it has one, else its pedal force
+    params : BrakeSystem
+        The model to start from (its ``effects`` say which effects are in it)
+    config : str
+        Configuration of the rig or car (:data:`brakecalc.dynamic.configs.CONFIGS`)
+    max_steps : int
+        Most effects to add [-]
+    progress : callable, optional
+        Called with a dict ``{"stage", "step", "candidate", "index", "total", "message"}``
+        before each candidate fit and at each stage
+    candidates : list of str, optional
+        Restrict the search to these catalogue effects (default: every effect not in the model)
+
+    Returns
+    -------
+    DiagnosisResult
+
+    Raises
+    ------
+    BrakecalcError
+        The record cannot drive the model, or the starting model cannot be simulated.
+    """
+    from brakecalc.dynamic.configs import get_config
+
+    t_start = time.perf_counter()
+    config = get_config(config).name
+    if not isinstance(max_steps, int) or max_steps < 0:
+        raise ParameterError(f"max_steps must be a whole number ≥ 0, not {max_steps!r}")
+    if candidates is not None:
+        from brakecalc.effects import parse_effect_ids
+        candidates = list(parse_effect_ids(candidates))
+    record = prepare_record(rig, config)
+    search = _Search(record, params, config, progress)
+    say = search.progress
+    say({"stage": "start", "step": 0, "candidate": None, "index": 0, "total": 0,
+         "message": f"simulating the model driven by the record's {record.input_channel}"})
+    try:
+        first = search.ev.full(params)
+    except SolverError as exc:
+        raise BrakecalcError(f"the starting model cannot be simulated with this record's input: "
+                             f"{exc}") from None
+    for c in record.channels:
+        scale = float(np.nanmax(np.abs(record.y[c]))) or 1.0
+        record.sigma[c] = _noise(first[c] - record.y[c], scale)
+    current = search.evaluate((), {})
+    initial = current
+    n, nc = record.n, len(record.channels)
+    start_effects = active(params)
+    steps: list[Step] = []
+    removed: list[dict] = []
+    not_detected: list[str] = []
+    excluded: set[str] = set()
+    stop_reason = "max_steps"
+    for step_no in range(1, max_steps + 1):
+        score = math.sqrt(current.chi2 / n)
+        if score <= AT_NOISE:
+            stop_reason = "at_noise"
+            break
+        pool = [e for e in (candidates or CATALOGUE) if e not in active(current.params)
+                and e not in excluded]
+        if not pool:
+            stop_reason = "no_candidates"
+            break
+        fits = {}
+        for i, cand in enumerate(pool, start=1):
+            say({"stage": "fit", "step": step_no, "candidate": cand, "index": i,
+                 "total": len(pool),
+                 "message": f"step {step_no}: fitting {cand} ({CATALOGUE[cand].title}) "
+                            f"[{i}/{len(pool)}]"})
+            fits[cand] = search.fit_candidate(current, cand, tuple(current.effects))
+        ranked = sorted(fits.values(), key=lambda f: f.chi2 + f.k * 1e-9)
+        best = ranked[0]
+        n_eff = _n_eff(best.residual, nc)
+        bic_cur = _bic(current.chi2, current.k, n, n_eff)
+        deltas = {f.effects[-1]: bic_cur - _bic(f.chi2, f.k, n, n_eff) for f in ranked}
+        best_id = best.effects[-1]
+        table = [{"effect": f.effects[-1], "delta_bic": deltas[f.effects[-1]],
+                  "score": math.sqrt(f.chi2 / n)} for f in ranked]
+        if deltas[best_id] < SIGNIFICANCE:
+            stop_reason = "not_significant"
+            not_detected.append(best_id)
+            break
+        alternatives = [f.effects[-1] for f in ranked[1:]
+                        if deltas[f.effects[-1]] >= SIGNIFICANCE
+                        and deltas[best_id] - deltas[f.effects[-1]] < AMBIGUITY]
+        region = _region_fixed(record, current.residual, best.residual)
+        block = _parameter_block(best, [best_id])
+        steps.append(Step(
+            effect=best_id, alternatives=alternatives, parameters=block, region=region,
+            delta_bic=deltas[best_id], error_before=_errors(record, current.prediction),
+            error_after=_errors(record, best.prediction),
+            description=_describe(best_id, best.params, config),
+            separate_by="; ".join(_separating(best_id, a) for a in alternatives) or None,
+            prediction=_frame_of(record, best.prediction), candidates=table))
+        current = best
+        # backward pass: earlier additions that the new one made unnecessary
+        for earlier in [e for e in current.effects[:-1]]:
+            say({"stage": "backward", "step": step_no, "candidate": earlier, "index": 0,
+                 "total": 0, "message": f"step {step_no}: trying without {earlier}"})
+            reduced = search.refit_without(current, earlier)
+            n_eff_b = _n_eff(current.residual, nc)
+            delta = _bic(reduced.chi2, reduced.k, n, n_eff_b) - _bic(current.chi2, current.k, n,
+                                                                     n_eff_b)
+            if delta < SIGNIFICANCE:
+                removed.append({"effect": earlier, "after_step": step_no, "delta_bic": delta})
+                excluded.add(earlier)
+                current = reduced
+    else:
+        stop_reason = "max_steps" if max_steps else "not_significant"
+        if math.sqrt(current.chi2 / n) <= AT_NOISE:
+            stop_reason = "at_noise"
+    final_error = _errors(record, current.prediction)
+    result = DiagnosisResult(
+        config=config, input_channel=record.input_channel, record=record,
+        start_effects=start_effects, noise=dict(record.sigma),
+        initial_error=_errors(record, initial.prediction), final_error=final_error,
+        steps=steps, removed=removed,
+        final_parameters=_parameter_block(current, current.effects),
+        stop_reason=stop_reason, not_detected=not_detected, verdict="",
+        initial_prediction=_frame_of(record, initial.prediction),
+        final_prediction=_frame_of(record, current.prediction), params=params,
+        final_params=current.params, provenance=dict(getattr(rig, "meta", {}) or {}),
+        n_evaluations=search.ev.n_full + search.ev.n_qs,
+        wall_time_s=time.perf_counter() - t_start)
+    result.verdict = _verdict(result)
+    say({"stage": "done", "step": len(steps), "candidate": None, "index": 0, "total": 0,
+         "message": result.verdict})
+    return result
+
+
+def _verdict(res: DiagnosisResult) -> str:
+    kept = [s for s in res.steps if s.effect in active(res.final_params)]
+    s0, s1 = res.initial_error["score"], res.final_error["score"]
+    if not kept:
+        if res.stop_reason == "at_noise" or s1 <= AT_NOISE:
+            return (f"Nothing significant is missing: the model fits the measurement within noise "
+                    f"(score {s1:.2f}).")
+        worst = max(res.initial_error["regions"].items(),
+                    key=lambda kv: kv[1]["score"] or 0.0)[0]
+        hint = (f"; the best candidate, {res.not_detected[0]}, was not significant"
+                if res.not_detected else "")
+        return (f"No catalogue effect explains the remaining disagreement significantly (score "
+                f"{s1:.2f}, largest in {worst.replace('_', ' ')}){hint}: look at the base "
+                "parameters or at an effect outside the catalogue.")
+    parts = []
+    for s in kept:
+        text = s.description
+        if s.alternatives:
+            text = (f"ambiguous between {_names([s.effect, *s.alternatives])} "
+                    f"({text}); {s.separate_by} would separate them")
+        parts.append(text)
+    bound = [p for s in kept for p, v in s.parameters.items() if v["at_bound"]]
+    tail = f" Note: {', '.join(bound)} ended at a fit bound (a look-alike may be absorbing " \
+           "something else)." if bound else ""
+    rest = (" The rest is at noise." if s1 <= AT_NOISE else
+            f" A residual above noise remains (score {s1:.2f}).")
+    return (f"Missing {'effect' if len(kept) == 1 else 'effects'}: " + "; ".join(parts)
+            + f" (score {s0:.2f} → {s1:.2f}).{rest}{tail}")
+
+
+# ----------------------------------------------------------------------------- visibility
+
+
+def effect_visibility(params: BrakeSystem, effect_id: str, values: dict, config: str,
+                      drive, noise: dict, rate_hz: float = 200.0) -> float:
+    """How strongly a record shows an effect: the χ² its removal leaves against the noise.
+
+    The model with the effect at ``values`` and without it, noise-free, driven by ``drive``;
+    the squared difference of every channel in ``noise``, normalised by that channel's noise,
+    summed. Below about ``SIGNIFICANCE + k ln n`` the effect cannot be resolved from such a
+    record whatever the fit does.
+
+    Returns
+    -------
+    float
+        χ² of the difference [-]
+    """
+    from brakecalc.dynamic import simulate
+    from brakecalc.effects import without
+
+    on = with_effects(params, [effect_id]).with_values(values) if values else \
+        with_effects(params, [effect_id])
+    off = without(on, [effect_id])
+    a = simulate(on, config, drive, rate_hz=rate_hz).to_frame()
+    b = simulate(off, config, drive, rate_hz=rate_hz).to_frame()
+    return float(sum(np.sum(((a[c] - b[c]) / s) ** 2) for c, s in noise.items()
+                     if c in a.columns and s > 0))
+
+
+# ----------------------------------------------------------------------------- report
+
+
+def report_workbook(result: DiagnosisResult):
+    """The report workbook: summary, steps, errors by step and region, overlay data, charts."""
+    from openpyxl.chart import BarChart, Reference, ScatterChart, Series
+
+    from brakecalc.fileio.results_io import build_workbook
+
+    overlay = result.overlay_frame()
+    errors = result.errors_frame()
+    tables = {"steps": result.steps_frame(), "errors": errors,
+              "candidates": pd.DataFrame([{"step": i, **c} for i, s in
+                                          enumerate(result.steps, start=1) for c in s.candidates],
+                                         columns=["step", "effect", "delta_bic", "score"]),
+              "overlay": overlay}
+    summary = {**result.summary(), "removed": "; ".join(
+        f"{r['effect']} after step {r['after_step']}" for r in result.removed) or "-"}
+    wb = build_workbook(tables, summary, result.final_params)
+    charts = wb.create_sheet("charts", 1)
+    ws = wb["overlay"]
+    cols = {str(c): i + 1 for i, c in enumerate(overlay.columns)}
+    n = len(overlay) + 1
+    rec = result.record
+    sources = ["measured", "original"] + [f"step{i}" for i in range(1, len(result.steps) + 1)]
+    anchor = 1
+    for y in rec.channels:
+        for x in (rec.input_channel, "time_s"):
+            chart = ScatterChart()
+            chart.title = f"{y} against {x}: measurement, original model, each step"
+            chart.style = 13
+            chart.x_axis.title = f"{x} [{CHANNELS[x].unit}]"
+            chart.y_axis.title = f"{y} [{CHANNELS[y].unit}]"
+            chart.height, chart.width = 9, 16
+            for src in sources:
+                yc = cols.get(f"{src}_{y}")
+                if not yc:
+                    continue
+                series = Series(Reference(ws, min_col=yc, min_row=1, max_row=n),
+                                Reference(ws, min_col=cols[x], min_row=2, max_row=n),
+                                title_from_data=True)
+                series.marker.symbol = "none"
+                chart.series.append(series)
+            chart.x_axis.delete = False
+            chart.y_axis.delete = False
+            charts.add_chart(chart, f"A{anchor}" if x == "time_s" else f"K{anchor}")
+        anchor += 19
+    # error per step and region: a pivot of the score, one bar series per model
+    pivot = errors.pivot(index="region", columns="model", values="score")
+    pivot = pivot.reindex([r for r in REPORT_REGIONS if r in pivot.index])
+    pivot = pivot[[m for m in dict.fromkeys(errors["model"]) if m in pivot.columns]]
+    pws = wb.create_sheet("error_by_region", 2)
+    pws.append(["region", *pivot.columns])
+    for region, row in pivot.iterrows():
+        pws.append([region, *[clean(v) for v in row.to_list()]])
+    bar = BarChart()
+    bar.type = "col"
+    bar.title = "Error score (RMS residual / noise) per region, original model and each step"
+    bar.y_axis.title = "score [-] (1 = at noise)"
+    bar.x_axis.title = "region"
+    bar.height, bar.width = 10, 24
+    data = Reference(pws, min_col=2, max_col=1 + len(pivot.columns), min_row=1,
+                     max_row=1 + len(pivot))
+    bar.add_data(data, titles_from_data=True)
+    bar.set_categories(Reference(pws, min_col=1, min_row=2, max_row=1 + len(pivot)))
+    bar.x_axis.delete = False
+    bar.y_axis.delete = False
+    charts.add_chart(bar, f"A{anchor}")
+    return wb
+
+
+def write_report(result: DiagnosisResult, path, refuse_overwrite_of=None) -> Path:
+    """Write the report workbook atomically; never over the measured input file."""
+    from brakecalc.errors import InputFileError
+    from brakecalc.fileio.excel import atomic_save_workbook
+
+    if Path(path).suffix.lower() != ".xlsx":
+        raise InputFileError(f"the diagnosis report is an .xlsx workbook, not {Path(path).name!r}")
+    refuse = [p for p in [result.provenance.get("file")] if p]
+    if refuse_overwrite_of:
+        refuse += [refuse_overwrite_of] if isinstance(refuse_overwrite_of, (str, Path)) \
+            else list(refuse_overwrite_of)
+    return atomic_save_workbook(report_workbook(result), path, refuse_overwrite_of=refuse)
+
+
+def report_bytes(result: DiagnosisResult) -> bytes:
+    """The report workbook as bytes (for a download button)."""
+    buffer = io.BytesIO()
+    report_workbook(result).save(buffer)
+    return buffer.getvalue()
