@@ -592,6 +592,15 @@ PRESETS: dict[str, dict[str, Any]] = {
     "thesis_car": {},
     # The Fig 6.1 spreadsheet study at boost ratio 4 (the thesis compares 4 and 6).
     "thesis_car_boost4": {"booster.boost_ratio": 4.0},
+    # The standard-tandem MC rig of thesis section 4.4 (dead weights on the pedal, outlets
+    # closed; use it with the dynamic configuration "mc_only"). Its bore is not given: the
+    # measured slope, 12 bar for 600 - 100 N of pushrod force, needs ≈ 4 cm², i.e. a 7/8 in
+    # (22.2 mm) bore, not the car's 20.64 mm; a compensation-port MC has a shorter lost stroke
+    # than the centre-valve one (Fig 4.12: ≈ 4.8 mm of travel in all); the dead-weight test
+    # measured the pedal ratio 2.545 (section 4.3.3).
+    "thesis_stmc_rig": {"master_cylinder.type": "standard_tandem",
+                        "master_cylinder.bore": 22.22, "master_cylinder.dead_stroke": 1.5,
+                        "pedal.ratio": 2.545},
 }
 
 

@@ -457,6 +457,139 @@ def _newton(q, s, z, st1, st2, valve, h, mode, target, out, pw_buf):
 
 
 @_jit
+def _scalar_root(q, s, z, j, target_r, st1, st2, valve, h, mode, target, out, pw_buf, lo_hint,
+                 hi_hint, inner):
+    """Bracketed secant/bisection on z[j] so that residual component ``target_r`` is zero.
+
+    With ``inner`` the secondary piston is re-solved (to its own equilibrium) at every trial
+    of the primary one: the nested, monotone structure that makes the fallback safe.
+    """
+    def res(val):
+        z[j] = val
+        if inner:
+            _solve_secondary(q, s, z, st1, st2, valve, h, mode, target, out, pw_buf)
+        _residual(q, s, z, st1, st2, valve, h, mode, target, out, pw_buf)
+        return out[target_r]
+
+    lo, hi = lo_hint, hi_hint
+    r_lo, r_hi = res(lo), res(hi)
+    width = hi - lo
+    for _ in range(60):  # expand until the residual changes sign (all laws are monotone)
+        if r_lo * r_hi <= 0.0:
+            break
+        width *= 2.0
+        if abs(r_lo) < abs(r_hi):
+            lo -= width
+            r_lo = res(lo)
+        else:
+            hi += width
+            r_hi = res(hi)
+    if r_lo * r_hi > 0.0:
+        return False
+    x = lo
+    side = 0
+    for _ in range(200):
+        x = lo - r_lo * (hi - lo) / (r_hi - r_lo) if r_hi != r_lo else 0.5 * (lo + hi)
+        if not (lo < x < hi):
+            x = 0.5 * (lo + hi)
+        r = res(x)
+        if r == 0.0 or (hi - lo) < 1e-14 * (1.0 + abs(x)):
+            break
+        if (r < 0.0) == (r_lo < 0.0):
+            lo, r_lo = x, r
+            if side == -1:
+                r_hi *= 0.5
+            side = -1
+        else:
+            hi, r_hi = x, r
+            if side == 1:
+                r_lo *= 0.5
+            side = 1
+    res(x)
+    return True
+
+
+@_jit
+def _solve_secondary(q, s, z, st1, st2, valve, h, mode, target, out, pw_buf):
+    if st2 == 0:
+        z[1] = s[S_X2]
+        return True
+    return _scalar_root(q, s, z, 1, 1, st1, st2, valve, h, mode, target, out, pw_buf,
+                        z[1] - 1e-4, z[1] + 1e-4, False)
+
+
+@_jit
+def _solve_mechanics(q, s, z, st1, st2, valve, h, mode, target, out, pw_buf):
+    """Pistons for a fixed assist pressure z[2], by nested monotone scalar solves."""
+    if st1 == 0:
+        z[0] = s[S_X1]
+        ok = _solve_secondary(q, s, z, st1, st2, valve, h, mode, target, out, pw_buf)
+    else:
+        ok = _scalar_root(q, s, z, 0, 0, st1, st2, valve, h, mode, target, out, pw_buf,
+                          z[0] - 1e-4, z[0] + 1e-4, True)
+    _residual(q, s, z, st1, st2, valve, h, mode, target, out, pw_buf)
+    return ok
+
+
+@_jit
+def _fallback(q, s, z, st1, st2, valve, h, mode, target, out, pw_buf):
+    """Slow but safe solve of a step where Newton failed (large jumps across kinks)."""
+    booster = q[B_ON] > 0.0
+    z[0], z[1], z[2] = s[S_X1], s[S_X2], s[S_DP]
+    if not booster:
+        z[2] = 0.0
+        ok = _solve_mechanics(q, s, z, st1, st2, valve, h, mode, target, out, pw_buf)
+        return ok and abs(out[0]) + abs(out[1]) < 1e-2
+    if h > 0.0:
+        # Gauss-Seidel between the pistons and the chamber (weakly coupled over one step)
+        for _ in range(100):
+            ok = _solve_mechanics(q, s, z, st1, st2, valve, h, mode, target, out, pw_buf)
+            if not ok:
+                return False
+            old = z[2]
+            ok = _scalar_root(q, s, z, 2, 2, st1, st2, valve, h, mode, target, out, pw_buf,
+                              max(old - 1e3, 0.0), old + 1e3, False)
+            if not ok:
+                return False
+            if abs(z[2] - old) < 1e-6:
+                break
+        _solve_mechanics(q, s, z, st1, st2, valve, h, mode, target, out, pw_buf)
+        return abs(out[0]) + abs(out[1]) + abs(out[2]) < 1e-2
+    if valve == 0:
+        z[2] = s[S_DP]
+    elif valve == 2:
+        z[2] = q[B_DPMAX]
+    elif valve == 3:
+        z[2] = 0.0
+    else:
+        # valve open in the quasi-static limit: the assist that laps the valve, bracketed
+        lo, hi = (s[S_DP], q[B_DPMAX]) if valve == 1 else (0.0, s[S_DP])
+        if hi > 1e11:
+            hi = max(lo, 1e5) * 10.0
+        r = np.empty(2)
+        for k in range(2):
+            z[2] = lo if k == 0 else hi
+            _solve_mechanics(q, s, z, st1, st2, valve, h, mode, target, out, pw_buf)
+            r[k] = out[2]
+        if r[0] * r[1] > 0.0:
+            z[2] = lo if abs(r[0]) < abs(r[1]) else hi
+        else:
+            for _ in range(80):
+                z[2] = 0.5 * (lo + hi)
+                _solve_mechanics(q, s, z, st1, st2, valve, h, mode, target, out, pw_buf)
+                if (out[2] < 0.0) == (r[0] < 0.0):
+                    lo = z[2]
+                else:
+                    hi = z[2]
+                if hi - lo < 1e-4:
+                    break
+        _solve_mechanics(q, s, z, st1, st2, valve, h, mode, target, out, pw_buf)
+        return abs(out[0]) + abs(out[1]) < 1e-2
+    ok = _solve_mechanics(q, s, z, st1, st2, valve, h, mode, target, out, pw_buf)
+    return ok and abs(out[0]) + abs(out[1]) + abs(out[2]) < 1e-2
+
+
+@_jit
 def step(q, s, s_new, h, mode, target):
     """Advance the state ``s`` by one step of ``h`` [s] (``h = 0``: quasi-static) into s_new.
 
@@ -474,6 +607,9 @@ def step(q, s, s_new, h, mode, target):
         z[0], z[1], z[2] = s[S_X1], s[S_X2], s[S_DP]
         its, conv = _newton(q, s, z, st1, st2, valve, h, mode, target, out, pw_buf)
         total += its
+        if not conv:
+            conv = _fallback(q, s, z, st1, st2, valve, h, mode, target, out, pw_buf)
+            total += 100
         if not conv:
             if valve == -2:
                 # nothing on the pedal side closes the vacuum valve: the chamber empties

@@ -227,8 +227,8 @@ def assist_rate(a, b, dp, dp_max, tau_fill, tau_exhaust):
 
     Examples
     --------
-    >>> assist_rate(1.0, 0.0, 0.0, 0.7e5, 0.035, 0.035)  # 2 bar/s from rest
-    2000000.0
+    >>> round(assist_rate(1.0, 0.0, 0.0, 0.7e5, 0.035, 0.035) / 1e5, 6)  # 20 bar/s from rest
+    20.0
     """
     return a * (dp_max - dp) / tau_fill - b * dp / tau_exhaust
 
@@ -243,8 +243,8 @@ def primary_piston_force(F_out, p1, A, F_k1, c1, v1):
 
     Examples
     --------
-    >>> primary_piston_force(500.0, 12e5, 3.346e-4, 90.0, 150.0, 0.01)
-    7.979999999999976
+    >>> round(primary_piston_force(500.0, 12e5, 3.346e-4, 90.0, 150.0, 0.01), 2)  # 500-401.5-90-1.5
+    6.98
     """
     return F_out - p1 * A - F_k1 - c1 * v1
 
