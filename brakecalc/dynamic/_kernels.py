@@ -268,17 +268,32 @@ def rod_solve(q, x1, D, mode, target):
     [N]; ``mode`` 0 drives with pedal force ``target`` [N], 1 with pedal travel [m]. The
     residual increases with F_in, so a bracketed secant/bisection is safe.
     """
+    if q[B_ON] <= 0.0:
+        # no booster: the chain is linear in F_in (closed form)
+        L, kpr = q[L_P], q[KPR]
+        if mode == 1:
+            F = kpr * (target / L - x1)
+        else:
+            F = L * (target - q[FPS0] - q[KPS] * L * x1) / (1.0 + L * L * q[KPS] / kpr)
+        F = max(F, 0.0)
+        return F, 0.0, x1 + F / kpr
     r0, xr0, xi0 = _rod_residual(q, 0.0, x1, D, mode, target)
     if r0 >= 0.0:
         return 0.0, xr0, xi0
-    lo, hi = 0.0, 100.0
-    r_lo, r_hi = r0, 0.0
+    lo, r_lo = 0.0, r0
+    # an upper bound from the chain without the plunger (its stroke only adds travel)
+    if mode == 1:
+        hi = q[KPR] * (target / q[L_P] - x1) + 1.0
+    else:
+        hi = q[L_P] * (target - q[FPS0] - q[KPS] * q[L_P] * min(x1, 0.0)) + 1.0
+    hi = max(hi, 1.0)
+    r_hi = 0.0
     for _ in range(80):
         r_hi, _, _ = _rod_residual(q, hi, x1, D, mode, target)
         if r_hi > 0.0:
             break
         lo, r_lo = hi, r_hi
-        hi *= 4.0
+        hi *= 2.0
     F = hi
     for _ in range(200):
         # secant step inside the bracket, bisection when it would leave it
@@ -419,13 +434,17 @@ def _newton(q, s, z, st1, st2, valve, h, mode, target, out, pw_buf):
     tmp = np.empty(14)
     pw_tmp = np.empty(4)
     steps = np.array([1e-9, 1e-9, 1.0])
+    booster = q[B_ON] > 0.0
+    _residual(q, s, z, st1, st2, valve, h, mode, target, out, pw_buf)
     for it in range(40):
-        _residual(q, s, z, st1, st2, valve, h, mode, target, out, pw_buf)
         r[0], r[1], r[2] = out[0], out[1], out[2]
         norm = abs(r[0]) + abs(r[1]) + abs(r[2])
         if norm < 1e-7:
             return it, True
         for j in range(3):
+            if j == 2 and not booster:  # r3 = Δp: a unit column
+                J[0, 2], J[1, 2], J[2, 2] = 0.0, 0.0, 1.0
+                continue
             zj = z[j]
             z[j] = zj + steps[j]
             _residual(q, s, z, st1, st2, valve, h, mode, target, tmp, pw_tmp)
@@ -446,8 +465,8 @@ def _newton(q, s, z, st1, st2, valve, h, mode, target, out, pw_buf):
         z0 = z.copy()
         for _ in range(12):
             z[:] = z0 + lam * dz
-            _residual(q, s, z, st1, st2, valve, h, mode, target, tmp, pw_tmp)
-            if abs(tmp[0]) + abs(tmp[1]) + abs(tmp[2]) < norm or lam < 1e-3:
+            _residual(q, s, z, st1, st2, valve, h, mode, target, out, pw_buf)
+            if abs(out[0]) + abs(out[1]) + abs(out[2]) < norm or lam < 1e-3:
                 break
             lam *= 0.5
     _residual(q, s, z, st1, st2, valve, h, mode, target, out, pw_buf)

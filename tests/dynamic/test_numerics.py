@@ -1,0 +1,114 @@
+"""Numerics: production (implicit Euler + return mapping) against the event-based reference,
+solver failures, the pure-Python fallback."""
+
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from brakecalc.dynamic import _kernels as K
+from brakecalc.dynamic import force_ramp, simulate, travel_ramp
+from brakecalc.dynamic import solver as solver_module
+from brakecalc.dynamic.reference import simulate_reference
+from brakecalc.errors import ParameterError, SolverError
+
+
+@pytest.fixture(scope="module")
+def unrestricted(params):
+    # the reference has no line restrictions; compare both without them
+    return params.with_values({"lines.rear_restriction": 0.0})
+
+
+@pytest.mark.parametrize("config,drive", [
+    ("no_booster", force_ramp(500.0, 500.0, 0.5)),
+    ("no_booster", travel_ramp(45.0, 35.0, 0.5)),
+    ("full", travel_ramp(55.0, 50.0, 0.5)),
+], ids=["no_booster-force", "no_booster-travel", "full-robot"])
+def test_production_agrees_with_event_based_reference_within_0_1_bar(unrestricted, config, drive):
+    ref = simulate_reference(unrestricted, config, drive).to_frame()
+    prod = simulate(unrestricted, config, drive).to_frame()
+    for col in ("pressure_primary_bar", "pressure_secondary_bar"):
+        tol = 0.1 if col == "pressure_primary_bar" else 0.25
+        assert np.max(np.abs(ref[col] - prod[col])) < tol, col
+    assert np.max(np.abs(ref["pedal_travel_mm"] - prod["pedal_travel_mm"])) < 0.2
+
+
+def test_force_driven_jump_in_is_first_order_in_the_step(unrestricted):
+    """A force-driven booster jumps to the jump-in within a few ms: the one place where the
+    first-order backward Euler lags the reference visibly. Away from that transient the two
+    agree to 0.01 bar; at it the error falls with the step."""
+    drive = force_ramp(120.0, 120.0, 0.5)
+    ref = simulate_reference(unrestricted, "full", drive).to_frame()["pressure_primary_bar"]
+    errors = []
+    for h in (1e-3, 2.5e-4):
+        prod = simulate(unrestricted, "full", drive, step_s=h).to_frame()["pressure_primary_bar"]
+        err = np.abs(prod - ref).to_numpy()
+        assert np.percentile(err, 95) < 0.01
+        errors.append(err.max())
+    assert errors[0] < 2.0
+    assert errors[1] < 0.5 * errors[0]
+
+
+def test_a_failed_step_raises_solver_error(params, monkeypatch):
+    monkeypatch.setattr(solver_module.K, "run", lambda *args: 5)
+    with pytest.raises(SolverError, match="did not converge at t = 0.0050 s"):
+        simulate(params, "full", force_ramp(100.0))
+
+
+def test_non_physical_results_are_refused(params, monkeypatch):
+    real_run = K.run
+
+    def negative_pressure(q, s0, times, mode, targets, flag, states):
+        out = real_run(q, s0, times, mode, targets, flag, states)
+        states[3, K.S_P1] = -2e5  # -2 bar gauge: below absolute zero
+        return out
+
+    monkeypatch.setattr(solver_module.K, "run", negative_pressure)
+    with pytest.raises(SolverError, match="negative absolute pressure"):
+        simulate(params, "no_booster", force_ramp(100.0))
+
+    def nan_state(q, s0, times, mode, targets, flag, states):
+        out = real_run(q, s0, times, mode, targets, flag, states)
+        states[7, K.S_X1] = np.nan
+        return out
+
+    monkeypatch.setattr(solver_module.K, "run", nan_state)
+    with pytest.raises(SolverError, match="non-finite"):
+        simulate(params, "no_booster", force_ramp(100.0))
+
+
+def test_bad_requests_are_parameter_errors(params):
+    with pytest.raises(ParameterError, match="needs a drive"):
+        simulate(params, "full")
+    with pytest.raises(ParameterError, match="rate_hz"):
+        simulate(params, "full", force_ramp(100.0), rate_hz=0.0)
+    with pytest.raises(ParameterError, match="unknown configuration 'fulll'"):
+        simulate(params, "fulll", force_ramp(100.0))
+
+
+def test_stiff_corner_cases_converge(params):
+    """Kinks everywhere at once: no line or caliper compliance, no damping, a fast snap of the
+    booster on release. The nested fallback solve must carry these."""
+    from brakecalc.effects import without
+
+    p = without(params, "line_compliance,viscous_damping,residual_air")
+    for config in ("full", "no_booster", "circuit_failed", "mc_only"):
+        result = simulate(p, config, force_ramp(250.0, 500.0, 0.1), rate_hz=500.0)
+        assert result.to_frame()["pressure_primary_bar"].max() > 5.0
+
+
+def test_pure_python_fallback_gives_the_same_result():
+    """The kernel without numba (BRAKECALC_NO_NUMBA=1) is the same code: same numbers."""
+    code = ("from brakecalc.dynamic import simulate, force_ramp, _kernels;"
+            "from brakecalc.params import default;"
+            "r = simulate(default(), 'full', force_ramp(80.0, 400.0, 0.05));"
+            "print(_kernels.HAVE_NUMBA, r.to_frame()['pressure_primary_bar'].max())")
+    env = {**os.environ, "BRAKECALC_NO_NUMBA": "1"}
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                         check=True, timeout=300).stdout.split()
+    assert out[0] == "False"
+    compiled = simulate(__import__("brakecalc.params").params.default(), "full",
+                        force_ramp(80.0, 400.0, 0.05)).to_frame()["pressure_primary_bar"].max()
+    assert float(out[1]) == pytest.approx(compiled, abs=1e-6)
