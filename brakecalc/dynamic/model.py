@@ -31,6 +31,19 @@ calipers and vehicle
     brake force ``2 μ (p - p_th) A n r / R`` per wheel and deceleration, as in the static
     module.
 
+What is left out, and why
+    * Moving masses (pedal 0.5 kg, MC pistons, caliper pistons 0.3 kg): against the hydraulic
+      stiffness they resonate at 0.3-3 kHz, far above a pedal apply; see the numerics notes in
+      :mod:`brakecalc.dynamic.solver`.
+    * Caliper seal stick/slip (13/12 N in Table 5.2): on a 38-57 mm piston it is 0.05-0.1 bar,
+      below the resolution of the records; the seal's elastic deflection is in the clearance
+      law (the pistons take up the clearance up to the brake's threshold pressure and give it
+      back on release: the rollback), so release returns the fluid.
+    * The vacuum chamber is held at the depression (pump or manifold through the check valve);
+      only the apply chamber fills and empties.
+    * Standard-tandem and centre-valve MCs differ here only in their lost stroke (a parameter):
+      both close after it.
+
 The flat vector ``q`` (:func:`build_model`) feeds the compiled kernel
 (:mod:`brakecalc.dynamic._kernels`), which implements the same equations.
 

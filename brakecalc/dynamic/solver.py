@@ -142,13 +142,13 @@ def _frame(model: Model, states: np.ndarray, times: np.ndarray, targets, kind: s
     L_p = q[K.L_P]
     x_in = states[:, K.S_XIN]
     F_in = states[:, K.S_FIN]
-    s_pedal = L_p * x_in
     if kind == "force":
         F_pedal = targets
+        s_pedal = L_p * x_in
     else:
+        # the robot sets the pad travel and feels the pushrod plus the pedal return spring
+        s_pedal = np.asarray(targets, dtype=float)
         F_pedal = F_in / L_p + q[K.FPS0] + q[K.KPS] * s_pedal
-        # the pedal pad is not pushed before the pushrod touches: no negative foot force
-        F_pedal = np.where(F_in > 0, F_pedal, 0.0)
     p1, p2 = states[:, K.S_P1], states[:, K.S_P2]
     pw = states[:, K.S_PW0:K.S_PW0 + 4]
     # the pressure at a front/rear transducer: the first circuit feeding that axle, else the

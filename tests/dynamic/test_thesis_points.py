@@ -35,7 +35,7 @@ def stmc():
 
 def test_stmc_no_pressure_until_about_100_N_pushrod_force(stmc):
     """Thesis: no pressure (P1 or P2) until ≈ 100 N pushrod force. Model: the secondary
-    chamber rises first, at ≈ 97 N: the primary piston carries the floating one on its caged
+    chamber rises first, at ≈ 90 N (-10 %): the primary piston carries the floating one on its caged
     spring through the secondary port's lost stroke; the primary seal itself breaks away at
     F_pk1 + F_s1 = 110 N and P1 follows. Tolerance ±15 % on the first rise, P1 below 130 N."""
     first = value_at(stmc, "pressure_secondary_bar", 0.3, "pushrod_force_N")
@@ -63,7 +63,7 @@ def test_stmc_600_N_gives_12_and_12_4_bar_with_p2_above_p1(stmc):
 
 def test_stmc_maximum_travel_about_4_8_mm(stmc):
     """Thesis Fig 4.12: the travel stops growing at ≈ 4.8 mm (then the pressure rises
-    steeply). Model: ≈ 5 mm of pedal travel at 600 N pushrod force (the two ports' lost
+    steeply). Model: ≈ 5.0 mm of pedal travel at 600 N pushrod force (the two ports' lost
     stroke 1.5 mm, MC losses, pushrod deflection). Tolerance ±20 % (the figure's travel
     sensor position is not stated)."""
     assert within(value_at(stmc, "pushrod_force_N", 600.0, "pedal_travel_mm"), 4.8, 0.20)
@@ -89,7 +89,8 @@ def test_pedal_travel_mc_only_10_mm_against_52_mm_for_the_full_system(params, no
     """Thesis 4.5.4: at the same (800 N) force, ≈ 10 mm pedal travel with the MC alone and
     ≈ 52 mm for the full system without booster. Model: ≈ 9.0 mm and ≈ 46.7 mm (-10 %, -10 %);
     the calipers' configurations lie in between in the thesis's order (Fig 4.17: front
-    calipers take more than rear, one front + one rear in between)."""
+    calipers take more than rear, one front + one rear in between; model: 32.7, 23.0 and
+    27.8 mm)."""
     mc_only = simulate(params, "mc_only", force_ramp(800.0, 400.0, 0.2)).to_frame()
     s_mc = value_at(mc_only, "pedal_force_N", 800.0, "pedal_travel_mm")
     s_full = value_at(no_booster, "pedal_force_N", 800.0, "pedal_travel_mm")
@@ -141,7 +142,7 @@ def test_booster_pedal_travel_65_mm_at_70_bar(full):
 def test_booster_release_drops_force_before_pressure(full):
     """Thesis Fig 6.14, 6.16: on release the force falls first at constant pressure (the
     return-spring force drop, 180 → 120 N), then the pressure follows. Model: the force falls
-    ≈ 29 N (seal friction reversed, the vacuum-valve clearance) before the pressure moves:
+    ≈ 28 N (seal friction reversed, the vacuum-valve clearance) before the pressure moves:
     the side and the mechanism are right, the size is half the thesis's 60 N (the model has no
     booster body friction). The thesis's vacuum-valve re-open at ≈ 20 bar shows in the model
     as the steep fall once the reaction disc leaves the plunger, at the jump-in level."""
@@ -176,7 +177,7 @@ def test_stiffer_air_valve_spring_gives_shorter_travel_at_150_N(params):
 def test_rear_lags_front_at_100_mm_per_s(params):
     """Thesis 6.10.1.1: at 100 mm/s pedal speed the rear line reads 10 bar when the front reads
     15 bar; at 50 mm/s front and rear are about the same. Model (rear line restriction
-    2 bar·s/cm³): ≈ 9.8 bar at 100 mm/s, ≈ 12.8 bar at 50 mm/s. The thesis's 27 mm preset
+    2 bar·s/cm³): ≈ 9.7 bar at 100 mm/s (-3 %), ≈ 12.7 bar at 50 mm/s (-15 %). The thesis's 27 mm preset
     travel does not reach 15 bar in the rig-calibrated model (the car was stiffer than the
     rig: 20 bar at 27-33 mm against ≈ 40 mm), so the robot stroke here is 45 mm."""
     rear = {}
@@ -192,8 +193,18 @@ def test_rear_lags_front_at_100_mm_per_s(params):
 
 
 def test_deceleration_about_2_5_mps2_at_20_bar(params):
-    """Thesis 6.10.1: ≈ 2.5 m/s² at ≈ 20 bar. Model ≈ 3.0 m/s² (+21 %), from the static brake
+    """Thesis 6.10.1: ≈ 2.5 m/s² at ≈ 20 bar. Model ≈ 3.1 m/s² (+24 %), from the static brake
     gains (2 μ (p - p_th) A r / R, 272.5 N/bar): the car test's 2.5 m/s² includes the time for
     the deceleration to build and the unmodelled pad μ at low speed. Tolerance ±25 %."""
     frame = quasi_static(params, "full", force_ramp(80.0, 40.0, 0.0), n_points=300).to_frame()
     assert within(value_at(frame, "pressure_front_bar", 20.0, "deceleration_mps2"), 2.5, 0.25)
+
+
+def test_car_human_driver_travel_about_33_mm_at_20_bar(params):
+    """Thesis 6.10 (car, human driver, 50 km/h): ≈ 20 bar at 30 N with ≈ 33 mm travel;
+    ≈ 28 bar at 40 N (80 km/h). The travel is met (model ≈ 35.6 mm, +8 %). The forces are
+    not: the model gives ≈ 8 bar at 30 N and ≈ 13 bar at 40 N, because the same booster on the
+    rig needed 50 N for 20 bar (Fig 6.4); the car and the rig disagree by a factor 1.7 in
+    force, and the defaults follow the rig (more points, force-controlled)."""
+    frame = quasi_static(params, "full", force_ramp(80.0, 40.0, 0.0), n_points=300).to_frame()
+    assert within(value_at(frame, "pressure_primary_bar", 20.0, "pedal_travel_mm"), 33.0, 0.15)
