@@ -101,11 +101,13 @@ __all__ = ["diagnose", "DiagnosisResult", "Step", "Record", "prepare_record", "e
 
 JSON_FORMAT = "brakecalc-diagnose/1"
 #: BIC decrease an effect must bring to be added (and keep to stay) [-]
-SIGNIFICANCE = 10.0
+SIGNIFICANCE = 30.0
 #: Candidates whose BIC is within this of the best cannot be told apart [-]
 AMBIGUITY = 6.0
 #: Score (RMS residual / noise) at which the model counts as fitting within noise [-]
 AT_NOISE = 1.05
+#: Up to this score, a residual no effect improves is called noise in the verdict [-]
+NEAR_NOISE = 1.5
 #: A fitted parameter within this share of its fit range from a bound is "at the bound" [-]
 BOUND_TOLERANCE = 0.01
 #: Effects the quasi-static path cannot see (rate-dependent): fitted with the full simulation
@@ -477,7 +479,7 @@ class _Search:
                          lo, hi)
             try:
                 sols.append(least_squares(fun, u0, bounds=(lo, hi), diff_step=1e-3, x_scale=1.0,
-                                          max_nfev=MAX_NFEV if not use_full else 12,
+                                          max_nfev=MAX_NFEV if not use_full else 8 + 6 * len(free),
                                           method="trf"))
             except ValueError:
                 continue
@@ -529,12 +531,15 @@ class _Search:
         """Add one effect to the current model and fit it (and the earlier additions)."""
         effects = (*added, candidate)
         rate_dep = candidate in RATE_DEPENDENT
-        if rate_dep:
-            free = list(CATALOGUE[candidate].fit)
-            fixed = dict(current.values)
-            starts = _start_points(candidate)[:2]
-            return self.fit(effects, free, starts, fixed, current, use_full=True)
         refit = [p for e in added if e not in RATE_DEPENDENT for p in CATALOGUE[e].fit]
+        if rate_dep:
+            # the quasi-static path cannot see it: full simulation, refitting the earlier
+            # additions with it from the current fit only (each evaluation costs a simulation)
+            free = refit + list(CATALOGUE[candidate].fit)
+            fixed = {p: v for p, v in current.values.items() if p not in refit}
+            starts = [{**{p: current.values[p] for p in refit}, **point}
+                      for point in _start_points(candidate)[:2]]
+            return self.fit(effects, free, starts, fixed, current, use_full=True)
         free = refit + list(CATALOGUE[candidate].fit)
         fixed = {p: v for p, v in current.values.items() if p not in refit}
         starts = []
@@ -811,6 +816,18 @@ def _parameter_block(fit: _Fit, effect_ids) -> dict:
     return out
 
 
+def _at_neutral(fit: _Fit, effect_id: str) -> bool:
+    """Whether every fitted parameter of the effect ended at its neutral value."""
+    pars = {p.path: p for p in CATALOGUE[effect_id].parameters}
+    for path, lo, hi, _ in _fit_parameters(effect_id):
+        neutral = pars[path].neutral
+        if neutral is None or not math.isfinite(neutral) or path not in fit.values:
+            return False
+        if abs(fit.values[path] - neutral) > BOUND_TOLERANCE * (hi - lo):
+            return False
+    return True
+
+
 def _frame_of(record: Record, prediction: dict) -> pd.DataFrame:
     return pd.DataFrame({"time_s": record.time, **{c: prediction[c] for c in record.channels}})
 
@@ -902,11 +919,18 @@ def diagnose(rig, params: BrakeSystem, config: str = "full", max_steps: int = 4,
                  "message": f"step {step_no}: fitting {cand} ({CATALOGUE[cand].title}) "
                             f"[{i}/{len(pool)}]"})
             fits[cand] = search.fit_candidate(current, cand, tuple(current.effects))
-        ranked = sorted(fits.values(), key=lambda f: f.chi2 + f.k * 1e-9)
+        # an effect fitted to its neutral value is not there: its gain is noise or a refit
+        present = {c: f for c, f in fits.items() if f.ok and not _at_neutral(f, c)}
+        if not present:
+            stop_reason = "not_significant"
+            break
+        ranked = sorted(present.values(), key=lambda f: f.chi2 + f.k * 1e-9)
         best = ranked[0]
         n_eff = _n_eff(best.residual, nc)
-        bic_cur = _bic(current.chi2, current.k, n, n_eff)
-        deltas = {f.effects[-1]: bic_cur - _bic(f.chi2, f.k, n, n_eff) for f in ranked}
+        # the noise estimate is a lower bound: scale χ² by the dispersion of the best model
+        phi = max(1.0, best.chi2 / max(n - best.k, 1))
+        bic_cur = _bic(current.chi2 / phi, current.k, n, n_eff)
+        deltas = {f.effects[-1]: bic_cur - _bic(f.chi2 / phi, f.k, n, n_eff) for f in ranked}
         best_id = best.effects[-1]
         table = [{"effect": f.effects[-1], "delta_bic": deltas[f.effects[-1]],
                   "score": math.sqrt(f.chi2 / n)} for f in ranked]
@@ -933,8 +957,9 @@ def diagnose(rig, params: BrakeSystem, config: str = "full", max_steps: int = 4,
                  "total": 0, "message": f"step {step_no}: trying without {earlier}"})
             reduced = search.refit_without(current, earlier)
             n_eff_b = _n_eff(current.residual, nc)
-            delta = _bic(reduced.chi2, reduced.k, n, n_eff_b) - _bic(current.chi2, current.k, n,
-                                                                     n_eff_b)
+            phi = max(1.0, current.chi2 / max(n - current.k, 1))
+            delta = (_bic(reduced.chi2 / phi, reduced.k, n, n_eff_b)
+                     - _bic(current.chi2 / phi, current.k, n, n_eff_b))
             if delta < SIGNIFICANCE:
                 removed.append({"effect": earlier, "after_step": step_no, "delta_bic": delta})
                 excluded.add(earlier)
@@ -969,6 +994,11 @@ def _verdict(res: DiagnosisResult) -> str:
         if res.stop_reason == "at_noise" or s1 <= AT_NOISE:
             return (f"Nothing significant is missing: the model fits the measurement within noise "
                     f"(score {s1:.2f}).")
+        if s1 <= NEAR_NOISE:
+            hint = (f" (the best candidate, {res.not_detected[0]}, was not significant)"
+                    if res.not_detected else "")
+            return (f"Nothing significant is missing: no catalogue effect improves the fit "
+                    f"significantly{hint}; the residual is close to the noise (score {s1:.2f}).")
         worst = max(res.initial_error["regions"].items(),
                     key=lambda kv: kv[1]["score"] or 0.0)[0]
         hint = (f"; the best candidate, {res.not_detected[0]}, was not significant"

@@ -24,33 +24,37 @@ NOISE = {"pedal_travel_mm": 0.05, "pedal_force_N": 1.0, "pressure_primary_bar": 
 #: Effects that leave similar marks on a record: removed together so that the diagnosis must
 #: choose among them
 LOOK_ALIKES = {
-    # (the dynamic model of 96e5d3a does not converge with dead stroke and pad clearance both
-    # out together with air or seal deformation, so the low-pressure groups hold three)
-    "dead_travel": ("dead_travel", "residual_air", "seal_deformation"),
+    # The dynamic model (96e5d3a) does not converge on noisy robot records with the dead stroke
+    # out together with air or seal deformation, or with dead stroke and clearance out together
+    # with either: the low-pressure groups below are the largest that simulate.
+    "dead_travel": ("dead_travel", "pad_clearance"),
     "pad_clearance": ("pad_clearance", "residual_air", "seal_deformation"),
-    "residual_air": ("residual_air", "dead_travel", "seal_deformation"),
+    "residual_air": ("residual_air", "seal_deformation", "pad_clearance"),
     "seal_deformation": ("seal_deformation", "residual_air", "pad_clearance"),
     "line_compliance": ("line_compliance", "residual_air", "seal_deformation"),
     "seal_friction": ("seal_friction", "viscous_damping", "booster_hysteresis"),
     "viscous_damping": ("seal_friction", "viscous_damping", "booster_hysteresis"),
     "booster_hysteresis": ("seal_friction", "viscous_damping", "booster_hysteresis"),
-    "booster_jump_in": ("booster_jump_in", "dead_travel", "booster_knee"),
+    "booster_jump_in": ("booster_jump_in", "booster_knee", "pad_clearance"),
     "booster_knee": ("booster_knee", "line_compliance", "booster_jump_in"),
 }
 
-#: Realistic sizes of each effect in the hidden-effect data (issue 5 ranges; thesis values)
+#: Realistic size of each effect in the hidden-effect data: the value of its first fitted
+#: parameter; the effect's other parameters scale with it as in the diagnosis
+#: (brakecalc.diagnose: "the rest scale with the first"). Issue 5 ranges and thesis values.
 REALISTIC = {
-    "dead_travel": {"master_cylinder.dead_stroke": 2.0},
-    "pad_clearance": {"front.running_clearance": 0.2, "rear.running_clearance": 0.2},
-    "residual_air": {"fluid.entrained_air": 0.4},
-    "seal_deformation": {},  # the thesis FEA tables (the defaults)
-    "line_compliance": {"lines.hose_expansion": 30.0},
-    "seal_friction": {"master_cylinder.primary_stiction": 60.0,
-                      "master_cylinder.primary_coulomb": 55.0},
-    "viscous_damping": {"master_cylinder.damping": 600.0},
-    "booster_jump_in": {"booster.jump_in_pressure": 12.0},
-    "booster_knee": {"booster.vacuum": 0.6},
-    "booster_hysteresis": {"booster.vacuum_valve_clearance": 3.0},
+    "dead_travel": 2.0,         # mm of master-cylinder stroke
+    "pad_clearance": 0.2,       # mm per piston (front; rear scales: 0.2 mm)
+    "residual_air": 0.4,        # cm³ of air at atmospheric pressure
+    "seal_deformation": 8.42,   # mm³, the thesis FEA tables (the defaults)
+    "line_compliance": 10.0,    # mm³/(bar·m) of hose, with caliper and pad compliance scaled:
+                                # 0.04 cm³/bar in all
+    "seal_friction": 55.0,      # N Coulomb friction at the primary piston
+    "viscous_damping": 600.0,   # N·s/m at the pushrod / primary piston
+    "booster_jump_in": 20.0,    # bar: the top of the realistic range; below about
+                                # threshold × boost ratio (11 bar here) it is invisible
+    "booster_knee": 0.6,        # bar depression
+    "booster_hysteresis": 3.0,  # mm vacuum-valve clearance
 }
 
 
@@ -72,18 +76,16 @@ def hidden_truth(effects: tuple[str, ...] = (), scale: float = 1.0,
                  off: tuple[str, ...] = ()) -> BrakeSystem:
     """The default car with the given effects at ``scale`` × their realistic size and
     the ``off`` effects out of the model."""
-    params = without(default(), [e for e in off if e not in effects])
+    from brakecalc.diagnose import _effect_values
+    from brakecalc.effects import CATALOGUE, with_effects
+
+    reference = default()
+    params = with_effects(without(reference, [e for e in off if e not in effects]), effects)
     values = {}
     for effect in effects:
-        for path, value in REALISTIC[effect].items():
-            values[path] = value * scale if effect != "booster_knee" else value
-    if scale != 1.0:
-        from brakecalc.effects import CATALOGUE
-
-        for effect in effects:
-            for par in CATALOGUE[effect].parameters:
-                if par.path not in values and par.neutral == 0.0:
-                    values[par.path] = params.get(par.path) * scale
+        first = CATALOGUE[effect].fit[0]
+        size = REALISTIC[effect] * (scale if effect != "booster_knee" else 1.0)
+        values.update(_effect_values(effect, {first: size}, reference))
     return params.with_values(values) if values else params
 
 

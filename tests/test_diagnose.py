@@ -1,0 +1,276 @@
+"""Tests of brakecalc.diagnose on records in which an effect is hidden (issue 5).
+
+The records are made by the dynamic model with the effect on at a realistic size, sensor noise
+of 0.1 bar, 0.05 mm and 1 N, and the brake robot's drive (travel ramps at 50 and 100 mm/s, each
+with a hold); the diagnosis starts from the parameters with the effect and its look-alikes
+removed (tests/diagnose_cases.py).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+import openpyxl
+import pytest
+
+sys.path.insert(0, str(Path(__file__).parent))
+
+from diagnose_cases import (LOOK_ALIKES, NOISE, REALISTIC, hidden_truth, rig,  # noqa: E402
+                            rig_frame, robot_drive, start_params)
+
+from brakecalc import diagnose as D  # noqa: E402
+from brakecalc.errors import BrakecalcError, ParameterError  # noqa: E402
+from brakecalc.fileio.rigdata import read_rig_data  # noqa: E402
+
+_CACHE: dict = {}
+
+
+def _score_of(result, params) -> float:
+    """Score of another parameter set on the result's record, with the same noise estimate."""
+    ev = D._Evaluator(result.record, result.config)
+    return D._errors(result.record, ev.full(params))["score"]
+
+
+def _hidden(effect, scale=1.0, seed=1):
+    key = (effect, scale, seed)
+    if key not in _CACHE:
+        off = LOOK_ALIKES[effect]
+        truth = hidden_truth((effect,), off=off, scale=scale)
+        result = D.diagnose(rig(truth, seed=seed), start_params(off))
+        _CACHE[key] = (result, truth)
+    return _CACHE[key]
+
+
+def _named(result) -> list[set]:
+    """Per kept step: the effect and its alternatives."""
+    kept = set(result.found)
+    return [{s.effect, *s.alternatives} for s in result.steps if s.effect in kept]
+
+
+# Effects whose realistic size a travel-controlled robot record resolves (effect_visibility
+# well above the significance threshold; see test_not_identifiable for the one that is not).
+IDENTIFIABLE = [e for e in REALISTIC]
+
+
+@pytest.mark.parametrize("effect", IDENTIFIABLE)
+def test_hidden_effect_is_named_first_and_the_gap_closes(effect):
+    result, truth = _hidden(effect)
+    assert result.steps, result.verdict
+    first = result.steps[0]
+    assert effect in {first.effect, *first.alternatives}, (first.effect, first.candidates)
+    clean = _score_of(result, truth)
+    s0, s1 = result.initial_error["score"], result.final_error["score"]
+    assert s0 > clean
+    cut = (s0 - s1) / (s0 - clean)
+    assert cut >= 0.7, (effect, s0, s1, clean)
+    # nothing else kept: every kept step names the hidden effect (or an ambiguity group with it)
+    for group in _named(result):
+        assert effect in group, (effect, result.verdict)
+    assert first.parameters and all(p["unit"] for p in first.parameters.values())
+
+
+def test_fitted_sizes_come_back_close_to_the_hidden_ones():
+    for effect, tolerance in (("pad_clearance", 0.05), ("dead_travel", 0.05),
+                              ("residual_air", 0.1), ("booster_hysteresis", 0.1)):
+        result, _ = _hidden(effect)
+        step = next(s for s in result.steps if s.effect == effect)
+        path = D.CATALOGUE[effect].fit[0]
+        value = step.parameters[path]["value"]
+        assert value == pytest.approx(REALISTIC[effect], rel=tolerance), (effect, value)
+        assert 0 < step.parameters[path]["stderr"] < 0.1 * value
+
+
+@pytest.mark.parametrize("group", [("pad_clearance", "residual_air", "seal_deformation"),
+                                   ("seal_friction", "viscous_damping", "booster_hysteresis")])
+def test_null_case_adds_nothing(group):
+    params = start_params(group)
+    result = D.diagnose(rig(params, seed=7), params)
+    assert result.steps == []
+    assert result.verdict.startswith("Nothing significant is missing"), result.verdict
+    assert result.final_error["score"] < D.NEAR_NOISE
+
+
+def test_two_hidden_effects_are_both_found_and_nothing_else_kept():
+    off = ("pad_clearance", "residual_air", "seal_friction", "viscous_damping")
+    truth = hidden_truth(("pad_clearance", "seal_friction"), off=off)
+    result = D.diagnose(rig(truth, seed=3), start_params(off))
+    found = set(result.found)
+    groups = _named(result)
+    assert {"pad_clearance", "seal_friction"} <= set().union(*groups), result.verdict
+    assert all(g & {"pad_clearance", "seal_friction"} for g in groups), result.verdict
+    assert len(found) == 2, (found, result.verdict)
+    clean = _score_of(result, truth)
+    s0, s1 = result.initial_error["score"], result.final_error["score"]
+    assert (s0 - s1) / (s0 - clean) >= 0.7
+
+
+@pytest.mark.parametrize("effect", ["pad_clearance", "residual_air", "seal_friction",
+                                    "line_compliance"])
+def test_small_effects_are_not_detected_or_ambiguous_never_wrong(effect):
+    result, _ = _hidden(effect, scale=0.04, seed=5)
+    for group in _named(result):
+        assert effect in group, (effect, result.verdict)
+
+
+def test_not_identifiable_effect_is_reported_not_tested_inflated():
+    # booster jump-in below threshold force × boost ratio (≈ 11 bar for the thesis car) changes
+    # nothing a record can show: the visibility is nil, and a diagnosis must not name anything
+    off = LOOK_ALIKES["booster_jump_in"]
+    noise = {k: v for k, v in NOISE.items() if k != "pedal_travel_mm"}
+    chi2 = D.effect_visibility(start_params(off), "booster_jump_in",
+                               {"booster.jump_in_pressure": 10.0}, "full", robot_drive(), noise)
+    assert chi2 < D.SIGNIFICANCE
+    truth = start_params(off).with_values({"effects.booster_jump_in": True,
+                                           "booster.jump_in_pressure": 10.0})
+    result = D.diagnose(rig(truth, seed=2), start_params(off))
+    assert result.found == []
+    assert result.verdict.startswith("Nothing significant is missing")
+
+
+# ---------------------------------------------------------------- the file's form
+
+
+def _write_workbook(frame, path, travel_unit="mm", pressure_unit="bar", title_rows=()):
+    factors = {"in": 1 / 25.4, "mm": 1.0, "psi": 14.503773773, "bar": 1.0}
+    wb = openpyxl.Workbook()
+    ws = wb.active
+    ws.title = "data"
+    for row in title_rows:
+        ws.append([row])
+    ws.append(["Time [s]", f"Pedal travel [{travel_unit}]", "Pedal force [N]",
+               f"P1 [{pressure_unit}]", f"P2 [{pressure_unit}]"])
+    for t, s, f, p1, p2 in frame[["time_s", "pedal_travel_mm", "pedal_force_N",
+                                  "pressure_primary_bar", "pressure_secondary_bar"]].itertuples(
+                                      index=False, name=None):
+        ws.append([t, s * factors[travel_unit], f, p1 * factors[pressure_unit],
+                   p2 * factors[pressure_unit]])
+    wb.save(path)
+    return path
+
+
+def test_same_verdict_in_psi_inches_other_rate_and_title_rows(tmp_path):
+    effect = "pad_clearance"
+    off = LOOK_ALIKES[effect]
+    truth = hidden_truth((effect,), off=off)
+    reference, _ = _hidden(effect)
+    files = {
+        "psi_inches": _write_workbook(rig_frame(truth, seed=1), tmp_path / "a.xlsx", "in", "psi"),
+        "rate_500": _write_workbook(rig_frame(truth, rate_hz=500.0, seed=4), tmp_path / "b.xlsx"),
+        "titles": _write_workbook(rig_frame(truth, seed=6), tmp_path / "c.xlsx",
+                                  title_rows=("Brake robot run 12", "Accord, 20 °C", "")),
+    }
+    for label, path in files.items():
+        data = read_rig_data(path)
+        result = D.diagnose(data, start_params(off))
+        assert [s.effect for s in result.steps] == [s.effect for s in reference.steps], label
+        assert result.found == reference.found, label
+        value = result.steps[0].parameters["front.running_clearance"]["value"]
+        assert value == pytest.approx(REALISTIC[effect], rel=0.05), label
+
+
+# ---------------------------------------------------------------- contract, report, CLI
+
+
+def test_json_contract():
+    result, _ = _hidden("pad_clearance")
+    doc = json.loads(json.dumps(result.to_dict()))
+    for key in ("initial_error", "final_error", "steps", "removed", "verdict"):
+        assert key in doc
+    for err in (doc["initial_error"], doc["final_error"]):
+        assert isinstance(err["score"], float)
+        assert err["rmse"]["pressure_primary_bar"]["unit"] == "bar"
+        assert err["rmse"]["pedal_force_N"]["unit"] == "N"
+    assert doc["final_error"]["score"] < doc["initial_error"]["score"]
+    step = doc["steps"][0]
+    assert step["effect"] == "pad_clearance" and isinstance(step["alternatives"], list)
+    par = step["parameters"]["front.running_clearance"]
+    assert set(par) >= {"value", "stderr", "unit"} and par["unit"] == "mm"
+    assert step["region"] in D.REPORT_REGIONS
+    assert step["error_before"]["score"] > step["error_after"]["score"]
+    assert "cm³ more fluid below 1 bar" in step["description"]
+    assert isinstance(doc["verdict"], str) and doc["verdict"]
+
+
+def test_report_workbook_has_overlays_errors_and_native_charts(tmp_path):
+    result, _ = _hidden("pad_clearance")
+    path = D.write_report(result, tmp_path / "report.xlsx")
+    wb = openpyxl.load_workbook(path)
+    for sheet in ("summary", "charts", "steps", "errors", "overlay", "error_by_region"):
+        assert sheet in wb.sheetnames
+    header = [c.value for c in wb["overlay"][1]]
+    assert {"measured_pressure_primary_bar", "original_pressure_primary_bar",
+            "step1_pressure_primary_bar"} <= set(header)
+    assert len(wb["charts"]._charts) >= 3
+    with pytest.raises(BrakecalcError):
+        D.write_report(result, tmp_path / "report.csv")
+
+
+def test_separating_measurements_and_ambiguity_wording():
+    assert "hold" in D._separating("seal_friction", "viscous_damping")
+    assert "two pedal speeds" in D._separating("viscous_damping", "residual_air")
+    assert "0-5 bar" in D._separating("pad_clearance", "seal_deformation")
+    assert "0-5 bar" in D._separating("dead_travel", "residual_air")
+    result, _ = _hidden("pad_clearance")
+    step = result.steps[0]
+    step_copy = D.Step(**{**step.__dict__, "alternatives": ["residual_air"],
+                          "separate_by": D._separating("pad_clearance", "residual_air")})
+    fake = D.DiagnosisResult(**{**result.__dict__, "steps": [step_copy]})
+    text = D._verdict(fake)
+    assert "ambiguous between pad_clearance and residual_air" in text
+    assert "0-5 bar" in text
+
+
+def test_bad_input_is_a_brakecalc_error():
+    from brakecalc.fileio.rigdata import RigData
+
+    result, _ = _hidden("pad_clearance")
+    frame = result.record.data
+    with pytest.raises(ParameterError, match="pressure"):
+        D.diagnose(RigData(frame[["time_s", "pedal_travel_mm"]], {}), start_params(()))
+    with pytest.raises(ParameterError, match="max_steps"):
+        D.diagnose(RigData(frame, {}), start_params(()), max_steps=-1)
+    with pytest.raises(ParameterError, match="unknown effect"):
+        D.diagnose(RigData(frame, {}), start_params(()), candidates=["nonsense"])
+
+
+def test_progress_reports_each_candidate():
+    messages = []
+    off = LOOK_ALIKES["booster_hysteresis"]
+    D.diagnose(rig(hidden_truth(("booster_hysteresis",), off=off)), start_params(off),
+               max_steps=1, progress=messages.append)
+    fits = [m for m in messages if m["stage"] == "fit"]
+    assert {m["candidate"] for m in fits} == set(off)
+    assert all(m["total"] == len(off) for m in fits)
+    assert messages[-1]["stage"] == "done"
+
+
+def test_cli_diagnose_json_and_report(tmp_path):
+    from brakecalc.cli import main
+    from brakecalc.fileio.rigtemplate import write_rig_data
+
+    off = LOOK_ALIKES["dead_travel"]
+    data = tmp_path / "rig.xlsx"
+    write_rig_data(rig_frame(hidden_truth(("dead_travel",), off=off)), data)
+    out = tmp_path / "report.xlsx"
+    import io
+    from contextlib import redirect_stderr, redirect_stdout
+
+    stdout, stderr = io.StringIO(), io.StringIO()
+    with redirect_stdout(stdout), redirect_stderr(stderr):
+        code = main(["diagnose", "--data", str(data), "--without", ",".join(off), "--json",
+                     "--out", str(out)])
+    assert code == 0, stderr.getvalue()
+    doc = json.loads(stdout.getvalue())
+    assert doc["steps"][0]["effect"] == "dead_travel"
+    assert "fitting dead_travel" in stderr.getvalue()
+    assert out.exists()
+    with redirect_stdout(io.StringIO()), redirect_stderr(stderr := io.StringIO()):
+        code = main(["diagnose", "--data", str(tmp_path / "missing.xlsx")])
+    assert code == 2 and "error:" in stderr.getvalue()
+    with redirect_stdout(io.StringIO()), redirect_stderr(stderr := io.StringIO()):
+        code = main(["diagnose", "--data", str(data), "--without", "nonsense"])
+    assert code == 2 and "unknown effect" in stderr.getvalue()
