@@ -24,21 +24,10 @@ def cli() -> None:
 
 
 def _register() -> None:
-    from brakecalc.cli import commands_static
+    from brakecalc.cli import (commands_compare, commands_diagnose, commands_dynamic,
+                               commands_static)
 
-    for module in (commands_static,):
-        for command in module.COMMANDS:
-            cli.add_command(command)
-    # Optional command modules written by later work packages.
-    import importlib
-
-    for name in ("commands_dynamic", "commands_compare", "commands_diagnose", "commands_app"):
-        try:
-            module = importlib.import_module(f"brakecalc.cli.{name}")
-        except ModuleNotFoundError as exc:
-            if exc.name != f"brakecalc.cli.{name}":
-                raise
-            continue
+    for module in (commands_static, commands_dynamic, commands_compare, commands_diagnose):
         for command in module.COMMANDS:
             cli.add_command(command)
 
