@@ -1,0 +1,68 @@
+"""Speed of the diagnosis: a 2000-sample rig record searched with the whole effect catalogue.
+
+Run: ``python benchmarks/bench_diagnose.py [--repeats 3] [--samples 2000]``
+
+The record is the brake robot's drive (travel ramps to 70 mm at 50 and 100 mm/s, each with a
+hold) simulated by the dynamic model with the thesis car, pad running clearance at its
+realistic size hidden in it, and sensor noise of 0.1 bar, 0.05 mm and 1 N
+(``tests/diagnose_cases.py``), sampled so that it holds about ``--samples`` rows. The
+diagnosis starts from the car with six effects out of the model — the low-pressure group
+(pad clearance, residual air, seal deformation) and the hysteresis group (seal friction,
+viscous damping, booster hysteresis) — and searches every catalogue effect not in the model,
+with the default number of steps. Issue 5's goal: ≤ 30 s median on a 2-core machine.
+
+Timings are medians of ``--repeats`` runs of ``time.perf_counter`` around ``diagnose()`` (the
+record is prepared once; the numba kernels are compiled or loaded from the cache before the
+first timed run).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+
+from diagnose_cases import LOOK_ALIKES, hidden_truth, rig, robot_drive, start_params  # noqa: E402
+
+from brakecalc import diagnose as D  # noqa: E402
+from brakecalc.dynamic import simulate  # noqa: E402
+
+HIDDEN = "pad_clearance"
+START_WITHOUT = tuple(dict.fromkeys(LOOK_ALIKES["pad_clearance"] + LOOK_ALIKES["seal_friction"]))
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--samples", type=int, default=2000)
+    args = parser.parse_args(argv)
+
+    drive = robot_drive()
+    rate_hz = (args.samples - 1) / drive.duration
+    truth = hidden_truth((HIDDEN,), off=START_WITHOUT)
+    record = rig(truth, rate_hz=rate_hz, seed=11)
+    start = start_params(START_WITHOUT)
+    simulate(start, "full", drive, rate_hz=100.0)      # compile / load the kernels
+    print(f"cpu count {os.cpu_count()}; record {len(record.data)} samples at {rate_hz:.0f} Hz; "
+          f"hidden {HIDDEN}; start without {', '.join(START_WITHOUT)}")
+
+    times, result = [], None
+    for i in range(args.repeats):
+        t0 = time.perf_counter()
+        result = D.diagnose(record, start)
+        times.append(time.perf_counter() - t0)
+        print(f"  run {i + 1}: {times[-1]:.1f} s, {result.n_evaluations} model evaluations, "
+              f"found {result.found or 'nothing'}")
+    print(f"diagnosis median {statistics.median(times):.1f} s over {args.repeats} runs "
+          f"(min {min(times):.1f} s, max {max(times):.1f} s); goal ≤ 30 s")
+    print(f"verdict: {result.verdict}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
