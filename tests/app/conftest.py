@@ -1,5 +1,6 @@
 """Fixtures of the app tests: paths, and a rig-data template filled with the sample record."""
 
+import sys
 from pathlib import Path
 
 import openpyxl
@@ -12,6 +13,11 @@ from brakecalc.fileio.rigtemplate import write_rig_data_template
 REPO = Path(__file__).resolve().parents[2]
 APP = REPO / "app" / "streamlit_app.py"
 PAGES = REPO / "app" / "app_pages"
+
+# The pages import the app's helper modules from app/, which Streamlit puts on sys.path as the
+# folder of the router script; AppTest runs a page on its own, so put it there for the tests.
+if str(REPO / "app") not in sys.path:
+    sys.path.insert(0, str(REPO / "app"))
 
 
 @pytest.fixture
