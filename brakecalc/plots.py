@@ -20,11 +20,13 @@ from brakecalc.channels import CHANNELS
 __all__ = [
     "COLORS", "axis_title", "style", "characteristic", "pressure_vs_pedal_force",
     "pressure_vs_pedal_travel", "deceleration_vs_pedal_travel", "pedal_force_vs_travel",
-    "volume_budget", "time_series", "overlay", "metrics_by_region",
+    "volume_budget", "time_series", "overlay", "metrics_by_region", "REGION_LABELS",
+    "diagnosis_overlay", "diagnosis_scores",
 ]
 
 #: Colour of each source; further labels cycle through PALETTE.
-COLORS: dict[str, str] = {"measured": "#222222", "static": "#1f77b4", "dynamic": "#d62728"}
+COLORS: dict[str, str] = {"measured": "#222222", "static": "#1f77b4", "dynamic": "#d62728",
+                          "original model": "#7f7f7f"}
 PALETTE: tuple[str, ...] = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b")
 
 _NAMES: dict[str, str] = {
@@ -35,6 +37,12 @@ _NAMES: dict[str, str] = {
     "pressure_bar": "Line pressure",
 }
 _UNITS: dict[str, str] = {**{n: c.unit for n, c in CHANNELS.items()}, "pressure_bar": "bar"}
+#: Plain words for the regions of a pedal-feel record (brakecalc.effects.REGIONS), overall first.
+REGION_LABELS: dict[str, str] = {
+    "overall": "overall", "threshold_jump_in": "threshold and jump-in",
+    "below_10_bar": "below 10 bar", "10_40_bar": "10-40 bar", "above_40_bar": "above 40 bar",
+    "hold": "hold", "release": "release",
+}
 
 
 def axis_title(channel: str) -> str:
@@ -197,3 +205,69 @@ def metrics_by_region(metrics: pd.DataFrame, channel: str, value: str = "rmse",
     fig.update_xaxes(title_text="Region")
     fig.update_layout(barmode="group", showlegend=len(fig.data) > 1)
     return style(fig, title or f"{label} of {_NAMES.get(channel, channel).lower()} by region")
+
+
+def _diagnosis_models(result) -> list[tuple[str, pd.DataFrame, dict]]:
+    """(label, prediction at the record's times, error) of the original model, each step and,
+    when the backward pass dropped an effect after the last step, the final model."""
+    models = [("original model", result.initial_prediction, result.initial_error)]
+    models += [(f"step {i}: +{s.effect}", s.prediction, s.error_after)
+               for i, s in enumerate(result.steps, start=1)]
+    if result.removed and result.removed[-1]["after_step"] == len(result.steps):
+        models.append(("final model", result.final_prediction, result.final_error))
+    return models
+
+
+def diagnosis_overlay(result, y: str, x: str = "time_s", title: str | None = None) -> go.Figure:
+    """Measurement, original model and each step's model of a diagnosis: ``y`` against ``x``.
+
+    ``result`` is a :class:`brakecalc.diagnose.DiagnosisResult`; ``x`` is ``time_s`` or the
+    record's input channel (the model is driven by it, so every curve shares its values), ``y``
+    one of the channels compared. The original model is dashed, the steps solid.
+    """
+    record = result.record
+    if x not in ("time_s", record.input_channel):
+        raise ValueError(f"x must be time_s or the record's input {record.input_channel}, "
+                         f"not {x!r}")
+    base = {"time_s": record.time,
+            record.input_channel: record.data[record.input_channel].to_numpy(float)}
+    curves = {"measured": pd.DataFrame({**base, y: record.y[y]})}
+    for label, prediction, _ in _diagnosis_models(result):
+        curves[label] = pd.DataFrame({**base, y: prediction[y].to_numpy(float)})
+    fig = characteristic(curves, x, y, dash={"original model": "dash"})
+    if x == "time_s":  # a time series reads better as a line than as a cloud of markers
+        fig.update_traces(mode="lines", line=dict(color=COLORS["measured"], width=1),
+                          selector=dict(name="measured"))
+    return style(fig, title or f"{_NAMES.get(y, y)} against {_NAMES.get(x, x).lower()}: "
+                               "measurement, original model, each step")
+
+
+def diagnosis_scores(result, title: str | None = None) -> go.Figure:
+    """Grouped bars of a diagnosis's error score per region, one group per model.
+
+    The score is the RMS of the residual divided by the sensor noise over all channels compared
+    (1 is at noise), so the bars of the original model and of each step show the gap shrink;
+    the hover gives the RMSE of each channel with its unit. Log axis: the first step often cuts
+    the score tenfold.
+    """
+    fig = go.Figure()
+    for i, (label, _, error) in enumerate(_diagnosis_models(result)):
+        parts = {"overall": {"score": error["score"],
+                             "rmse": {c: v["value"] for c, v in error["rmse"].items()}},
+                 **error["regions"]}
+        regions = [r for r in REGION_LABELS if r in parts and parts[r]["score"] is not None]
+        hover = ["<br>".join(f"RMSE {_NAMES.get(c, c).lower()}: {v:.3g} {_UNITS.get(c, '')}"
+                             for c, v in parts[r]["rmse"].items() if v is not None)
+                 for r in regions]
+        fig.add_trace(go.Bar(
+            x=[REGION_LABELS[r] for r in regions], y=[parts[r]["score"] for r in regions],
+            # i + 1: the same colour as the label's curve in diagnosis_overlay (measured first)
+            name=label, marker_color=_color(label, i + 1), customdata=hover,
+            hovertemplate="%{x}<br>score: %{y:.3g}<br>%{customdata}"
+                          "<extra>%{fullData.name}</extra>"))
+    fig.add_hline(y=1.0, line=dict(color="#444444", width=1, dash="dot"),
+                  annotation_text="noise level", annotation_position="top right")
+    fig.update_yaxes(title_text="Error score [-] (RMS residual / noise)", type="log")
+    fig.update_xaxes(title_text="Region")
+    fig.update_layout(barmode="group", showlegend=True)
+    return style(fig, title or "Error score by region: original model and each step")

@@ -1,0 +1,79 @@
+"""The diagnosis figures of brakecalc.plots, on a hand-made result (no model run)."""
+
+from types import SimpleNamespace
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from brakecalc import plots
+
+
+def _error(score: float, rmse_bar: float) -> dict:
+    regions = {"below_10_bar": {"score": score * 2, "rmse": {"pressure_primary_bar": rmse_bar}},
+               "hold": {"score": None, "rmse": {"pressure_primary_bar": None}}}  # no samples
+    return {"score": score, "rmse": {"pressure_primary_bar": {"value": rmse_bar, "unit": "bar"}},
+            "regions": regions}
+
+
+def _result(removed_after_last_step: bool):
+    t = np.linspace(0.0, 1.0, 11)
+    travel = 50.0 * t
+    measured = 2.0 * travel
+
+    def prediction(offset):
+        return pd.DataFrame({"time_s": t, "pressure_primary_bar": measured + offset})
+
+    record = SimpleNamespace(time=t, input_channel="pedal_travel_mm",
+                             data=pd.DataFrame({"pedal_travel_mm": travel}),
+                             y={"pressure_primary_bar": measured})
+    steps = [SimpleNamespace(effect="pad_clearance", prediction=prediction(1.0),
+                             error_after=_error(3.0, 1.0)),
+             SimpleNamespace(effect="seal_friction", prediction=prediction(0.5),
+                             error_after=_error(2.0, 0.5))]
+    removed = [{"effect": "pad_clearance", "after_step": 2, "delta_bic": 3.0}] \
+        if removed_after_last_step else []
+    return SimpleNamespace(record=record, initial_prediction=prediction(10.0),
+                           initial_error=_error(20.0, 10.0), steps=steps, removed=removed,
+                           final_prediction=prediction(0.6), final_error=_error(2.1, 0.6))
+
+
+def test_diagnosis_overlay_draws_measurement_original_and_each_step():
+    result = _result(removed_after_last_step=False)
+    fig = plots.diagnosis_overlay(result, "pressure_primary_bar", "pedal_travel_mm")
+    assert [t.name for t in fig.data] == ["measured", "original model", "step 1: +pad_clearance",
+                                          "step 2: +seal_friction"]
+    assert fig.layout.xaxis.title.text == "Pedal travel [mm]"
+    assert fig.layout.yaxis.title.text == "Primary pressure [bar]"
+    assert fig.data[1].line.dash == "dash"
+    np.testing.assert_allclose(fig.data[1].y - fig.data[0].y, 10.0)  # the original's offset
+    assert "bar" in fig.data[2].hovertemplate and "mm" in fig.data[2].hovertemplate
+    by_time = plots.diagnosis_overlay(result, "pressure_primary_bar", "time_s")
+    assert by_time.layout.xaxis.title.text == "Time [s]"
+    assert by_time.data[0].mode == "lines"
+
+
+def test_diagnosis_overlay_refuses_an_x_the_model_was_not_driven_by():
+    with pytest.raises(ValueError, match="pedal_travel_mm"):
+        plots.diagnosis_overlay(_result(False), "pressure_primary_bar", "pedal_force_N")
+
+
+def test_diagnosis_scores_one_bar_group_per_model_with_the_final_model_after_a_removal():
+    fig = plots.diagnosis_scores(_result(removed_after_last_step=False))
+    assert [t.name for t in fig.data] == ["original model", "step 1: +pad_clearance",
+                                          "step 2: +seal_friction"]
+    original = fig.data[0]
+    assert list(original.x) == ["overall", "below 10 bar"]  # a region without samples is left out
+    assert list(original.y) == [20.0, 40.0]
+    assert "10 bar" in original.customdata[0]
+    assert fig.layout.barmode == "group" and fig.layout.yaxis.type == "log"
+    assert "noise" in fig.layout.yaxis.title.text
+
+    # the backward pass dropped an effect after the last step: the final model is a group too
+    fig = plots.diagnosis_scores(_result(removed_after_last_step=True))
+    assert fig.data[-1].name == "final model" and fig.data[-1].y[0] == 2.1
+    overlay = plots.diagnosis_overlay(_result(True), "pressure_primary_bar", "time_s")
+    assert overlay.data[-1].name == "final model"
+    # a model has the same colour in both figures
+    colours = {t.name: t.line.color for t in overlay.data if t.name != "measured"}
+    assert all(colours[t.name] == t.marker.color for t in fig.data)
