@@ -1,24 +1,267 @@
-"""Diagnose: placeholder until the missing-effect search lands; shows the effect catalogue."""
+"""Diagnose: where the model and a rig record disagree, which missing effect explains it, how sure.
+
+The search itself is :func:`brakecalc.diagnose.diagnose`; this page takes its inputs, runs it only
+when asked (it takes seconds), keeps the result in the session and shows it.
+"""
+
+import json
+from pathlib import Path
 
 import pandas as pd
 import streamlit as st
 
-from brakecalc.effects import active, catalogue_table
-from brakecalc.params import default
+from brakecalc import plots
+from brakecalc.channels import CHANNELS
+from brakecalc.diagnose import diagnose, report_bytes
+from brakecalc.effects import CATALOGUE, active, without
+from brakecalc.errors import BrakecalcError
+from brakecalc.params import BrakeSystem, default, field_specs
+from rig_input import Keys, config_select, record_key, rig_record  # app/, next to the router
+
+#: The record's session keys (tests put a file path under "diagnose_path").
+KEYS = Keys(path="diagnose_path", upload="diagnose_upload", mapping="diagnose_mapping")
+#: Session key of the last diagnosis: {"key", "file", "result", "report", "json"}
+RESULT = "diagnosis"
+STOP_REASONS = {
+    "at_noise": "the residual reached the noise level",
+    "not_significant": "no remaining candidate improves the fit significantly",
+    "max_steps": "the most steps allowed were taken",
+    "no_candidates": "every catalogue effect is in the model, so there was nothing to search",
+}
+NUMBER = st.column_config.NumberColumn(format="%.3g")
+
+
+def channel_name(channel: str) -> str:
+    """``primary pressure`` for ``pressure_primary_bar``."""
+    return plots.axis_title(channel).split(" [")[0].lower()
+
+
+def effect_label(effect_id: str) -> str:
+    return f"{effect_id}: {CATALOGUE[effect_id].title}"
+
+
+def keep_valid(key: str, options: list) -> None:
+    """Drop a multiselect's remembered choices that are no longer offered (e.g. a new parameter
+    set on the Design page), which Streamlit would refuse."""
+    if key in st.session_state:
+        st.session_state[key] = [v for v in st.session_state[key] if v in options]
+
+
+def error_table(error: dict) -> pd.DataFrame:
+    """Score and RMSE of every channel, overall and per region; units in the column names."""
+    rows = [("overall", error["score"], {c: v["value"] for c, v in error["rmse"].items()})]
+    rows += [(region, v["score"], v["rmse"]) for region, v in error["regions"].items()]
+    return pd.DataFrame([{"region": plots.REGION_LABELS.get(region, region), "score [-]": score,
+                          **{f"RMSE {channel_name(c)} [{CHANNELS[c].unit}]": value
+                             for c, value in rmse.items()}}
+                         for region, score, rmse in rows])
+
+
+def before_after_table(step) -> pd.DataFrame:
+    """Score before and after a step, overall and per region."""
+    before, after = error_table(step.error_before), error_table(step.error_after)
+    change = 100.0 * (after["score [-]"] / before["score [-]"] - 1.0)
+    return pd.DataFrame({"region": before["region"], "score before [-]": before["score [-]"],
+                         "score after [-]": after["score [-]"], "change [%]": change})
+
+
+def rmse_table(step) -> pd.DataFrame:
+    """Overall RMSE of each channel before and after a step, with its unit."""
+    after = step.error_after["rmse"]
+    return pd.DataFrame([{"channel": channel_name(c), "RMSE before": v["value"],
+                          "RMSE after": after[c]["value"], "unit": v["unit"]}
+                         for c, v in step.error_before["rmse"].items()])
+
+
+def parameter_table(parameters: dict) -> pd.DataFrame:
+    specs = field_specs()
+    return pd.DataFrame([{"parameter": path, "meaning": specs[path].description,
+                          "value": p["value"], "± stderr": p["stderr"], "unit": p["unit"],
+                          "at a fit bound": "yes — a look-alike may be absorbing something else"
+                          if p["at_bound"] else "no"} for path, p in parameters.items()])
+
+
+def run(rig, params: BrakeSystem, config: str, max_steps: int, candidates: list):
+    """The diagnosis with its progress shown; None (after a message) when it cannot run."""
+    status = st.status("Running the diagnosis…", expanded=True)
+    bar = status.progress(0.0, text="Simulating the starting model")
+    steps = max(max_steps, 1)
+
+    def progress(info: dict) -> None:
+        if info["stage"] == "fit":
+            done = (info["step"] - 1 + (info["index"] - 1) / max(info["total"], 1)) / steps
+            status.write(info["message"])
+        elif info["stage"] == "backward":
+            done = info["step"] / steps
+            status.write(info["message"])
+        else:
+            done = 1.0 if info["stage"] == "done" else 0.0
+        bar.progress(min(done, 1.0), text=info["message"])
+
+    try:
+        result = diagnose(rig, params, config=config, max_steps=max_steps, progress=progress,
+                          candidates=candidates or None)
+    except BrakecalcError as exc:
+        status.update(label="The diagnosis could not run", state="error", expanded=False)
+        st.error(f"The diagnosis could not run: {exc}")
+        return None
+    status.update(label=f"Diagnosis done: {len(result.steps)} step(s), {result.n_evaluations} "
+                        f"model evaluations, {result.wall_time_s:.1f} s",
+                  state="complete", expanded=False)
+    return result
+
+
+def show_verdict(result) -> None:
+    kept = result.found
+    ambiguous = any(s.alternatives for s in result.steps if s.effect in kept)
+    box = st.warning if ambiguous else st.success if kept else st.info
+    box(f"**Verdict.** {result.verdict}")
+    s0, s1 = result.initial_error["score"], result.final_error["score"]
+    cols = st.columns(4)
+    cols[0].metric("Error score, starting model", f"{s0:.2f}",
+                   help="RMS of the residual / sensor noise, all channels; 1 is at noise")
+    cols[1].metric("Error score, final model", f"{s1:.2f}", delta=f"{s1 - s0:+.2f}",
+                   delta_color="inverse")
+    cols[2].metric("Effects added", ", ".join(kept) or "none")
+    cols[3].metric("Model evaluations", f"{result.n_evaluations}",
+                   help=f"{result.wall_time_s:.1f} s")
+    st.caption(f"Stopped because {STOP_REASONS.get(result.stop_reason, result.stop_reason)}.")
+
+
+def show_step(number: int, step) -> None:
+    with st.container(border=True):
+        st.markdown(f"#### Step {number}: + {CATALOGUE[step.effect].title} (`{step.effect}`)")
+        st.write(step.description)
+        if step.alternatives:
+            names = ", ".join(f"`{e}`" for e in [step.effect, *step.alternatives])
+            how = step.separate_by or "another measurement"
+            st.warning(f"Ambiguous between {names}: this record cannot tell them apart. "
+                       f"{how[0].upper()}{how[1:]} would separate them.")
+        st.dataframe(parameter_table(step.parameters), hide_index=True, width="stretch",
+                     column_config={"value": NUMBER, "± stderr": NUMBER})
+        st.caption(f"Region it fixed most: **{plots.REGION_LABELS.get(step.region, step.region)}**"
+                   f" · ΔBIC {step.delta_bic:.1f} (an addition needs more than the significance "
+                   "threshold)")
+        left, right = st.columns(2)
+        left.dataframe(before_after_table(step), hide_index=True, width="stretch",
+                       column_config={c: NUMBER for c in ("score before [-]", "score after [-]",
+                                                          "change [%]")})
+        right.dataframe(rmse_table(step), hide_index=True, width="stretch",
+                        column_config={"RMSE before": NUMBER, "RMSE after": NUMBER})
+        with st.expander("Candidates of this step, best first"):
+            st.dataframe(pd.DataFrame([{"effect": effect_label(c["effect"]),
+                                        "ΔBIC": c["delta_bic"], "score after [-]": c["score"]}
+                                       for c in step.candidates]),
+                         hide_index=True, width="stretch",
+                         column_config={"ΔBIC": NUMBER, "score after [-]": NUMBER})
+
+
+def show_result(entry: dict) -> None:
+    result = entry["result"]
+    st.header(f"Diagnosis of {entry['file']}")
+    show_verdict(result)
+    for note in result.notes:
+        st.caption(f"Note: {note}")
+
+    st.subheader("Where the starting model disagrees")
+    st.caption(f"The model is driven by the record's **{result.input_channel}**. Score: RMS of "
+               "the residual divided by the sensor noise over all channels (1 is at noise). "
+               "Sensor noise estimated from the record: "
+               + ", ".join(f"{channel_name(c)} {v:.3g} {CHANNELS[c].unit}"
+                           for c, v in result.noise.items()) + ".")
+    table = error_table(result.initial_error)
+    st.dataframe(table, hide_index=True, width="stretch",
+                 column_config={c: NUMBER for c in table.columns if c != "region"})
+
+    st.subheader("Steps")
+    if not result.steps:
+        st.write("No effect was added.")
+    for number, step in enumerate(result.steps, start=1):
+        show_step(number, step)
+    if result.removed:
+        st.markdown("**Removed on the backward pass** (no longer significant after a later "
+                    "addition):")
+        st.dataframe(pd.DataFrame([{"effect": effect_label(r["effect"]),
+                                    "after step": r["after_step"], "ΔBIC": r["delta_bic"]}
+                                   for r in result.removed]),
+                     hide_index=True, width="stretch", column_config={"ΔBIC": NUMBER})
+    else:
+        st.caption("Removed on the backward pass: none.")
+    if result.not_detected:
+        st.caption("Best candidate that was not significant: "
+                   + ", ".join(effect_label(e) for e in result.not_detected) + ".")
+
+    st.subheader("The gap shrink")
+    record = result.record
+    channel = st.selectbox("Channel", list(record.channels), format_func=plots.axis_title,
+                           key="diagnose_channel")
+    left, right = st.columns(2)
+    left.plotly_chart(plots.diagnosis_overlay(result, channel, record.input_channel),
+                      width="stretch", key="diagnose_overlay_input")
+    right.plotly_chart(plots.diagnosis_overlay(result, channel, "time_s"), width="stretch",
+                       key="diagnose_overlay_time")
+    st.plotly_chart(plots.diagnosis_scores(result), width="stretch", key="diagnose_scores")
+
+    with st.expander("Final parameters of the effects added"):
+        st.dataframe(parameter_table(result.final_parameters), hide_index=True, width="stretch",
+                     column_config={"value": NUMBER, "± stderr": NUMBER})
+
+    stem = Path(entry["file"]).stem
+    left, right = st.columns(2)
+    left.download_button("Download the report workbook (.xlsx)", entry["report"],
+                         file_name=f"{stem}_diagnosis.xlsx",
+                         mime="application/vnd.openxmlformats-officedocument.spreadsheetml.sheet")
+    right.download_button("Download the result (.json)", entry["json"],
+                          file_name=f"{stem}_diagnosis.json", mime="application/json")
+
 
 st.session_state.setdefault("params", default())
-params = st.session_state["params"]
+params: BrakeSystem = st.session_state["params"]
 
 st.title("Diagnose")
-st.info("The diagnosis is coming: it will take a comparison from the Compare page and search "
-        "for the physical effects that explain the differences, fitting the parameters each "
-        "effect owns. Until then, here is the catalogue of effects it will search.")
+st.caption(f"Parameter set: **{params.name}** (edit it on the Design page). The diagnosis drives "
+           "the model with the record's own input, finds where it disagrees, and searches the "
+           "effect catalogue for what is missing, one effect at a time.")
 
-in_model = set(active(params))
-rows = [{"effect": e["id"], "in the model": "yes" if e["id"] in in_model else "no",
-         "title": e["title"], "regions": ", ".join(e["regions"]),
-         "parameters": ", ".join(p["path"] for p in e["parameters"]),
-         "description": e["description"]} for e in catalogue_table()]
-st.subheader("Effect catalogue")
-st.dataframe(pd.DataFrame(rows), hide_index=True, width="stretch")
-st.caption("Switch effects on or off on the Design page (Effects tab).")
+rig, path = rig_record(KEYS, "the diagnosis")
+
+left, right = st.columns([3, 1])
+config = config_select(rig, left)
+max_steps = int(right.number_input("Max steps", min_value=0, max_value=10, value=4, step=1,
+                                   help="Most effects to add"))
+in_model = list(active(params))
+keep_valid("diagnose_without", in_model)
+removed_ids = st.multiselect(
+    "Effects to remove from the starting model", in_model, format_func=effect_label,
+    key="diagnose_without",
+    help="The diagnosis searches among the effects not in the model: take out the ones you doubt "
+         "(as `brakecalc diagnose --without`).")
+start = without(params, removed_ids)
+pool = [e for e in CATALOGUE if e not in active(start)]
+with st.expander("Search options"):
+    keep_valid("diagnose_candidates", pool)
+    candidates = st.multiselect("Search only these effects (empty: all not in the model)", pool,
+                                format_func=effect_label, key="diagnose_candidates")
+if not pool:
+    st.info("Every catalogue effect is in the starting model, so there is nothing to search for: "
+            "choose the effects you doubt under **Effects to remove from the starting model**.")
+
+key = json.dumps([record_key(KEYS), start.model_dump_json(), config, max_steps,
+                  sorted(candidates)])
+if st.button("Run diagnosis", type="primary"):
+    result = run(rig, start, config, max_steps, candidates)
+    if result is not None:
+        st.session_state[RESULT] = {
+            "key": key, "file": Path(path).name, "result": result,
+            "report": report_bytes(result),
+            "json": json.dumps(result.to_dict(), ensure_ascii=False, indent=2)}
+
+entry = st.session_state.get(RESULT)
+if entry is None:
+    st.info("Press **Run diagnosis** to start the search (it takes from a few seconds to about "
+            "half a minute).")
+    st.stop()
+if entry["key"] != key:
+    st.warning("The record or the settings changed since this diagnosis: press **Run diagnosis** "
+               "to bring it up to date.")
+show_result(entry)

@@ -1,5 +1,6 @@
 """Every page of the app runs without an exception and shows its key widgets (AppTest)."""
 
+import json
 from pathlib import Path
 
 import pytest
@@ -122,8 +123,122 @@ def test_compare_page_reports_a_bad_file_and_keeps_working(tmp_path):
     _assert_comparison_shown(at)
 
 
-def test_diagnose_page():
+def _button(at, label):
+    return next(b for b in at.button if b.label == label)
+
+
+def _figures(at) -> list[dict]:
+    return [json.loads(chart.proto.spec) for chart in at.get("plotly_chart")]
+
+
+def test_diagnose_page_waits_for_data():
     at = page("diagnose").run()
     assert not at.exception
-    assert any("coming" in i.value for i in at.info)
-    assert len(at.dataframe[0].value) == 10  # the ten effects of the catalogue
+    assert "Use the sample data" in labels(at.button)
+    assert len(at.file_uploader) == 1
+    assert any("sample" in i.value for i in at.info)
+
+
+def test_diagnose_page_with_the_sample_does_not_run_before_the_button():
+    at = page("diagnose").run()
+    _button(at, "Use the sample data").click().run()
+    assert not at.exception and not at.error
+    assert {"Run diagnosis", "Use the sample data"} <= set(labels(at.button))
+    assert "Max steps" in labels(at.number_input)
+    assert {"Effects to remove from the starting model",
+            "Search only these effects (empty: all not in the model)"} <= set(labels(at.multiselect))
+    assert "Configuration of the record" in labels(at.selectbox)
+    # every effect is in the default model: the page says there is nothing to search
+    assert any("nothing to search" in i.value for i in at.info)
+    assert "diagnosis" not in at.session_state
+    assert not at.get("plotly_chart")
+
+
+def test_diagnose_page_runs_the_diagnosis_on_the_sample():
+    at = page("diagnose").run()
+    _button(at, "Use the sample data").click().run()
+    at.multiselect(key="diagnose_without").set_value(["residual_air"])
+    next(n for n in at.number_input if n.label == "Max steps").set_value(1)
+    _button(at.run(), "Run diagnosis").click().run(timeout=60)
+    assert not at.exception, at.exception
+    assert not at.error, [e.value for e in at.error]
+
+    # progress: a finished status box with one line per candidate fitted
+    assert at.status and "Diagnosis done" in at.status[0].label
+    assert any("fitting residual_air" in m.value for m in at.status[0].markdown)
+
+    # the verdict names the effect taken out of the model
+    verdicts = [b.value for b in [*at.success, *at.warning] if "Verdict" in b.value]
+    assert verdicts and "entrained air" in verdicts[0]
+
+    # where the starting model disagrees: score and RMSE with units, overall and per region
+    table = next(d.value for d in at.dataframe if "score [-]" in d.value.columns)
+    assert "RMSE primary pressure [bar]" in table.columns
+    assert {"overall", "below 10 bar", "hold", "release"} <= set(table["region"])
+
+    # the step: fitted parameter with its stderr and unit, error before and after
+    fitted = next(d.value for d in at.dataframe if "± stderr" in d.value.columns)
+    assert fitted["parameter"].iloc[0] == "fluid.entrained_air" and fitted["unit"].iloc[0] == "cm³"
+    assert 0 < fitted["± stderr"].iloc[0] < fitted["value"].iloc[0]
+    change = next(d.value for d in at.dataframe if "score after [-]" in d.value.columns
+                  and "region" in d.value.columns)
+    overall = change[change["region"] == "overall"].iloc[0]
+    assert overall["score after [-]"] < overall["score before [-]"]
+
+    # the gap shrink: two overlays and the score bars, axes with units
+    figures = _figures(at)
+    assert len(figures) == 3
+    names = [t["name"] for t in figures[0]["data"]]
+    assert names == ["measured", "original model", "step 1: +residual_air"]
+    assert figures[0]["layout"]["xaxis"]["title"]["text"] == "Pedal travel [mm]"
+    assert figures[1]["layout"]["xaxis"]["title"]["text"] == "Time [s]"
+    assert "[bar]" in figures[0]["layout"]["yaxis"]["title"]["text"]
+    assert figures[2]["layout"]["barmode"] == "group"
+    assert [t["name"] for t in figures[2]["data"]] == ["original model", "step 1: +residual_air"]
+
+    assert {"Download the report workbook (.xlsx)", "Download the result (.json)"} <= set(
+        e.proto.label for e in at.get("download_button"))
+
+    # a rerun shows the result kept in the session, without running the diagnosis again
+    kept = at.session_state["diagnosis"]["result"]
+    at.selectbox(key="diagnose_channel").set_value("pedal_force_N").run()
+    assert not at.exception
+    assert at.session_state["diagnosis"]["result"] is kept
+    assert not at.status  # no progress box: nothing was recomputed
+    assert "[N]" in _figures(at)[0]["layout"]["yaxis"]["title"]["text"]
+
+    # changed settings: the old result stays, with a note that it is out of date
+    next(n for n in at.number_input if n.label == "Max steps").set_value(2).run()
+    assert any("changed since this diagnosis" in w.value for w in at.warning)
+    assert at.session_state["diagnosis"]["result"] is kept
+
+
+def test_diagnose_page_reports_a_bad_upload_and_keeps_working(filled_template):
+    at = page("diagnose").run()
+    at.file_uploader[0].set_value(("notes.csv", b"just some notes\nnothing here\n", "text/csv"))
+    at.run()
+    assert not at.exception
+    assert any("notes.csv could not be read" in e.value and "no header row" in e.value
+               for e in at.error)
+    at.file_uploader[0].set_value((filled_template.name, filled_template.read_bytes(),
+                                   "application/octet-stream"))
+    at.run()
+    assert not at.exception and not at.error
+    assert any(f"Read **{filled_template.name}**" in s.value for s in at.success)
+    assert "Run diagnosis" in labels(at.button)
+
+
+def test_diagnose_page_reports_a_record_the_diagnosis_cannot_use(tmp_path):
+    short = tmp_path / "short.csv"
+    short.write_text("time_s,pedal_force_N,pressure_primary_bar\n"
+                     + "".join(f"{0.01 * i},{10 * i},{i}\n" for i in range(5)))
+    at = page("diagnose")
+    at.session_state["diagnose_path"] = str(short)
+    at.run()
+    at.multiselect(key="diagnose_without").set_value(["pad_clearance"])
+    _button(at.run(), "Run diagnosis").click().run()
+    assert not at.exception
+    assert any("could not run" in e.value and "needs at least 20" in e.value for e in at.error)
+    assert "diagnosis" not in at.session_state
+    _button(at, "Use the sample data").click().run()  # the page keeps working
+    assert not at.exception and "Run diagnosis" in labels(at.button)
