@@ -207,6 +207,10 @@ def metrics_by_region(metrics: pd.DataFrame, channel: str, value: str = "rmse",
     return style(fig, title or f"{label} of {_NAMES.get(channel, channel).lower()} by region")
 
 
+#: Ticks of a log axis: 1-2-5 per decade, labelled in full (plotly's own "D2" shows 50 as "5")
+_LOG_TICKS = tuple(m * 10.0 ** e for e in range(-2, 5) for m in (1, 2, 5))
+
+
 def _diagnosis_models(result) -> list[tuple[str, pd.DataFrame, dict]]:
     """(label, prediction at the record's times, error) of the original model, each step and,
     when the backward pass dropped an effect after the last step, the final model."""
@@ -238,8 +242,11 @@ def diagnosis_overlay(result, y: str, x: str = "time_s", title: str | None = Non
     if x == "time_s":  # a time series reads better as a line than as a cloud of markers
         fig.update_traces(mode="lines", line=dict(color=COLORS["measured"], width=1),
                           selector=dict(name="measured"))
-    return style(fig, title or f"{_NAMES.get(y, y)} against {_NAMES.get(x, x).lower()}: "
-                               "measurement, original model, each step")
+    style(fig, title or f"{_NAMES.get(y, y)} against {_NAMES.get(x, x).lower()}", height=440)
+    # below the plot: a legend of several steps on top would run into the title
+    fig.update_layout(legend=dict(orientation="h", yanchor="top", y=-0.2, xanchor="left", x=0.0),
+                      margin=dict(b=110))
+    return fig
 
 
 def diagnosis_scores(result, title: str | None = None) -> go.Figure:
@@ -265,9 +272,13 @@ def diagnosis_scores(result, title: str | None = None) -> go.Figure:
             name=label, marker_color=_color(label, i + 1), customdata=hover,
             hovertemplate="%{x}<br>score: %{y:.3g}<br>%{customdata}"
                           "<extra>%{fullData.name}</extra>"))
-    fig.add_hline(y=1.0, line=dict(color="#444444", width=1, dash="dot"),
-                  annotation_text="noise level", annotation_position="top right")
-    fig.update_yaxes(title_text="Error score [-] (RMS residual / noise)", type="log")
+    fig.add_hline(y=1.0, line=dict(color="#444444", width=1, dash="dot"))
+    # placed by hand: add_hline's annotation misses the line on a log axis (y in log10 units)
+    fig.add_annotation(text="noise level", xref="paper", x=1.0, yref="y", y=0.0,
+                       xanchor="right", yanchor="bottom", showarrow=False,
+                       font=dict(size=11, color="#444444"))
+    fig.update_yaxes(title_text="Error score [-] (RMS residual / noise)", type="log",
+                     tickvals=_LOG_TICKS, ticktext=[f"{v:g}" for v in _LOG_TICKS])
     fig.update_xaxes(title_text="Region")
     fig.update_layout(barmode="group", showlegend=True)
     return style(fig, title or "Error score by region: original model and each step")

@@ -12,7 +12,7 @@ import streamlit as st
 
 from brakecalc import plots
 from brakecalc.channels import CHANNELS
-from brakecalc.diagnose import diagnose, report_bytes
+from brakecalc.diagnose import SIGNIFICANCE, diagnose, report_bytes
 from brakecalc.effects import CATALOGUE, active, without
 from brakecalc.errors import BrakecalcError
 from brakecalc.params import BrakeSystem, default, field_specs
@@ -140,8 +140,8 @@ def show_step(number: int, step) -> None:
         st.dataframe(parameter_table(step.parameters), hide_index=True, width="stretch",
                      column_config={"value": NUMBER, "± stderr": NUMBER})
         st.caption(f"Region it fixed most: **{plots.REGION_LABELS.get(step.region, step.region)}**"
-                   f" · ΔBIC {step.delta_bic:.1f} (an addition needs more than the significance "
-                   "threshold)")
+                   f" · it lowered the BIC by {step.delta_bic:.1f} (an effect is added when it "
+                   f"lowers it by more than {SIGNIFICANCE:g})")
         left, right = st.columns(2)
         left.dataframe(before_after_table(step), hide_index=True, width="stretch",
                        column_config={c: NUMBER for c in ("score before [-]", "score after [-]",
