@@ -26,7 +26,7 @@ STOP_REASONS = {
     "at_noise": "the residual reached the noise level",
     "not_significant": "no remaining candidate improves the fit significantly",
     "max_steps": "the most steps allowed were taken",
-    "no_candidates": "every catalogue effect is in the model, so there was nothing to search",
+    "no_candidates": "no candidate effect was left to try (every one searched is in the model)",
 }
 NUMBER = st.column_config.NumberColumn(format="%.3g")
 

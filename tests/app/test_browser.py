@@ -107,3 +107,39 @@ def test_upload_a_rig_file_and_see_the_comparison(app_url, filled_template, tmp_
             print(f"screenshot: {shot}")
         finally:
             browser.close()
+
+
+@pytest.mark.browser
+def test_upload_a_rig_file_and_run_the_diagnosis(app_url, filled_template, tmp_path):
+    executable = chromium_or_skip()
+    from playwright.sync_api import expect, sync_playwright
+
+    with sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path=executable, args=CHROMIUM_ARGS)
+        try:
+            page = browser.new_page(viewport={"width": 1400, "height": 4000})
+            page.goto(f"{app_url}/diagnose", timeout=PAGE_TIMEOUT_MS)
+            page.locator("input[type=file]").first.set_input_files(str(filled_template))
+            expect(page.get_by_text(f"Read {filled_template.name}")).to_be_visible(
+                timeout=PAGE_TIMEOUT_MS)
+            # take entrained air out of the starting model, for the diagnosis to find it
+            page.locator("[data-testid='stMultiSelect']").first.locator("input").click()
+            page.get_by_role("option", name="residual_air").click()
+            page.keyboard.press("Escape")
+            run = page.get_by_role("button", name="Run diagnosis")
+            expect(run).to_be_enabled(timeout=PAGE_TIMEOUT_MS)
+            run.click()
+            expect(page.get_by_text("Verdict.")).to_be_visible(timeout=PAGE_TIMEOUT_MS)
+            expect(page.get_by_text("Step 1: + entrained air")).to_be_visible(
+                timeout=PAGE_TIMEOUT_MS)
+            expect(page.get_by_text("Download the result (.json)")).to_be_visible(
+                timeout=PAGE_TIMEOUT_MS)
+            expect(page.locator(".js-plotly-plot").nth(2)).to_be_visible(timeout=PAGE_TIMEOUT_MS)
+            assert page.locator("[data-testid='stException']").count() == 0
+            page.wait_for_timeout(1500)  # let the charts finish drawing for the screenshot
+            shot = tmp_path / "diagnose_page.png"
+            page.screenshot(path=str(shot), full_page=True)
+            assert shot.stat().st_size > 10_000
+            print(f"screenshot: {shot}")
+        finally:
+            browser.close()
