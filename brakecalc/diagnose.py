@@ -120,6 +120,13 @@ RECENTRE = 4
 START_FACTORS = (1.0, 0.3, 3.0)
 #: Largest number of least-squares function evaluations per start [-]
 MAX_NFEV = 40
+#: Input de-noising (:func:`denoise_input`): a hold is a run of at least HOLD_MIN_S [s] whose
+#: running mean over HOLD_WINDOW_S [s] stays within 2 HOLD_BAND σ/√w [-]; reversals of the
+#: input below REVERSAL σ [-] are noise
+HOLD_MIN_S = 0.1
+HOLD_WINDOW_S = 0.05
+HOLD_BAND = 3.0
+REVERSAL = 4.0
 #: Regions reported (overall first)
 REPORT_REGIONS = ("overall", *REGIONS)
 
@@ -201,6 +208,110 @@ def _noise(residual: np.ndarray, scale: float) -> float:
     return float(max(mad / math.sqrt(6.0), 1e-4 * scale, 1e-9))
 
 
+def _turning_points(x: np.ndarray, threshold: float) -> list[int]:
+    """Indices where ``x`` reverses by more than ``threshold`` (a zig-zag), with both ends."""
+    turns = [0]
+    hi = lo = 0
+    direction = 0  # +1 rising, -1 falling, 0 not yet known
+    for i in range(1, len(x)):
+        if direction >= 0 and x[i] > x[hi]:
+            hi = i
+        if direction <= 0 and x[i] < x[lo]:
+            lo = i
+        if direction >= 0 and x[hi] - x[i] > threshold:
+            turns.append(hi)
+            direction, lo = -1, i
+        elif direction <= 0 and x[i] - x[lo] > threshold:
+            turns.append(lo)
+            direction, hi = 1, i
+    turns.append(len(x) - 1)
+    return sorted(set(turns))
+
+
+def _hold_runs(x: np.ndarray, smooth: np.ndarray, band: float, min_len: int,
+               sigma: float) -> list[tuple[int, int]]:
+    """Runs of at least ``min_len`` samples in which the input is held still.
+
+    Candidates are maximal runs whose running mean ``smooth`` stays within ``band``; touching
+    candidates are joined (a long hold can exceed the band by chance and split), and a run is
+    kept only when the linear trend of ``x`` over it is not significant: the change along the
+    trend within 3 standard errors (``σ √(12 / L)`` for L samples) of zero, so that a slow
+    ramp is never turned into a staircase.
+    """
+    runs, i, n = [], 0, len(smooth)
+    while i < n:
+        j, lo, hi = i, smooth[i], smooth[i]
+        while j + 1 < n and max(hi, smooth[j + 1]) - min(lo, smooth[j + 1]) <= band:
+            j += 1
+            lo, hi = min(lo, smooth[j]), max(hi, smooth[j])
+        if j - i + 1 >= min_len:
+            if runs and runs[-1][1] + 1 >= i:
+                runs[-1] = (runs[-1][0], j)
+            else:
+                runs.append((i, j))
+            i = j + 1
+        else:
+            i += 1
+    held = []
+    for a, b in runs:
+        k = np.arange(b - a + 1, dtype=float)
+        change = np.polyfit(k, x[a:b + 1], 1)[0] * k[-1]
+        if abs(change) <= 3.0 * sigma * math.sqrt(12.0 / len(k)):
+            held.append((a, b))
+    return held
+
+
+def denoise_input(t: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, float]:
+    """The record's input as the model is driven with it: still where it is held, monotone
+    between resolved reversals.
+
+    A massless model with stick-slip friction and a booster valve responds to the *sign* of
+    the input's motion, not only to its size: sensor noise of 0.05 mm on a held pedal travel
+    is, to the model, a pedal that keeps moving back and forth, so the piston ratchets and the
+    force never relaxes as it does on the rig (seal friction 55 N, robot drive: the model at
+    the true parameters scores 1.36 driven by the noisy travel and 1.02 by this one). So:
+
+    * a run of at least :data:`HOLD_MIN_S` in which the input's running mean (over
+      :data:`HOLD_WINDOW_S`) stays within a band of ``2 HOLD_BAND σ/√w`` is a hold, and the
+      drive is held at its median there;
+    * a reversal smaller than :data:`REVERSAL` σ is noise, not motion: between the resolved
+      turning points the drive is the isotonic (monotone least-squares) fit of the input.
+
+    Ramps keep their samples (no corner is rounded: at the robot's 50-100 mm/s the samples
+    are monotone already).
+
+    Parameters
+    ----------
+    t : array
+        Time [s], increasing
+    x : array
+        The input channel: pedal travel [mm] or pedal force [N]
+
+    Returns
+    -------
+    numpy.ndarray
+        The input to drive the model with, same unit, not negative
+    float
+        Noise estimate σ of the input (second differences, MAD) [unit of x]
+    """
+    from scipy.optimize import isotonic_regression
+
+    x = np.asarray(x, float)
+    sigma = _noise(x, float(np.nanmax(np.abs(x))) or 1.0)
+    rate = 1.0 / float(np.median(np.diff(t)))
+    w = max(5, int(round(HOLD_WINDOW_S * rate)))
+    smooth = pd.Series(x).rolling(w, center=True, min_periods=1).mean().to_numpy()
+    out = x.copy()
+    band = 2.0 * HOLD_BAND * sigma / math.sqrt(w)
+    for a, b in _hold_runs(x, smooth, band, max(5, int(round(HOLD_MIN_S * rate))), sigma):
+        out[a:b + 1] = np.median(x[a:b + 1])
+    turns = _turning_points(smooth, REVERSAL * sigma)
+    for a, b in zip(turns[:-1], turns[1:]):
+        out[a:b + 1] = isotonic_regression(out[a:b + 1], increasing=bool(
+            smooth[b] >= smooth[a])).x
+    return np.clip(out, 0.0, None), sigma
+
+
 def _qs_points(t: np.ndarray, x: np.ndarray, n_points: int) -> np.ndarray:
     """Sample indices for the surrogate: even in input path length, plus one per 0.1 s."""
     k = max(3, min(len(x) // 8, 9))
@@ -259,8 +370,9 @@ def prepare_record(rig, config: str = "full") -> Record:
         feats = extract_features(part, input_channel)
         band, win = classify_regions(branch, p_ref[rows], feats.get("jump_in_pressure_bar"))
         region[rows], window[rows] = band, win
-    drive = from_frame(data.assign(time_s=t), input_channel)
-    idx, smooth = _qs_points(t, np.clip(x, 0.0, None), QS_POINTS)
+    x_drive, _ = denoise_input(t, x)
+    drive = from_frame(data.assign(time_s=t, **{input_channel: x_drive}), input_channel)
+    idx, smooth = _qs_points(t, x_drive, QS_POINTS)
     qs_values = np.clip(smooth[idx], 0.0, None)
     qs_drive = from_table(t[idx], qs_values, drive.kind, "surrogate points of the record")
     y = {c: data[c].to_numpy(float) for c in channels}
