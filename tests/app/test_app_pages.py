@@ -213,6 +213,23 @@ def test_diagnose_page_runs_the_diagnosis_on_the_sample():
     assert at.session_state["diagnosis"]["result"] is kept
 
 
+    # what an ambiguous step, a parameter at its bound and a backward-pass removal look like
+    step = kept.steps[0]
+    step.alternatives, step.separate_by = ["pad_clearance"], "data from 0-5 bar at fine resolution"
+    next(iter(step.parameters.values()))["at_bound"] = True
+    kept.removed = [{"effect": "residual_air", "after_step": 1, "delta_bic": 2.5}]
+    at.run()
+    assert not at.exception
+    assert any("Ambiguous between `residual_air`, `pad_clearance`" in w.value
+               and "Data from 0-5 bar at fine resolution would separate them" in w.value
+               for w in at.warning)
+    fitted = next(d.value for d in at.dataframe if "± stderr" in d.value.columns)
+    assert fitted["at a fit bound"].iloc[0].startswith("yes")
+    removed = next(d.value for d in at.dataframe if "after step" in d.value.columns)
+    assert removed["effect"].iloc[0].startswith("residual_air")
+    assert [t["name"] for t in _figures(at)[2]["data"]][-1] == "final model"
+
+
 def test_diagnose_page_reports_a_bad_upload_and_keeps_working(filled_template):
     at = page("diagnose").run()
     at.file_uploader[0].set_value(("notes.csv", b"just some notes\nnothing here\n", "text/csv"))
