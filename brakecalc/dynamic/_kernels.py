@@ -57,6 +57,12 @@ NQ = 110
 NS = 19
 
 _BIG = 1e300
+#: :func:`_scalar_root` code: the residual changes sign across a jump (a port edge)
+AT_JUMP = 2
+#: a bracket narrower than this [m or Pa] whose residual is still above JUMP_RESIDUAL [N]
+#: has closed on a jump of the law
+JUMP_WIDTH = 1e-12
+JUMP_RESIDUAL = 1e-6
 
 
 # ---- volume laws (Eqs. 3.20-3.27 of the thesis, as in brakecalc.static) -------------------
@@ -482,6 +488,13 @@ def _scalar_root(q, s, z, j, target_r, st1, st2, valve, h, mode, target, out, pw
 
     With ``inner`` the secondary piston is re-solved (to its own equilibrium) at every trial
     of the primary one: the nested, monotone structure that makes the fallback safe.
+
+    Returns 0 if no sign change was found, 1 at a root, and :data:`AT_JUMP` where the residual
+    changes sign across a jump of the law: the compensation port (or centre valve) edge, where
+    the chamber pressure switches between the reservoir's and that of the closed circuit. A
+    monotone law with a jump is set-valued there (like an end stop), so the piston resting on
+    the edge with the port throttling is the solution, not a failure; the state is left on
+    the side with the smaller residual.
     """
     def res(val):
         z[j] = val
@@ -504,7 +517,7 @@ def _scalar_root(q, s, z, j, target_r, st1, st2, valve, h, mode, target, out, pw
             hi += width
             r_hi = res(hi)
     if r_lo * r_hi > 0.0:
-        return False
+        return 0
     x = lo
     side = 0
     for _ in range(200):
@@ -524,30 +537,49 @@ def _scalar_root(q, s, z, j, target_r, st1, st2, valve, h, mode, target, out, pw
             if side == 1:
                 r_lo *= 0.5
             side = 1
-    res(x)
-    return True
+    r = res(x)
+    if abs(r) < JUMP_RESIDUAL or (hi - lo) > JUMP_WIDTH:
+        return 1
+    # the bracket has closed on a jump of the residual: stay on its smaller side
+    r_lo, r_hi = res(lo), res(hi)
+    res(lo if abs(r_lo) <= abs(r_hi) else hi)
+    return AT_JUMP
 
 
 @_jit
 def _solve_secondary(q, s, z, st1, st2, valve, h, mode, target, out, pw_buf):
+    """Secondary piston for the given primary one; the code of :func:`_scalar_root`."""
     if st2 == 0:
         z[1] = s[S_X2]
-        return True
+        return 1
     return _scalar_root(q, s, z, 1, 1, st1, st2, valve, h, mode, target, out, pw_buf,
                         z[1] - 1e-4, z[1] + 1e-4, False)
 
 
 @_jit
 def _solve_mechanics(q, s, z, st1, st2, valve, h, mode, target, out, pw_buf):
-    """Pistons for a fixed assist pressure z[2], by nested monotone scalar solves."""
+    """Pistons for a fixed assist pressure z[2], by nested monotone scalar solves.
+
+    Returns the code of :func:`_scalar_root` (0 failed, 1 root, AT_JUMP on a port edge)."""
     if st1 == 0:
         z[0] = s[S_X1]
-        ok = _solve_secondary(q, s, z, st1, st2, valve, h, mode, target, out, pw_buf)
+        code = _solve_secondary(q, s, z, st1, st2, valve, h, mode, target, out, pw_buf)
     else:
-        ok = _scalar_root(q, s, z, 0, 0, st1, st2, valve, h, mode, target, out, pw_buf,
-                          z[0] - 1e-4, z[0] + 1e-4, True)
+        code = _scalar_root(q, s, z, 0, 0, st1, st2, valve, h, mode, target, out, pw_buf,
+                            z[0] - 1e-4, z[0] + 1e-4, True)
+        if code > 0:
+            # the inner solve may have ended on a port edge at the final primary position
+            inner = _solve_secondary(q, s, z, st1, st2, valve, h, mode, target, out, pw_buf)
+            if inner == AT_JUMP:
+                code = AT_JUMP
     _residual(q, s, z, st1, st2, valve, h, mode, target, out, pw_buf)
-    return ok
+    return code
+
+
+@_jit
+def _mech_ok(code, out):
+    """Converged pistons: small force residuals, or a piston resting on a port edge."""
+    return code == AT_JUMP or (code > 0 and abs(out[0]) + abs(out[1]) < 1e-2)
 
 
 @_jit
@@ -557,23 +589,21 @@ def _fallback(q, s, z, st1, st2, valve, h, mode, target, out, pw_buf):
     z[0], z[1], z[2] = s[S_X1], s[S_X2], s[S_DP]
     if not booster:
         z[2] = 0.0
-        ok = _solve_mechanics(q, s, z, st1, st2, valve, h, mode, target, out, pw_buf)
-        return ok and abs(out[0]) + abs(out[1]) < 1e-2
+        code = _solve_mechanics(q, s, z, st1, st2, valve, h, mode, target, out, pw_buf)
+        return _mech_ok(code, out)
     if h > 0.0:
         # Gauss-Seidel between the pistons and the chamber (weakly coupled over one step)
         for _ in range(100):
-            ok = _solve_mechanics(q, s, z, st1, st2, valve, h, mode, target, out, pw_buf)
-            if not ok:
+            if _solve_mechanics(q, s, z, st1, st2, valve, h, mode, target, out, pw_buf) == 0:
                 return False
             old = z[2]
-            ok = _scalar_root(q, s, z, 2, 2, st1, st2, valve, h, mode, target, out, pw_buf,
-                              max(old - 1e3, 0.0), old + 1e3, False)
-            if not ok:
+            if _scalar_root(q, s, z, 2, 2, st1, st2, valve, h, mode, target, out, pw_buf,
+                            max(old - 1e3, 0.0), old + 1e3, False) == 0:
                 return False
             if abs(z[2] - old) < 1e-6:
                 break
-        _solve_mechanics(q, s, z, st1, st2, valve, h, mode, target, out, pw_buf)
-        return abs(out[0]) + abs(out[1]) + abs(out[2]) < 1e-2
+        code = _solve_mechanics(q, s, z, st1, st2, valve, h, mode, target, out, pw_buf)
+        return _mech_ok(code, out) and abs(out[2]) < 1e-2
     if valve == 0:
         z[2] = s[S_DP]
     elif valve == 2:
@@ -602,10 +632,10 @@ def _fallback(q, s, z, st1, st2, valve, h, mode, target, out, pw_buf):
                     hi = z[2]
                 if hi - lo < 1e-4:
                     break
-        _solve_mechanics(q, s, z, st1, st2, valve, h, mode, target, out, pw_buf)
-        return abs(out[0]) + abs(out[1]) < 1e-2
-    ok = _solve_mechanics(q, s, z, st1, st2, valve, h, mode, target, out, pw_buf)
-    return ok and abs(out[0]) + abs(out[1]) + abs(out[2]) < 1e-2
+        code = _solve_mechanics(q, s, z, st1, st2, valve, h, mode, target, out, pw_buf)
+        return _mech_ok(code, out)
+    code = _solve_mechanics(q, s, z, st1, st2, valve, h, mode, target, out, pw_buf)
+    return _mech_ok(code, out) and abs(out[2]) < 1e-2
 
 
 @_jit
@@ -633,6 +663,15 @@ def step(q, s, s_new, h, mode, target):
             if valve == -2:
                 # nothing on the pedal side closes the vacuum valve: the chamber empties
                 valve = 3
+                continue
+            # a sliding seal whose step has no solution is, in practice, a piston arriving
+            # at its stop or a port edge: try it stuck (the check below breaks it away again
+            # if the force on it exceeds stiction; a cycle ends in an honest failure)
+            if st2 != 0:
+                st2 = 0
+                continue
+            if st1 != 0:
+                st1 = 0
                 continue
             ok = False
             break
