@@ -108,10 +108,18 @@ AMBIGUITY = 6.0
 AT_NOISE = 1.05
 #: Up to this score, a residual no effect improves is called noise in the verdict [-]
 NEAR_NOISE = 1.5
-#: A fitted parameter within this share of its fit range from a bound is "at the bound" [-]
+#: A fitted parameter within this many standard errors of a bound is "at the bound", and of
+#: its neutral value "at neutral" [-]
+BOUND_SIGMAS = 2.0
+#: ... or, when the fit gave no standard error, within this share of its fit range [-]
 BOUND_TOLERANCE = 0.01
 #: Effects the quasi-static path cannot see (rate-dependent): fitted with the full simulation
 RATE_DEPENDENT = frozenset({"viscous_damping"})
+#: A candidate is fitted with the full simulation when the surrogate's change of the residual
+#: differs from the full model's by more than this share of it [-]
+SURROGATE_TOLERANCE = 0.5
+#: A start that changes χ² by less than this is in a dead zone of the parameter [-]
+LIVE_CHI2 = 1.0
 #: Points along the drive for the quasi-static surrogate [-]
 QS_POINTS = 320
 #: Most re-centrings of the surrogate on a candidate's own fit [-]
@@ -531,6 +539,9 @@ class _Search:
         self.ev = _Evaluator(record, config)
         self.progress = progress or (lambda info: None)
         self.reference = params  # values the scaled companions scale from
+        # effects fitted with the full simulation: the rate-dependent ones, and those whose
+        # change the surrogate was found not to follow (surrogate_follows)
+        self.full_only: set[str] = set(RATE_DEPENDENT)
 
     # -- building parameter sets
     def params_for(self, effects, values: dict) -> BrakeSystem:
@@ -639,34 +650,79 @@ class _Search:
             err = np.full(k, np.nan)
         return {p: float(e) for p, e in zip(free, err)}
 
+    def probe(self, current: _Fit, candidate: str, start: dict) -> tuple[dict, _Fit]:
+        """The candidate added at ``start`` in the full simulation, moved out of a dead zone.
+
+        A threshold-type parameter has no effect below the level at which its term starts to
+        act (a booster jump-in below the pressure the booster gives at its threshold force
+        anyway, about 15 bar for the thesis car), so its gradient there is nil just as at the
+        neutral value. A start whose model differs from the current one by less than
+        :data:`LIVE_CHI2` is moved half-way to the parameter's upper fit bound, at most three
+        times.
+        """
+        pars = {p.path: p for p in CATALOGUE[candidate].parameters}
+        start = dict(start)
+        for _ in range(4):
+            trial = self.evaluate((*current.effects, candidate), {**current.values, **start})
+            if not trial.ok or float(np.sum((trial.residual - current.residual) ** 2)) >= LIVE_CHI2:
+                return start, trial
+            movable = {path: hi for path, _, hi, _ in _fit_parameters(candidate)
+                       if pars[path].neutral is not None and math.isfinite(pars[path].neutral)}
+            if not movable:
+                break
+            start.update({path: 0.5 * (start[path] + hi) for path, hi in movable.items()})
+        return start, trial
+
+    def surrogate_follows(self, current: _Fit, candidate: str, trial: _Fit) -> bool:
+        """Whether the quasi-static surrogate follows the full model's change for a candidate.
+
+        The change of the normalised residual from the current model to ``trial`` (the
+        candidate added at its first start), full simulation against surrogate: the surrogate
+        is used when their difference is below :data:`SURROGATE_TOLERANCE` of the full change.
+        """
+        if candidate in self.full_only:
+            return False
+        if not trial.ok:
+            return True
+        d_full = trial.residual - current.residual
+        d_qs = (self.ev.residual(self.ev.qs(trial.params))
+                - self.ev.residual(self.ev.qs(current.params)))
+        size = float(np.linalg.norm(d_full))
+        return size == 0.0 or float(np.linalg.norm(d_full - d_qs)) <= SURROGATE_TOLERANCE * size
+
     def fit_candidate(self, current: _Fit, candidate: str, added: tuple[str, ...]) -> _Fit:
         """Add one effect to the current model and fit it (and the earlier additions)."""
         effects = (*added, candidate)
-        rate_dep = candidate in RATE_DEPENDENT
-        refit = [p for e in added if e not in RATE_DEPENDENT for p in CATALOGUE[e].fit]
-        if rate_dep:
-            # the quasi-static path cannot see it: full simulation, refitting the earlier
-            # additions with it from the current fit only (each evaluation costs a simulation)
+        first, trial = self.probe(current, candidate, _start_points(candidate)[0])
+        if not self.surrogate_follows(current, candidate, trial):
+            self.full_only.add(candidate)
+        points = [first] + [self.probe(current, candidate, point)[0]
+                            for point in _start_points(candidate)[1:]]
+        if candidate in self.full_only:
+            # the surrogate does not follow this effect: full simulation, refitting the
+            # earlier additions with it from the current fit only (each evaluation costs a
+            # simulation)
+            refit = [p for e in added for p in CATALOGUE[e].fit]
             free = refit + list(CATALOGUE[candidate].fit)
             fixed = {p: v for p, v in current.values.items() if p not in refit}
-            starts = [{**{p: current.values[p] for p in refit}, **point}
-                      for point in _start_points(candidate)[:2]]
+            starts = [{**{p: current.values[p] for p in refit}, **point} for point in points[:2]]
             return self.fit(effects, free, starts, fixed, current, use_full=True)
+        refit = [p for e in added if e not in self.full_only for p in CATALOGUE[e].fit]
         free = refit + list(CATALOGUE[candidate].fit)
         fixed = {p: v for p, v in current.values.items() if p not in refit}
         starts = []
-        for point in _start_points(candidate):  # from the current fit
+        for point in points:  # from the current fit
             starts.append({**{p: current.values[p] for p in refit}, **point})
         if refit:  # from the nominal base: earlier additions back at their start values
-            nominal = {p: s for e in added if e not in RATE_DEPENDENT
+            nominal = {p: s for e in added if e not in self.full_only
                        for p, _, _, s in _fit_parameters(e)}
-            starts.append({**nominal, **_start_points(candidate)[0]})
+            starts.append({**nominal, **points[0]})
         return self.fit(effects, free, starts, fixed, current, use_full=False)
 
     def refit_without(self, current: _Fit, drop: str) -> _Fit:
         effects = tuple(e for e in current.effects if e != drop)
         values = {p: v for p, v in current.values.items() if p not in CATALOGUE[drop].fit}
-        free = [p for e in effects if e not in RATE_DEPENDENT for p in CATALOGUE[e].fit]
+        free = [p for e in effects if e not in self.full_only for p in CATALOGUE[e].fit]
         fixed = {p: v for p, v in values.items() if p not in free}
         starts = [{p: values[p] for p in free}]
         return self.fit(effects, free, starts, fixed, current, use_full=False)
@@ -915,6 +971,20 @@ def _describe(effect_id: str, params: BrakeSystem, config: str) -> str:
     return e.title
 
 
+def _resolved_at(value: float, target: float, stderr, lo: float, hi: float) -> bool:
+    """Whether a fitted value cannot be told from ``target`` (a bound, the neutral value).
+
+    Within :data:`BOUND_SIGMAS` standard errors of it, or within :data:`BOUND_TOLERANCE` of
+    the fit range when the fit gave no usable error. A share of the fit range alone would not
+    do: the ranges are wide (pad clearance 0-1 mm, hose expansion 0-100 mm³/(bar·m)) and a
+    small effect (a 0.008 mm clearance) would count as absent however well the record shows it.
+    """
+    err = stderr if stderr is not None and math.isfinite(stderr) and stderr > 0 else None
+    if err is None:
+        return abs(value - target) <= BOUND_TOLERANCE * (hi - lo)
+    return abs(value - target) <= max(BOUND_SIGMAS * err, 1e-9 * (hi - lo))
+
+
 def _parameter_block(fit: _Fit, effect_ids) -> dict:
     specs = field_specs()
     out = {}
@@ -922,9 +992,10 @@ def _parameter_block(fit: _Fit, effect_ids) -> dict:
         for path, lo, hi, _ in _fit_parameters(e):
             if path not in fit.values:
                 continue
-            v = fit.values[path]
-            out[path] = {"value": v, "stderr": fit.stderr.get(path), "unit": specs[path].unit,
-                         "at_bound": bool(min(v - lo, hi - v) <= BOUND_TOLERANCE * (hi - lo))}
+            v, err = fit.values[path], fit.stderr.get(path)
+            out[path] = {"value": v, "stderr": err, "unit": specs[path].unit,
+                         "at_bound": bool(_resolved_at(v, lo, err, lo, hi)
+                                          or _resolved_at(v, hi, err, lo, hi))}
     return out
 
 
@@ -935,7 +1006,7 @@ def _at_neutral(fit: _Fit, effect_id: str) -> bool:
         neutral = pars[path].neutral
         if neutral is None or not math.isfinite(neutral) or path not in fit.values:
             return False
-        if abs(fit.values[path] - neutral) > BOUND_TOLERANCE * (hi - lo):
+        if not _resolved_at(fit.values[path], neutral, fit.stderr.get(path), lo, hi):
             return False
     return True
 
