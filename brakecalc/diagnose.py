@@ -542,6 +542,7 @@ class _Search:
         # effects fitted with the full simulation: the rate-dependent ones, and those whose
         # change the surrogate was found not to follow (surrogate_follows)
         self.full_only: set[str] = set(RATE_DEPENDENT)
+        self.starts: dict[str, list[dict]] = {}  # each candidate's starts, out of dead zones
 
     # -- building parameter sets
     def params_for(self, effects, values: dict) -> BrakeSystem:
@@ -673,6 +674,19 @@ class _Search:
             start.update({path: 0.5 * (start[path] + hi) for path, hi in movable.items()})
         return start, trial
 
+    def inert(self, fit: _Fit, candidate: str) -> bool:
+        """Whether the fitted candidate leaves the model as it is without it.
+
+        The fitted model against the same one with the candidate switched off (full
+        simulation): a change below :data:`LIVE_CHI2` means the effect ended where its term
+        does not act (at its neutral value, in a dead zone, a knee above the record's
+        pressures), and the fit's gain came from refitting the earlier additions.
+        """
+        others = tuple(e for e in fit.effects if e != candidate)
+        off = self.evaluate(others, {p: v for p, v in fit.values.items()
+                                     if p not in CATALOGUE[candidate].fit})
+        return off.ok and float(np.sum((fit.residual - off.residual) ** 2)) < LIVE_CHI2
+
     def surrogate_follows(self, current: _Fit, candidate: str, trial: _Fit) -> bool:
         """Whether the quasi-static surrogate follows the full model's change for a candidate.
 
@@ -693,20 +707,31 @@ class _Search:
     def fit_candidate(self, current: _Fit, candidate: str, added: tuple[str, ...]) -> _Fit:
         """Add one effect to the current model and fit it (and the earlier additions)."""
         effects = (*added, candidate)
-        first, trial = self.probe(current, candidate, _start_points(candidate)[0])
-        if not self.surrogate_follows(current, candidate, trial):
-            self.full_only.add(candidate)
-        points = [first] + [self.probe(current, candidate, point)[0]
-                            for point in _start_points(candidate)[1:]]
+        if candidate not in self.starts:  # probed once, at the first step it is a candidate
+            points = _start_points(candidate)
+            first, trial = self.probe(current, candidate, points[0])
+            if not self.surrogate_follows(current, candidate, trial):
+                self.full_only.add(candidate)
+            if first != points[0]:  # the catalogue start was dead: so may the others be
+                points = [first] + [self.probe(current, candidate, point)[0]
+                                    for point in points[1:]]
+            self.starts[candidate] = points
+        points = self.starts[candidate]
         if candidate in self.full_only:
-            # the surrogate does not follow this effect: full simulation, refitting the
-            # earlier additions with it from the current fit only (each evaluation costs a
-            # simulation)
+            # the surrogate does not follow this effect: full simulation (each evaluation
+            # costs a simulation), first the candidate alone from two starts, then, when it
+            # improves the fit, with the earlier additions refitted from that point
+            alone = self.fit(effects, list(CATALOGUE[candidate].fit), points[:2],
+                             dict(current.values), current, use_full=True)
             refit = [p for e in added for p in CATALOGUE[e].fit]
+            if (not refit or not alone.ok or alone.chi2 >= current.chi2
+                    or self.inert(alone, candidate)):
+                return alone
             free = refit + list(CATALOGUE[candidate].fit)
             fixed = {p: v for p, v in current.values.items() if p not in refit}
-            starts = [{**{p: current.values[p] for p in refit}, **point} for point in points[:2]]
-            return self.fit(effects, free, starts, fixed, current, use_full=True)
+            joint = self.fit(effects, free, [{p: alone.values[p] for p in free}], fixed,
+                             current, use_full=True)
+            return joint if joint.ok and joint.chi2 <= alone.chi2 else alone
         refit = [p for e in added if e not in self.full_only for p in CATALOGUE[e].fit]
         free = refit + list(CATALOGUE[candidate].fit)
         fixed = {p: v for p, v in current.values.items() if p not in refit}
@@ -1103,7 +1128,8 @@ def diagnose(rig, params: BrakeSystem, config: str = "full", max_steps: int = 4,
                             f"[{i}/{len(pool)}]"})
             fits[cand] = search.fit_candidate(current, cand, tuple(current.effects))
         # an effect fitted to its neutral value is not there: its gain is noise or a refit
-        present = {c: f for c, f in fits.items() if f.ok and not _at_neutral(f, c)}
+        present = {c: f for c, f in fits.items()
+                   if f.ok and not _at_neutral(f, c) and not search.inert(f, c)}
         if not present:
             stop_reason = "not_significant"
             break
