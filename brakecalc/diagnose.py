@@ -5,33 +5,64 @@ the rig record's own input (its pedal travel when it has one, else its force) on
 time base, measures the residual by channel and region, and then searches the effect catalogue
 (:data:`brakecalc.effects.CATALOGUE`) for what is missing:
 
+The model is driven with the record's input **de-noised** (:func:`denoise_input`): held
+exactly still where the record holds, monotone between reversals the noise cannot explain.
+A massless model with stick-slip seal friction and a booster valve responds to the sign of the
+input's motion, so raw sensor noise on a held pedal is, to it, a pedal that keeps moving: with
+55 N of seal friction hidden, the true parameters scored 1.36 on the record driven by the raw
+travel (hold region 2.06) and 1.03 driven by the de-noised one.
+
 1. **greedy forward selection**: each catalogue effect not yet in the model is added in turn
    and its parameters fitted (together with the effects the diagnosis added before) by
    multi-start bounded :func:`scipy.optimize.least_squares`. Threshold-type parameters have
-   zero gradient at their neutral value, so no start is ever neutral; every candidate is fitted
-   from the current fit and from the nominal base (the earlier additions back at their
-   catalogue start values);
+   zero gradient at their neutral value, so no start is ever neutral, nor in a **dead zone**
+   (a booster jump-in below the ≈ 15 bar the booster gives at its threshold force anyway
+   changes nothing): a start that changes χ² by less than :data:`LIVE_CHI2` is moved towards
+   the upper fit bound. Every candidate is fitted from the current fit and from the nominal
+   base (the earlier additions back at their catalogue start values);
 2. **scoring**: the Bayesian information criterion with the sensor noise estimated from the
    record and an effective sample count from the residual's autocorrelation,
    ``BIC = χ² n_eff / n + k ln n_eff`` (χ² of the residual normalised by the noise of each
    channel, ``n_eff = Σ n_c (1 - ρ_c) / (1 + ρ_c)`` with ``ρ_c`` the lag-1 autocorrelation of
    the better model's residual, so that a smooth misfit does not count as n independent
    samples);
-3. the best candidate is added when it lowers the BIC by more than :data:`SIGNIFICANCE`;
+3. **an effect that does nothing is not there**: a candidate whose fitted parameters are all
+   within :data:`BOUND_SIGMAS` standard errors of their neutral values, or whose fitted term
+   changes the model by less than :data:`LIVE_CHI2` (switched off against on), is dropped
+   before the ranking: its gain came from refitting the earlier additions. "Within a share of
+   the fit range" would not do: a 0.008 mm clearance is 0.8 % of the 0-1 mm range, yet the
+   record shows it at a score of 4.7;
+4. the best candidate is added when it lowers the BIC by more than :data:`SIGNIFICANCE`;
    candidates within :data:`AMBIGUITY` of it are reported as alternatives ("ambiguous between A
-   and B", with the measurement that would separate them); after each addition a **backward
-   pass** drops earlier additions that are no longer significant;
-4. the search stops when nothing improves significantly, when the residual is at the noise
-   level (score ≤ :data:`AT_NOISE`), or after ``max_steps`` additions.
+   and B", with the measurement that would separate them). **A parameter at a fit bound** (within
+   :data:`BOUND_SIGMAS` standard errors) is the mark of a look-alike absorbing another effect's
+   mark (seal deformation with its per-bar rate at zero standing in for a clearance): it is
+   flagged, and such a best candidate is named alone only when it is clearly dominant over
+   every significant candidate without a parameter at a bound (its BIC decrease larger by
+   :data:`SIGNIFICANCE` and by :data:`DOMINANCE` of itself, :func:`_dominates`); otherwise
+   those are its alternatives. After each addition a **backward pass** drops earlier additions that are
+   no longer significant;
+5. the search stops when nothing improves significantly, when the residual is at the noise
+   level (score ≤ :data:`AT_NOISE`), or after ``max_steps`` additions;
+6. **not identifiable**: every effect not found whose mark at its catalogue size (the fit's
+   start value: jump-in 10 bar, clearance 0.1 mm, ...) is below ``SIGNIFICANCE + k ln n`` χ²
+   against the record's noise is listed, and the verdict says so: no fit could have added it,
+   so its absence says nothing about the car (:func:`effect_visibility` computes the same mark
+   for a planned test).
 
-Speed: rate-independent effects are fitted with the quasi-static (massless) path of the model
-on a few hundred points along the drive, corrected by the difference between the full
-simulation and the quasi-static path at the current model (a defect correction: the
-surrogate equals the full simulation at the reference point and follows its changes). Every
-candidate's result is re-checked with the full simulation, and re-fitted once around its own
-point when the two disagree. Rate-dependent effects (viscous damping) are fitted with the full
-simulation. A record of 2000 samples with the whole catalogue takes a few thousand model
-evaluations.
+Speed: effects are fitted with the quasi-static (massless) path of the model on a few hundred
+points along the drive, corrected by the difference between the full simulation and the
+quasi-static path at the current model (a defect correction: the surrogate equals the full
+simulation at the reference point). Every candidate's result is re-checked with the full
+simulation, and re-fitted around its own point when the two disagree. The surrogate is used
+only where it follows the full model's changes: at each candidate's first start the change of
+the residual is computed both ways, and a candidate for which they differ by more than
+:data:`SURROGATE_TOLERANCE` of the full change is fitted with the full simulation (viscous
+damping, which the massless path cannot see, always is). Measured on the robot records: volume
+effects, line compliance and booster hysteresis 0.03-0.24; seal friction 1.0-1.4 (the full
+model relaxes in a hold, the massless path cannot), booster jump-in 5-15 (the massless path
+puts the jump at the start of the assist). A record of 2000 samples with the whole catalogue
+takes a few thousand model evaluations.
 
 JSON contract (``brakecalc diagnose --json``, ``DiagnosisResult.to_dict()``)
 ----------------------------------------------------------------------------
@@ -60,6 +91,11 @@ JSON contract (``brakecalc diagnose --json``, ``DiagnosisResult.to_dict()``)
       "final_parameters": {"<path>": {"value": ..., "stderr": ..., "unit": ...}},
       "stop_reason": "at_noise" | "not_significant" | "max_steps" | "no_candidates",
       "not_detected": ["..."],                      # best candidates that were not significant
+      "not_identifiable": [                         # not found, and could not have been:
+        {"effect": "booster_jump_in",               # mark at the catalogue size below
+         "visibility": 0.0, "needed": 38.3,         # SIGNIFICANCE + k ln n (χ² vs noise)
+         "parameters": {"booster.jump_in_pressure": {"value": 10.0, "unit": "bar"}}}
+      ],
       "verdict": "one sentence",
       "n_evaluations": 1834, "wall_time_s": 12.3
     }
@@ -95,7 +131,8 @@ from brakecalc.errors import BrakecalcError, ParameterError, SolverError
 from brakecalc.jsonable import clean
 from brakecalc.params import BrakeSystem, field_specs
 
-__all__ = ["diagnose", "DiagnosisResult", "Step", "Record", "prepare_record", "effect_visibility",
+__all__ = ["diagnose", "DiagnosisResult", "Step", "Record", "prepare_record", "denoise_input",
+           "effect_visibility",
            "write_report", "report_workbook", "report_bytes", "SIGNIFICANCE", "AMBIGUITY",
            "AT_NOISE", "SEPARATING_MEASUREMENTS"]
 
@@ -104,6 +141,9 @@ JSON_FORMAT = "brakecalc-diagnose/1"
 SIGNIFICANCE = 30.0
 #: Candidates whose BIC is within this of the best cannot be told apart [-]
 AMBIGUITY = 6.0
+#: A best candidate with a parameter at a fit bound is named alone only when its BIC decrease
+#: exceeds every unconstrained significant rival's by this share of itself [-]
+DOMINANCE = 0.1
 #: Score (RMS residual / noise) at which the model counts as fitting within noise [-]
 AT_NOISE = 1.05
 #: Up to this score, a residual no effect improves is called noise in the verdict [-]
@@ -150,6 +190,9 @@ SEPARATING_MEASUREMENTS: tuple[tuple[frozenset, str], ...] = (
     (frozenset({"booster_hysteresis", "seal_friction"}),
      "a force-controlled apply with a hold (seal friction also offsets the apply branch, the "
      "booster valve dead band only the release)"),
+    (frozenset({"seal_deformation", "line_compliance"}),
+     "a record in the mc_only configuration (master cylinder with its outlets closed: the seals "
+     "still take their volume, the lines and calipers do not)"),
     (frozenset({"booster_jump_in", "dead_travel"}),
      "pedal force near the threshold at fine resolution (jump-in is a pressure step at the "
      "booster threshold force, dead stroke travel without force)"),
@@ -311,9 +354,12 @@ def denoise_input(t: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, float]:
     smooth = pd.Series(x).rolling(w, center=True, min_periods=1).mean().to_numpy()
     out = x.copy()
     band = 2.0 * HOLD_BAND * sigma / math.sqrt(w)
-    for a, b in _hold_runs(x, smooth, band, max(5, int(round(HOLD_MIN_S * rate))), sigma):
+    holds = _hold_runs(x, smooth, band, max(5, int(round(HOLD_MIN_S * rate))), sigma)
+    for a, b in holds:
         out[a:b + 1] = np.median(x[a:b + 1])
-    turns = _turning_points(smooth, REVERSAL * sigma)
+    # a reversal inside a hold is taken at its end, so that the hold stays one level
+    turns = sorted({0, len(x) - 1} | {next((b for a, b in holds if a <= i <= b), i)
+                                      for i in _turning_points(smooth, REVERSAL * sigma)})
     for a, b in zip(turns[:-1], turns[1:]):
         out[a:b + 1] = isotonic_regression(out[a:b + 1], increasing=bool(
             smooth[b] >= smooth[a])).x
@@ -543,6 +589,7 @@ class _Search:
         # change the surrogate was found not to follow (surrogate_follows)
         self.full_only: set[str] = set(RATE_DEPENDENT)
         self.starts: dict[str, list[dict]] = {}  # each candidate's starts, out of dead zones
+        self.visibility: dict[str, float] = {}  # χ² of each candidate at its catalogue start
 
     # -- building parameter sets
     def params_for(self, effects, values: dict) -> BrakeSystem:
@@ -663,9 +710,12 @@ class _Search:
         """
         pars = {p.path: p for p in CATALOGUE[candidate].parameters}
         start = dict(start)
-        for _ in range(4):
+        for attempt in range(4):
             trial = self.evaluate((*current.effects, candidate), {**current.values, **start})
-            if not trial.ok or float(np.sum((trial.residual - current.residual) ** 2)) >= LIVE_CHI2:
+            mark = float(np.sum((trial.residual - current.residual) ** 2)) if trial.ok else math.nan
+            if attempt == 0:
+                self.visibility.setdefault(candidate, mark)
+            if not trial.ok or mark >= LIVE_CHI2:
                 return start, trial
             movable = {path: hi for path, _, hi, _ in _fit_parameters(candidate)
                        if pars[path].neutral is not None and math.isfinite(pars[path].neutral)}
@@ -673,6 +723,32 @@ class _Search:
                 break
             start.update({path: 0.5 * (start[path] + hi) for path, hi in movable.items()})
         return start, trial
+
+    def not_identifiable(self, current: _Fit, effect_ids) -> list[dict]:
+        """Effects whose mark at their catalogue size is below what this record resolves.
+
+        The mark is the χ² between the model with the effect at its catalogue start value
+        (the size the catalogue takes as typical: jump-in 10 bar, clearance 0.1 mm, ...) and
+        without it, against the record's noise, measured when the effect was first a
+        candidate (or on the final model). Below ``SIGNIFICANCE + k ln n`` no fit could add
+        it, so its absence from the diagnosis says nothing about the car.
+        """
+        out = []
+        for e in effect_ids:
+            if e not in self.visibility:  # the search stopped before it was a candidate
+                trial = self.evaluate((*current.effects, e),
+                                      {**current.values, **_start_points(e)[0]})
+                self.visibility[e] = (float(np.sum((trial.residual - current.residual) ** 2))
+                                      if trial.ok else math.nan)
+            k = len(CATALOGUE[e].fit)
+            needed = SIGNIFICANCE + k * math.log(self.record.n)
+            mark = self.visibility[e]
+            if math.isfinite(mark) and mark < needed:
+                specs = field_specs()
+                out.append({"effect": e, "visibility": mark, "needed": needed,
+                            "parameters": {path: {"value": start, "unit": specs[path].unit}
+                                           for path, _, _, start in _fit_parameters(e)}})
+        return out
 
     def inert(self, fit: _Fit, candidate: str) -> bool:
         """Whether the fitted candidate leaves the model as it is without it.
@@ -806,6 +882,9 @@ class DiagnosisResult:
     n_evaluations: int = 0
     wall_time_s: float = 0.0
     notes: list = field(default_factory=list)
+    #: effects not found whose mark at their catalogue size this record cannot resolve:
+    #: [{effect, visibility, needed, parameters: {path: {value, unit}}}]
+    not_identifiable: list = field(default_factory=list)
 
     @property
     def found(self) -> list[str]:
@@ -835,6 +914,7 @@ class DiagnosisResult:
             "final_parameters": clean(self.final_parameters),
             "stop_reason": self.stop_reason,
             "not_detected": list(self.not_detected),
+            "not_identifiable": clean(self.not_identifiable),
             "verdict": self.verdict,
             "n_evaluations": self.n_evaluations,
             "wall_time_s": self.wall_time_s,
@@ -1024,6 +1104,26 @@ def _parameter_block(fit: _Fit, effect_ids) -> dict:
     return out
 
 
+def _dominates(delta_best: float, delta_rival: float) -> bool:
+    """Whether a BIC decrease is clearly larger than a significant rival's.
+
+    By :data:`SIGNIFICANCE` (as much as an effect must beat nothing by to be added) and by
+    :data:`DOMINANCE` of itself: the χ² of a record whose residual is not white noise (errors
+    in the measured input, a model that is not exact) carries an uncertainty that grows with
+    the size of the mark, so between two look-alikes that each remove a mark of ΔBIC 2·10⁷
+    (line compliance and the per-bar seal deformation, 4 % of a realistic compliance on rigid
+    lines) a difference of 69 says nothing.
+    """
+    if delta_rival < SIGNIFICANCE:
+        return True
+    return delta_best - delta_rival >= max(SIGNIFICANCE, DOMINANCE * delta_best)
+
+
+def _constrained(fit: _Fit, effect_id: str) -> bool:
+    """Whether a fitted parameter of the effect ended at a fit bound."""
+    return any(v["at_bound"] for v in _parameter_block(fit, [effect_id]).values())
+
+
 def _at_neutral(fit: _Fit, effect_id: str) -> bool:
     """Whether every fitted parameter of the effect ended at its neutral value."""
     pars = {p.path: p for p in CATALOGUE[effect_id].parameters}
@@ -1150,6 +1250,14 @@ def diagnose(rig, params: BrakeSystem, config: str = "full", max_steps: int = 4,
         alternatives = [f.effects[-1] for f in ranked[1:]
                         if deltas[f.effects[-1]] >= SIGNIFICANCE
                         and deltas[best_id] - deltas[f.effects[-1]] < AMBIGUITY]
+        if _constrained(best, best_id):
+            # a look-alike absorbing another effect's mark ends with a parameter at a fit
+            # bound: named alone only when it is clearly dominant over every significant
+            # rival without a parameter at a bound
+            alternatives += [f.effects[-1] for f in ranked[1:]
+                             if f.effects[-1] not in alternatives
+                             and not _constrained(f, f.effects[-1])
+                             and not _dominates(deltas[best_id], deltas[f.effects[-1]])]
         region = _region_fixed(record, current.residual, best.residual)
         block = _parameter_block(best, [best_id])
         steps.append(Step(
@@ -1178,6 +1286,9 @@ def diagnose(rig, params: BrakeSystem, config: str = "full", max_steps: int = 4,
         if math.sqrt(current.chi2 / n) <= AT_NOISE:
             stop_reason = "at_noise"
     final_error = _errors(record, current.prediction)
+    unresolved = search.not_identifiable(current, [
+        e for e in (candidates or CATALOGUE)
+        if e not in start_effects and e not in active(current.params)])
     result = DiagnosisResult(
         config=config, input_channel=record.input_channel, record=record,
         start_effects=start_effects, noise=dict(record.sigma),
@@ -1189,7 +1300,7 @@ def diagnose(rig, params: BrakeSystem, config: str = "full", max_steps: int = 4,
         final_prediction=_frame_of(record, current.prediction), params=params,
         final_params=current.params, provenance=dict(getattr(rig, "meta", {}) or {}),
         n_evaluations=search.ev.n_full + search.ev.n_qs,
-        wall_time_s=time.perf_counter() - t_start)
+        wall_time_s=time.perf_counter() - t_start, not_identifiable=unresolved)
     result.verdict = _verdict(result)
     say({"stage": "done", "step": len(steps), "candidate": None, "index": 0, "total": 0,
          "message": result.verdict})
@@ -1197,6 +1308,25 @@ def diagnose(rig, params: BrakeSystem, config: str = "full", max_steps: int = 4,
 
 
 def _verdict(res: DiagnosisResult) -> str:
+    """One sentence on what is missing, and one on what the record could not have shown."""
+    return _finding(res) + _unresolved(res)
+
+
+def _unresolved(res: DiagnosisResult) -> str:
+    if not res.not_identifiable:
+        return ""
+    items = []
+    for u in res.not_identifiable:
+        size = ", ".join(f"{path} = {v['value']:.3g} {v['unit']}"
+                         for path, v in u["parameters"].items())
+        items.append(f"{u['effect']} ({size} leaves χ² {u['visibility']:.2g} against the noise, "
+                     f"{u['needed']:.0f} needed)")
+    return (f" Not identifiable from this record at a typical size: {'; '.join(items)}; "
+            "that the diagnosis did not add "
+            + ("it" if len(items) == 1 else "them") + " says nothing about the car.")
+
+
+def _finding(res: DiagnosisResult) -> str:
     kept = [s for s in res.steps if s.effect in active(res.final_params)]
     s0, s1 = res.initial_error["score"], res.final_error["score"]
     if not kept:

@@ -51,8 +51,10 @@ REALISTIC = {
                                 # 0.04 cm³/bar in all
     "seal_friction": 55.0,      # N Coulomb friction at the primary piston
     "viscous_damping": 600.0,   # N·s/m at the pushrod / primary piston
-    "booster_jump_in": 20.0,    # bar: the top of the realistic range; below about
-                                # threshold × boost ratio (11 bar here) it is invisible
+    "booster_jump_in": 20.0,    # bar: the top of the realistic range. effect_visibility on
+                                # the robot drive (0.1 bar, 1 N): χ² 1227 at 20 bar, 0.2 at
+                                # 15 bar, 0.0 at 5-12 bar, where the booster's own output at
+                                # its threshold force is above the jump-in: invisible
     "booster_knee": 0.6,        # bar depression
     "booster_hysteresis": 3.0,  # mm vacuum-valve clearance
 }

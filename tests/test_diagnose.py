@@ -52,7 +52,11 @@ def _named(result) -> list[set]:
 
 
 # Effects whose realistic size a travel-controlled robot record resolves (effect_visibility
-# well above the significance threshold; see test_not_identifiable for the one that is not).
+# well above the significance threshold SIGNIFICANCE + k ln n ≈ 38). The closest call is the
+# booster jump-in: with the robot drive and 0.1 bar / 1 N noise its χ² is 1227 at 20 bar, but
+# 0.2 at 15 bar and 0.0 at 5-12 bar (below the pressure the booster gives at its threshold
+# force anyway), so only the top of its 5-20 bar range is tested here; the lower sizes are
+# the not-identifiable case (test_not_identifiable_effect_is_reported_not_tested_inflated).
 IDENTIFIABLE = [e for e in REALISTIC]
 
 
@@ -71,6 +75,42 @@ def test_hidden_effect_is_named_first_and_the_gap_closes(effect):
     for group in _named(result):
         assert effect in group, (effect, result.verdict)
     assert first.parameters and all(p["unit"] for p in first.parameters.values())
+    assert effect not in {u["effect"] for u in result.not_identifiable}
+
+
+def test_the_true_model_fits_within_noise_when_driven_by_the_denoised_input():
+    # Seal friction makes the model respond to the sign of the pedal's motion: driven by the raw
+    # noisy travel (0.05 mm) the true parameters scored 1.36 (2.06 in the hold), and the fit let
+    # viscous damping in. Driven by the de-noised travel they score ≈ 1.03.
+    result, truth = _hidden("seal_friction")
+    assert _score_of(result, truth) < 1.1
+    assert result.final_error["score"] < 1.1
+
+
+def test_denoised_input_is_still_in_a_hold_and_keeps_a_ramp():
+    rng = np.random.default_rng(0)
+    t = np.arange(0.0, 3.0, 0.005)
+    truth = np.interp(t, [0, 0.3, 1.0, 1.8, 2.5, 3.0], [0, 0, 70, 70, 0, 0])
+    x = truth + rng.normal(0.0, 0.05, t.size)
+    x_drive, sigma = D.denoise_input(t, x)
+    assert sigma == pytest.approx(0.05, rel=0.15)
+    hold = (t > 1.05) & (t < 1.75)
+    assert np.ptp(x_drive[hold]) == 0.0  # held exactly still, not dithering
+    assert abs(x_drive[hold][0] - 70.0) < 0.02
+    apply, release = (t > 0.35) & (t < 0.95), (t > 1.85) & (t < 2.45)
+    assert np.all(np.diff(x_drive[apply]) >= 0) and np.all(np.diff(x_drive[release]) <= 0)
+    # the ramps keep their samples (already monotone at 100 mm/s and 200 Hz): no corner rounded
+    np.testing.assert_allclose(x_drive[apply], np.clip(x[apply], 0, None))
+    assert np.all(x_drive >= 0)
+
+
+def test_a_look_alike_at_a_bound_is_named_alone_only_when_clearly_dominant():
+    # line compliance 4 % of realistic on rigid lines: seal deformation (initial volume at its
+    # bound 0, rate 0.85) removed a mark of ΔBIC 19 122 104, line compliance 19 122 034
+    assert not D._dominates(19122103.8, 19122034.4)
+    assert D._dominates(19122103.8, 15963971.4)  # residual air: 17 % less
+    assert D._dominates(500.0, 20.0)  # a rival that is not significant
+    assert not D._dominates(500.0, 480.0)
 
 
 def test_fitted_sizes_come_back_close_to_the_hidden_ones():
@@ -129,6 +169,17 @@ def test_not_identifiable_effect_is_reported_not_tested_inflated():
     result = D.diagnose(rig(truth, seed=2), start_params(off))
     assert result.found == []
     assert result.verdict.startswith("Nothing significant is missing")
+    # and the result says that the record could not have shown it (the knee and the clearance
+    # at their catalogue sizes it could)
+    unresolved = {u["effect"]: u for u in result.not_identifiable}
+    assert set(unresolved) == {"booster_jump_in"}, result.not_identifiable
+    jump_in = unresolved["booster_jump_in"]
+    assert jump_in["visibility"] < jump_in["needed"]
+    assert jump_in["parameters"]["booster.jump_in_pressure"]["unit"] == "bar"
+    assert "Not identifiable from this record" in result.verdict and "booster_jump_in" in \
+        result.verdict
+    doc = json.loads(json.dumps(result.to_dict()))
+    assert [u["effect"] for u in doc["not_identifiable"]] == ["booster_jump_in"]
 
 
 # ---------------------------------------------------------------- the file's form

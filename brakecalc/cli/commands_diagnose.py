@@ -53,6 +53,11 @@ def diagnosis_text(result) -> str:
     for r in result.removed:
         lines.append(f"  backward pass: removed {r['effect']} after step {r['after_step']} "
                      f"(ΔBIC {r['delta_bic']:.1f})")
+    for u in result.not_identifiable:
+        size = ", ".join(f"{path} = {_num(v['value'], 3)} {v['unit']}"
+                         for path, v in u["parameters"].items())
+        lines.append(f"  not identifiable from this record: {u['effect']} ({size} leaves χ² "
+                     f"{_num(u['visibility'], 2)} against the noise, {u['needed']:.0f} needed)")
     lines += ["", _error_line("final", result.final_error), "", f"Verdict: {result.verdict}",
               f"({result.n_evaluations} model evaluations, {result.wall_time_s:.1f} s)"]
     return "\n".join(lines)
