@@ -28,8 +28,9 @@ hydraulics (Eqs. 3.20-3.27, 3.36-3.37 of [1]_)
     differ at high pedal speed. Volumes are those of :mod:`brakecalc.static`; the chamber
     pressure follows from the displaced volume (:func:`circuit_volume`).
 calipers and vehicle
-    brake force ``2 μ (p - p_th) A n r / R`` per wheel and deceleration, as in the static
-    module.
+    brake force ``2 μ (p - p_th) A n r / R`` per wheel and deceleration limited by tyre-road
+    adhesion (``vehicle.road_adhesion``) per axle and braked wheel, with the static module's
+    functions (:func:`brakecalc.static.adhesion_limited_forces`).
 
 What is left out, and why
     * Moving masses (pedal 0.5 kg, MC pistons, caliper pistons 0.3 kg): against the hydraulic

@@ -186,23 +186,38 @@ def _frame(model: Model, states: np.ndarray, times: np.ndarray, targets, kind: s
 
 
 def _deceleration(model: Model, pw: np.ndarray, on) -> np.ndarray:
-    """Deceleration [m/s²] from the wheel pressures: 2 μ (p - p_th) A r / R per caliper."""
+    """Deceleration [m/s²] the road gives at the wheel pressures [Pa], as in the static module.
+
+    The brakes demand ``2 μ n A (p - p_th) r / R`` per caliper
+    (:func:`brakecalc.static.brake_torque`); the road takes at most the tyre-road adhesion
+    times each axle's dynamic load (:func:`brakecalc.static.adhesion_limited_forces`), shared
+    by the axle's braked wheels: a wheel of a failed circuit (or one the configuration does
+    not connect) does not brake, so one wheel of an axle gets half the axle's adhesion.
+    A diagonal split's two front (rear) wheels are at the primary and secondary pressures,
+    which differ by less than a bar; their sum is limited per axle, as in the static module.
+    """
     si = model.si
     v = si.vehicle
-    W = v.front_axle_load + v.rear_axle_load
-    force = np.zeros(len(pw))
+    demand = [np.zeros(len(pw)), np.zeros(len(pw))]  # front, rear axle [N]
+    braked = [0.0, 0.0]  # braked wheels per axle (of two)
     for c in range(2):
+        circuit_failed = model.q[K.CFAIL0 + c] > 0
         for axle, brake in enumerate((si.front, si.rear)):
             g = 2 * c + axle
             n_cal = model.wheels[c][axle]
-            if not on[g] or n_cal == 0:
+            if not on[g] or n_cal == 0 or circuit_failed:
                 continue
+            braked[axle] += n_cal
             T = static.brake_torque(pw[:, g], brake.threshold_pressure,
                                     static.piston_area(brake.piston_diameter),
                                     brake.pistons_per_caliper, brake.pad_friction,
                                     brake.effective_radius)
-            force = force + n_cal * np.asarray(T) / v.tyre_radius
-    return np.asarray(static.deceleration(force, W), dtype=float)
+            demand[axle] = demand[axle] + n_cal * np.asarray(T) / v.tyre_radius
+    F_f, F_r = static.adhesion_limited_forces(
+        demand[0], demand[1], v.front_axle_load, v.rear_axle_load, v.cg_height, v.wheelbase,
+        v.road_adhesion, braked_front=braked[0] / 2, braked_rear=braked[1] / 2)
+    W = v.front_axle_load + v.rear_axle_load
+    return np.asarray(static.deceleration(np.add(F_f, F_r), W), dtype=float)
 
 
 def _check(frame: pd.DataFrame, model: Model) -> None:
