@@ -104,6 +104,9 @@ def rig_record(keys: Keys, purpose: str) -> tuple[RigData, str]:
                f"rows, channels {', '.join(c for c in rig.data.columns)}.")
     if "SIMULATED" in notes.upper():
         st.caption(f"ℹ️ {notes}")
+    if meta.get("ignored_columns"):
+        st.warning("Columns not read: " + ", ".join(map(repr, meta["ignored_columns"]))
+                   + " — if one holds a channel, choose it under **Column mapping**.")
     _mapping_editor(keys, meta, mapping)
     return rig, path
 
@@ -116,8 +119,6 @@ def _mapping_editor(keys: Keys, meta: dict, mapping: dict) -> None:
         if meta.get("units_assumed"):
             st.warning("No unit in these headers; the channel's unit was assumed: "
                        + ", ".join(f"{h} → {u}" for h, u in meta["units_assumed"].items()))
-        if meta.get("ignored_columns"):
-            st.caption("Columns not recognised (ignored): " + ", ".join(meta["ignored_columns"]))
         if meta.get("unit_conversions"):
             st.caption("Converted: " + ", ".join(f"{c['column']}: {c['from']} → {c['to']}"
                                                  for c in meta["unit_conversions"]))

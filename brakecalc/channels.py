@@ -59,16 +59,33 @@ EXAMPLE_HEADERS: dict[str, tuple[str, ...]] = {
     "pedal_force_N": ("Pedal force [lbf]", "F_pedal"),
     "pedal_travel_mm": ("Pedal travel mm", "Travel (in)"),
     "pushrod_force_N": ("Pushrod force", "Input force"),
-    "pressure_primary_bar": ("P1", "Line pressure [psi]", "Pressure (bar)"),
-    "pressure_secondary_bar": ("P2", "Secondary pressure"),
+    "pressure_primary_bar": ("P1", "Pressure P1 [psi]", "MC pressure 1", "Line pressure"),
+    "pressure_secondary_bar": ("P2", "Secondary pressure", "Pressure circuit 2"),
     "pressure_front_bar": ("Front pressure", "p_front"),
     "pressure_rear_bar": ("Rear pressure", "p_rear"),
     "deceleration_mps2": ("Decel (g)", "Deceleration [m/s^2]"),
 }
 """A few headers recognised for each channel, for messages and the template's instructions."""
 
+# Building blocks of the pressure rows below. A pressure header is a pressure word, a word
+# saying which pressure (its designator) and, around them, words that do not change which
+# pressure it is: "Pressure P1", "P1 pressure", "MC pressure 1", "Pressure circuit 1",
+# "Primary line pressure", "Front caliper pressure", "Druck vorne".
+_PRESSURE_WORD = r"(?:pressure|press|pres|p|druck)"
+_AROUND = r"(?:mc|tmc|master cylinder|master cyl|line|brake|hydraulic|system|circuit|kreis|outlet|output)"
+_AT_WHEELS = r"(?:mc|tmc|line|brake|hydraulic|system|circuit|kreis|caliper|calliper|axle|wheel|drum)"
+_CIRCUIT = r"(?:(?:mc|tmc|c|k|circuit|kreis) ?)?"
+
+
+def _pressure_alias(designator, around=_AROUND):
+    """Pattern of a pressure header: a pressure word and the designator, in either order."""
+    before, after = rf"(?:{around} )*", rf"(?: {around})*"
+    return (rf"{before}(?:{_PRESSURE_WORD} ?)+{before}(?:{designator}){after}"
+            rf"|{before}(?:{_PRESSURE_WORD} ?)?(?:{designator}) {before}{_PRESSURE_WORD}{after}")
+
+
 # (regular expression on the normalised header name, channel). Normalised means lower case,
-# with "_", "-", "." and repeated spaces turned into one space. First match wins.
+# with "_", "-", ".", ":", "," and repeated spaces turned into one space. First match wins.
 HEADER_ALIASES: tuple[tuple[str, str], ...] = (
     (r"t|time|zeit|time stamp|timestamp|elapsed time", "time_s"),
     (r"(pedal|foot) (force|load)|f ?pedal|f ?p|pedal ?force|force pedal|pedalkraft", "pedal_force_N"),
@@ -76,22 +93,19 @@ HEADER_ALIASES: tuple[tuple[str, str], ...] = (
      "pedal_travel_mm"),
     (r"push ?rod force|input (rod )?force|booster input force|f ?(pushrod|input|in)",
      "pushrod_force_N"),
-    (r"p ?1|p ?pri(mary)?|(pressure|press) (1|pri|primary)|pri(mary)? (line )?pressure"
-     r"|(mc|tmc|master cylinder|line|brake|hydraulic|system) pressure|pressure|press|p|druck"
-     r"|pressure (line|mc|tmc)", "pressure_primary_bar"),
-    (r"p ?2|p ?sec(ondary)?|(pressure|press) (2|sec|secondary)|sec(ondary)? (line )?pressure",
-     "pressure_secondary_bar"),
-    (r"p ?f(ront)?|p ?fa|(pressure|press) (front|fa|fl|fr)|front (line |caliper |calliper "
-     r"|axle |wheel )?pressure", "pressure_front_bar"),
-    (r"p ?r(ear)?|p ?ra|(pressure|press) (rear|ra|rl|rr)|rear (line |caliper |calliper "
-     r"|axle |wheel |drum )?pressure", "pressure_rear_bar"),
+    # a lone line pressure ("Pressure", "Line pressure", "MC pressure") is the primary's
+    (_pressure_alias(rf"{_CIRCUIT}1|pri|prim|primary|push ?rod") + rf"|(?:{_AROUND} )*"
+     rf"{_PRESSURE_WORD}(?: {_AROUND})*", "pressure_primary_bar"),
+    (_pressure_alias(rf"{_CIRCUIT}2|sec|secondary|floating(?: piston)?"), "pressure_secondary_bar"),
+    (_pressure_alias(r"f|front|fa|fl|fr|vorne|vorn|va", _AT_WHEELS), "pressure_front_bar"),
+    (_pressure_alias(r"r|rear|ra|rl|rr|hinten|ha", _AT_WHEELS), "pressure_rear_bar"),
     (r"decel|deceleration|vehicle deceleration|(longitudinal )?deceleration|a ?decel", "deceleration_mps2"),
 )
 """Header-name patterns per channel. Units are taken off the header before matching."""
 
 _COMPILED = tuple((re.compile(rf"(?:{pattern})"), channel) for pattern, channel in HEADER_ALIASES)
 _BRACKETED_UNIT = re.compile(r"^(?P<name>.*?)\s*[\(\[\{](?P<unit>[^\)\]\}]*)[\)\]\}]\s*$")
-_SEPARATORS = re.compile(r"[\s_\-.:]+")
+_SEPARATORS = re.compile(r"[\s_\-.:,]+")
 
 # Unbracketed ways of writing the unit after the name, tried in order; they count only when
 # the name is a channel and the unit one of that channel's units ("Travel in" is inches).
@@ -152,9 +166,10 @@ def match_header(text):
 
     The unit is read from (...) or [...] at the end ("Pedal force [lbf]"), else from one of
     :data:`UNIT_SUFFIX_FORMS` ("p/bar", "Pressure in bar", "Pedal travel mm",
-    "pressure_primary_psi"); a canonical channel name
-    carries its own unit ("pedal_force_N" is in N). A lone line pressure ("Pressure (bar)",
-    "Line pressure") is the primary circuit's.
+    "pressure_primary_psi"); a canonical channel name carries its own unit ("pedal_force_N" is
+    in N). A unit in brackets after a name that carries one ("pressure_primary_bar [psi]") is
+    returned as the header's unit; the reader refuses the header when the two disagree. A lone
+    line pressure ("Pressure (bar)", "Line pressure", "MC pressure") is the primary circuit's.
 
     Parameters
     ----------
@@ -178,26 +193,40 @@ def match_header(text):
     (('pedal_travel_mm', 'mm'), ('pedal_travel_mm', 'in'))
     >>> match_header("p/bar"), match_header("Pressure in psi")
     (('pressure_primary_bar', 'bar'), ('pressure_primary_bar', 'psi'))
+    >>> match_header("Pressure P1 [psi]"), match_header("MC pressure 2")
+    (('pressure_primary_bar', 'psi'), ('pressure_secondary_bar', None))
+    >>> match_header("pressure_primary_bar [xyz]")
+    ('pressure_primary_bar', 'xyz')
     >>> match_header("Ambient temperature (°C)")
     (None, '°C')
     """
     if text is None:
         return None, None
+    if str(text).strip() in CHANNELS:
+        return _match_unbracketed(text)
+    name, unit = split_header_unit(text)
+    channel = _match_name(name)
+    if channel is None and unit is not None:
+        # a name that carries its own unit, then a bracketed one ("pressure_primary_bar [xyz]"):
+        # the header still names the channel; the reader checks the units
+        channel = _match_unbracketed(name)[0]
+    if channel is not None or unit is not None:
+        return channel, unit
+    return _match_unbracketed(name)
+
+
+def _match_unbracketed(text):
+    """(channel, unit) of a canonical name or a name with an unbracketed unit, else Nones."""
     text = str(text).strip()
     if text in CHANNELS:
         return text, CHANNELS[text].unit
-    name, unit = split_header_unit(text)
-    channel = _match_name(name)
-    if channel is not None or unit is not None:
-        return channel, unit
     for form in _SUFFIX_FORMS:
-        match = form.fullmatch(name)
+        match = form.fullmatch(text)
         if match:
             channel = _match_name(match.group("name"))
             if channel is not None and _is_unit_of(match.group("unit"), channel):
                 return channel, match.group("unit").strip()
     return None, None
-
 
 
 def accepted_headers_text(channels=None):

@@ -745,7 +745,7 @@ def compare(rig, params: BrakeSystem, config: str = "full", model: str = "both",
     wanted = MODELS if model == "both" else (model,)
     predictions: dict[str, pd.DataFrame] = {}
     driven_by: dict[str, str] = {}
-    notes: list[str] = []
+    notes: list[str] = [f"import: {note}" for note in rig.meta.get("notes", [])]
     if "static" in wanted:
         mode = _static_mode(config)
         if mode is None:

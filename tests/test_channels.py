@@ -37,6 +37,31 @@ from brakecalc.units import parse_unit
         ("Pressure in psi", "pressure_primary_bar", "psi"),
         ("Pedal-travel-mm", "pedal_travel_mm", "mm"),
         ("P1 / furlong", None, None),  # unbracketed: a unit only if it is one
+        # the circuit named next to a pressure word, in either order, among words that do not
+        # change which pressure it is
+        ("Pressure P1", "pressure_primary_bar", None),
+        ("Pressure P1 [psi]", "pressure_primary_bar", "psi"),
+        ("Pressure P1 [furlongs]", "pressure_primary_bar", "furlongs"),  # refused by the reader
+        ("P1 pressure (bar)", "pressure_primary_bar", "bar"),
+        ("Pressure primary", "pressure_primary_bar", None),
+        ("Primary circuit pressure", "pressure_primary_bar", None),
+        ("MC pressure 1", "pressure_primary_bar", None),
+        ("MC1 pressure", "pressure_primary_bar", None),
+        ("Pressure circuit 1", "pressure_primary_bar", None),
+        ("Pressure, primary (bar)", "pressure_primary_bar", "bar"),
+        ("MC pressure", "pressure_primary_bar", None),
+        ("Pressure P2", "pressure_secondary_bar", None),
+        ("MC pressure 2", "pressure_secondary_bar", None),
+        ("Pressure circuit 2 [kPa]", "pressure_secondary_bar", "kPa"),
+        ("Pressure secondary circuit", "pressure_secondary_bar", None),
+        ("Caliper pressure front", "pressure_front_bar", None),
+        ("Druck vorne", "pressure_front_bar", None),
+        ("Pressure RR", "pressure_rear_bar", None),
+        ("Rear drum pressure", "pressure_rear_bar", None),
+        ("pressure_primary_bar [xyz]", "pressure_primary_bar", "xyz"),  # refused by the reader
+        ("Pressure comment", None, None),
+        ("Caliper temperature", None, None),
+        ("Caliper pressure", None, None),  # which axle?
         ("Comment", None, None),
         ("Fluid temperature (°C)", None, "°C"),
         ("Pedal force comment", None, None),

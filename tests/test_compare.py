@@ -144,6 +144,22 @@ def test_cli_compare(tmp_path, capsys):
                  str(SAMPLE_RIG_DATA)]) == 2
 
 
+def test_cli_compare_reports_an_ignored_column(tmp_path, capsys):
+    # P1 under a header brakecalc does not know: the comparison runs on P2 and says so
+    record = tmp_path / "run.csv"
+    record.write_text("Time [s],Pedal force [N],Kanal 3 [psi],P2 [bar]\n"
+                      + "".join(f"{i * 0.01},{5.0 * i},{14.5 * i},{i}\n" for i in range(40)))
+    assert main(["compare", "--data", str(record), "--model", "static"]) == 0
+    text = capsys.readouterr().out
+    assert "note: import: columns not read (their headers name no channel brakecalc knows): " \
+           "'Kanal 3 [psi]' (line 1, column 3)" in text
+    assert main(["compare", "--data", str(record), "--model", "static", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert any("'Kanal 3 [psi]'" in note for note in doc["notes"])
+    assert doc["provenance"]["ignored_columns"] == ["Kanal 3 [psi]"]
+    assert set(doc["metrics"]["static"]) == {"pressure_secondary_bar"}
+
+
 def test_sample_data_round_trips_through_the_template_writer(tmp_path):
     rig = read_rig_data(SAMPLE_RIG_DATA)
     copy = write_rig_data(rig.data, tmp_path / "copy.csv", meta=rig.meta["metadata"])

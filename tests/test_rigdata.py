@@ -469,6 +469,67 @@ def test_unknown_unit_in_header(tmp_path):
         "allowed for pressure: bar, psi, kPa, MPa, Pa, GPa")
 
 
+@pytest.mark.parametrize("header, unit", [("Pressure P1 [furlongs]", "furlongs"),
+                                          ("pressure_primary_bar [xyz]", "xyz")])
+def test_unknown_unit_after_a_pressure_named_by_its_circuit_is_refused(tmp_path, header, unit):
+    # the secondary pressure alone must not carry the comparison while P1 is silently dropped
+    rows = [["Time [s]", "Pedal force [N]", header, "P2 [bar]"]]
+    rows += [[i * 0.01, 10.0 * i, 3.0 * i, 3.0 * i] for i in range(30)]
+    path = _xlsx(tmp_path / "run.xlsx", {"data": rows})
+    with pytest.raises(InputFileError) as info:
+        read_rig_data(path)
+    assert str(info.value).startswith(
+        f"'run.xlsx' data!C1: header {header!r}: unit {unit!r} is not known; allowed for pressure")
+
+
+@pytest.mark.parametrize("header, factor", [("Pressure P1 [psi]", PSI), ("P1 pressure (bar)", 1.0),
+                                            ("MC pressure 1", 1.0), ("Pressure circuit 1", 1.0)])
+def test_pressure_named_by_its_circuit_is_read(tmp_path, header, factor):
+    rows = [["Time [s]", "Pedal force [N]", header, "P2 [bar]"]]
+    rows += [[i * 0.01, 10.0 * i, 3.0 * i, 2.0 * i] for i in range(30)]
+    rig = read_rig_data(_xlsx(tmp_path / "run.xlsx", {"data": rows}))
+    assert rig.meta["columns"][header] == "pressure_primary_bar"
+    assert_allclose(rig.data["pressure_primary_bar"], 3.0 * np.arange(30) * factor, rtol=1e-12)
+    assert rig.meta["ignored_columns"] == []
+
+
+def test_header_with_two_different_units_is_refused(tmp_path):
+    rows = _good_rows()
+    rows[0][2] = "pressure_primary_bar [psi]"
+    path = _xlsx(tmp_path / "run.xlsx", {"data": rows})
+    with pytest.raises(InputFileError, match=r"data!C1: the header 'pressure_primary_bar \[psi\]' "
+                                             r"gives two units, 'bar' in its name and 'psi' in brackets"):
+        read_rig_data(path)
+    rows[0][2] = "pressure_primary_bar [bar]"  # the same unit twice is fine
+    assert "pressure_primary_bar" in read_rig_data(_xlsx(tmp_path / "ok.xlsx", {"data": rows})).data
+
+
+def test_ignored_columns_are_reported_in_the_notes(tmp_path):
+    rows = [["Comment", "Time [s]", "Pedal force [N]", "Kanal 3 [bar]", "P2 [bar]"]]
+    rows += [["x", i * 0.01, 10.0 * i, 3.0 * i, 3.0 * i] for i in range(30)]
+    rig = read_rig_data(_xlsx(tmp_path / "run.xlsx", {"data": rows}))
+    assert rig.meta["ignored_columns"] == ["Comment", "Kanal 3 [bar]"]
+    assert rig.notes == rig.meta["notes"]
+    (note,) = rig.notes
+    assert note.startswith("columns not read (their headers name no channel brakecalc knows): "
+                           "'Comment' (data!A1), 'Kanal 3 [bar]' (data!D1)")
+    # a CSV names the column; a column the user's mapping leaves out is said so; units assumed
+    csv = tmp_path / "run.csv"
+    csv.write_text("t,Pedal force (N),P1,Kanal 3 [bar]\n0,0,0,0\n0.1,50,9,9\n")
+    rig = read_rig_data(csv, columns={"Pedal force (N)": None})
+    assert rig.notes == [
+        "columns not read (their headers name no channel brakecalc knows): 'Kanal 3 [bar]' "
+        "(line 1, column 4); if one holds a channel, give it a recognised header (see the "
+        "rig-data template) or map it with the app's column mapping",
+        "columns not read, as the column mapping says: 'Pedal force (N)'",
+        "no unit in the headers, read in the channel's unit: 't' in s, 'P1' in bar"]
+
+
+def test_a_clean_file_has_no_notes(tmp_path, truth):
+    path = write_rig_data(truth, tmp_path / "run.xlsx")
+    assert read_rig_data(path).notes == []
+
+
 def test_wrong_kind_of_unit_in_header(tmp_path):
     rows = _good_rows()
     rows[0][1] = "Pedal force [mm]"

@@ -62,9 +62,11 @@ class RigData:
     meta : dict
         Provenance: file, sha256, file_type, sheet, header_row (1-based), columns
         {header: channel}, unit_conversions [{column, from, to}], units_assumed {header: unit},
-        ignored_columns, empty_columns (recognised but without any value, left out of data),
-        rows_dropped {reason: count}, missing_values {channel: count},
-        n_rows, title (text above the header) and metadata (key/values of the metadata sheet).
+        ignored_columns (headers not read as a channel), empty_columns (recognised but without
+        any value, left out of data), rows_dropped {reason: count}, missing_values
+        {channel: count}, n_rows, title (text above the header), metadata (key/values of the
+        metadata sheet) and notes (what the import left out or assumed, in words: the ignored
+        columns, the units assumed).
     """
 
     data: pd.DataFrame
@@ -75,6 +77,11 @@ class RigData:
         """The channel the rig controlled: pedal travel when measured (travel-controlled rig,
         e.g. a brake robot), else pedal force."""
         return "pedal_travel_mm" if "pedal_travel_mm" in self.data.columns else "pedal_force_N"
+
+    @property
+    def notes(self):
+        """What the import left out or assumed, in words (``meta["notes"]``)."""
+        return list(self.meta.get("notes", []))
 
 
 @dataclass
@@ -96,10 +103,14 @@ class _Source:
         self.sheet = sheet
 
     def where(self, row, col):
-        """'data!C17' for a sheet, "'run.csv' line 17, column 3" for a CSV file."""
+        """"'run.xlsx' data!C17" for a sheet, "'run.csv' line 17, column 3" for a CSV file."""
+        return f"{self.path.name!r} {self.cell(row, col)}"
+
+    def cell(self, row, col):
+        """'data!C17' for a sheet, 'line 17, column 3' for a CSV file."""
         if self.sheet is not None:
-            return f"{self.path.name!r} {cell_ref(self.sheet, row, col)}"
-        return f"{self.path.name!r} line {row}, column {col}"
+            return cell_ref(self.sheet, row, col)
+        return f"line {row}, column {col}"
 
     def __str__(self):
         if self.sheet is not None:
@@ -284,6 +295,7 @@ def _resolve_units(columns, header_row, units_row, source):
     """Canonical unit spelling of each column; unknown units are errors naming the header."""
     for col in columns:
         kind = CHANNELS[col.channel].kind
+        _check_name_unit(col, kind, header_row, source)
         below = units_row[col.index] if units_row is not None and col.index < len(units_row) else None
         if isinstance(below, str) and below.strip():
             below = parse_unit(below, kind)  # _is_units_row checked that it parses
@@ -303,6 +315,45 @@ def _resolve_units(columns, header_row, units_row, source):
                 f"{source.where(header_row + 1, col.index + 1)}: the units row says {below!r} "
                 f"but the header {col.header!r} says {col.unit!r}; make them agree"
             )
+
+
+def _check_name_unit(col, kind, header_row, source):
+    """Refuse a header whose name carries one unit and whose brackets another
+    ("pressure_primary_bar [psi]")."""
+    name, bracketed = split_header_unit(col.header)
+    named = match_header(name)[1] if bracketed is not None else None
+    if named is None:
+        return
+    try:
+        same = parse_unit(named, kind) == parse_unit(bracketed, kind)
+    except UnitError:
+        return  # an unknown bracketed unit is reported with the unit's own message
+    if not same:
+        raise InputFileError(
+            f"{source.where(header_row, col.index + 1)}: the header {col.header!r} gives two "
+            f"units, {named!r} in its name and {bracketed!r} in brackets; keep the one the "
+            "values are in"
+        )
+
+
+def _import_notes(ignored, assumed, header_row, source, overrides):
+    """The import's notes: columns not read, and headers read in an assumed unit."""
+    notes = []
+    unknown = [(i, h) for i, h in ignored if h not in overrides]
+    if unknown:
+        notes.append(
+            "columns not read (their headers name no channel brakecalc knows): "
+            + ", ".join(f"{h!r} ({source.cell(header_row, i + 1)})" for i, h in unknown)
+            + "; if one holds a channel, give it a recognised header (see the rig-data "
+            "template) or map it with the app's column mapping")
+    mapped_out = [h for _, h in ignored if h in overrides]
+    if mapped_out:
+        notes.append("columns not read, as the column mapping says: "
+                     + ", ".join(map(repr, mapped_out)))
+    if assumed:
+        notes.append("no unit in the headers, read in the channel's unit: "
+                     + ", ".join(f"{h!r} in {u}" for h, u in assumed.items()))
+    return notes
 
 
 # --- data rows ------------------------------------------------------------------------------
@@ -457,10 +508,12 @@ def _read_rows(rows, source, max_rows, decimal_comma=False, overrides=None):
         else:
             rest = itertools.chain([first], rest)
     used = {c.index for c in columns}
-    ignored = [text for i, text in enumerate(_cell_texts(header)) if text and i not in used]
+    ignored = [(i, text) for i, text in enumerate(_cell_texts(header)) if text and i not in used]
     data, meta = _build_frame(rest, columns, header_row, units_row, source, max_rows, decimal_comma)
     title = [" ".join(_texts(r)) for _, r in top[:position] if _texts(r)]
-    return data, {**meta, "ignored_columns": ignored, "title": title}
+    notes = _import_notes(ignored, meta["units_assumed"], header_row, source, overrides or {})
+    return data, {**meta, "ignored_columns": [text for _, text in ignored], "title": title,
+                  "notes": notes}
 
 
 class _NotRigData(InputFileError):
