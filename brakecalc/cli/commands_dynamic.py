@@ -8,6 +8,7 @@ import textwrap
 import click
 
 from brakecalc.cli.common import load_params, params_option, without_option
+from brakecalc.dynamic.inputs import MAX_DURATION_S, MAX_PEDAL_FORCE_N, MAX_PEDAL_TRAVEL_MM
 from brakecalc.errors import ParameterError
 
 DEFAULT_FORCE_PEAK_N = 150.0
@@ -31,7 +32,10 @@ def _drive(force_ramp, rate, travel_ramp, speed, hold, input_file, sheet):
         from brakecalc.fileio.rigdata import read_rig_data
 
         rig = read_rig_data(input_file, sheet=sheet)
-        return inputs.from_frame(rig.data, rig.input_channel), rig
+        try:
+            return inputs.from_frame(rig.data, rig.input_channel), rig
+        except ParameterError as exc:
+            raise ParameterError(f"{input_file}: {exc}") from None
     hold = 1.0 if hold is None else hold
     if travel_ramp is not None:
         return inputs.travel_ramp(travel_ramp, speed or DEFAULT_TRAVEL_SPEED, hold), None
@@ -94,16 +98,21 @@ def _config_names():
 @params_option
 @click.option("--config", "config", default="full", show_default=True,
               type=click.Choice(_config_names()), help="Rig or car configuration.")
-@click.option("--force-ramp", "force_ramp", type=click.FloatRange(min=0, min_open=True),
-              metavar="PEAK_N", help="Pedal force ramp to PEAK_N newton (default 150 N).")
+@click.option("--force-ramp", "force_ramp",
+              type=click.FloatRange(min=0, min_open=True, max=MAX_PEDAL_FORCE_N),
+              metavar="PEAK_N", help="Pedal force ramp to PEAK_N newton (default 150 N; at most "
+                                     f"{MAX_PEDAL_FORCE_N:g} N).")
 @click.option("--rate", "rate", type=click.FloatRange(min=0, min_open=True), metavar="N_PER_S",
               help=f"Force ramp rate (default {DEFAULT_FORCE_RATE:g} N/s).")
-@click.option("--travel-ramp", "travel_ramp", type=click.FloatRange(min=0, min_open=True),
-              metavar="PEAK_MM", help="Pedal travel ramp to PEAK_MM (brake robot).")
+@click.option("--travel-ramp", "travel_ramp",
+              type=click.FloatRange(min=0, min_open=True, max=MAX_PEDAL_TRAVEL_MM),
+              metavar="PEAK_MM", help="Pedal travel ramp to PEAK_MM (brake robot; at most "
+                                      f"{MAX_PEDAL_TRAVEL_MM:g} mm).")
 @click.option("--speed", "speed", type=click.FloatRange(min=0, min_open=True), metavar="MM_PER_S",
               help=f"Travel ramp speed (default {DEFAULT_TRAVEL_SPEED:g} mm/s).")
-@click.option("--hold", "hold", type=click.FloatRange(min=0), metavar="S",
-              help="Hold time at the peak (default 1 s).")
+@click.option("--hold", "hold", type=click.FloatRange(min=0, max=MAX_DURATION_S), metavar="S",
+              help=f"Hold time at the peak (default 1 s; the whole drive lasts at most "
+                   f"{MAX_DURATION_S:g} s).")
 @click.option("--input", "input_file", type=click.Path(dir_okay=False), metavar="RIG.xlsx",
               help="Drive the model with a rig record's own input channel (pedal travel if "
                    "measured, else pedal force).")

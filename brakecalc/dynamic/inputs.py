@@ -20,6 +20,17 @@ import pandas as pd
 
 from brakecalc.errors import ParameterError
 
+#: Largest pedal force a drive may ask for [N]: a strong driver pushes about 1500 N in a panic
+#: stop, the thesis rig's dead weights and robot went to 800 N ([1]_ section 4.5).
+MAX_PEDAL_FORCE_N = 2500.0
+#: Largest pedal travel a drive may ask for [mm]: a passenger-car pedal has well under this.
+MAX_PEDAL_TRAVEL_MM = 250.0
+#: Longest drive [s]. The production step is 1 ms and every step's state is kept (the seals'
+#: stick/slip and the output need the whole history): 6·10⁵ steps keep a run ≲ 0.5 GB.
+MAX_DURATION_S = 600.0
+#: Most integration steps (or quasi-static points, or output samples) of one run [-]
+MAX_STEPS = 600_000
+
 
 @dataclass(frozen=True)
 class Drive:
@@ -44,6 +55,7 @@ class Drive:
                                  f"({t[i + 1]:g} s) does not follow {t[i]:g} s")
         if np.any(v < 0):
             raise ParameterError("pedal force and pedal travel of a drive must not be negative")
+        _check_limits(self.kind, t, v, self.description)
         object.__setattr__(self, "time", t - t[0])
         object.__setattr__(self, "value", v)
 
@@ -147,6 +159,28 @@ def from_frame(frame: pd.DataFrame, channel: str | None = None) -> Drive:
     values = np.clip(data[channel].to_numpy(float), 0.0, None)
     kind = "travel" if channel == "pedal_travel_mm" else "force"
     return from_table(data["time_s"].to_numpy(float), values, kind, f"rig channel {channel}")
+
+
+def _check_limits(kind: str, t: np.ndarray, v: np.ndarray, description: str) -> None:
+    """Refuse a drive beyond what a driver, the rig or a run's memory allows."""
+    what = f"the drive ({description})" if description else "the drive"
+    i = int(np.argmax(v))
+    if kind == "force" and v[i] > MAX_PEDAL_FORCE_N:
+        raise ParameterError(
+            f"{what} asks for a pedal force of {v[i]:g} N (at t = {t[i] - t[0]:g} s); at most "
+            f"{MAX_PEDAL_FORCE_N:g} N is allowed (a strong driver pushes about 1500 N, the "
+            f"thesis rig went to 800 N)")
+    if kind == "travel" and v[i] * 1e3 > MAX_PEDAL_TRAVEL_MM:
+        raise ParameterError(
+            f"{what} asks for a pedal travel of {v[i] * 1e3:g} mm (at t = {t[i] - t[0]:g} s); "
+            f"at most {MAX_PEDAL_TRAVEL_MM:g} mm is allowed (more than any passenger-car pedal "
+            f"travels)")
+    duration = float(t[-1] - t[0])
+    if duration > MAX_DURATION_S:
+        raise ParameterError(
+            f"{what} lasts {duration:g} s; at most {MAX_DURATION_S:g} s is allowed "
+            f"(6·10⁵ integration steps at the model's 1 kHz keep a run below about 0.5 GB "
+            f"of memory): shorten the hold or the ramp, or cut the record into pieces")
 
 
 def _positive(**values: float) -> None:

@@ -40,13 +40,15 @@ import pandas as pd
 from brakecalc import static
 from brakecalc.dynamic import _kernels as K
 from brakecalc.dynamic.configs import Config, get_config
-from brakecalc.dynamic.inputs import Drive
+from brakecalc.dynamic.inputs import MAX_STEPS, Drive
 from brakecalc.dynamic.model import Model, build_model
 from brakecalc.errors import ParameterError, SolverError
 from brakecalc.params import BrakeSystem
 
 BAR = 1e5
 G = static.G
+#: rows per call of the static adhesion limit (bounds its temporaries on long runs)
+DECELERATION_CHUNK = 50_000
 
 #: canonical channels first, then the internal states with their units in the names
 COLUMNS: tuple[str, ...] = (
@@ -141,7 +143,7 @@ def _frame(model: Model, states: np.ndarray, times: np.ndarray, targets, kind: s
     q = model.q
     L_p = q[K.L_P]
     x_in = states[:, K.S_XIN]
-    F_in = states[:, K.S_FIN]
+    F_in = states[:, K.S_FIN].copy()  # a column of its own: the frame keeps no view of states
     if kind == "force":
         F_pedal = targets
         s_pedal = L_p * x_in
@@ -180,7 +182,7 @@ def _frame(model: Model, states: np.ndarray, times: np.ndarray, targets, kind: s
         "pressure_secondary_rear_bar": groups[3] / BAR,
         "primary_seal_state": states[:, K.S_ST1].astype(int),
         "secondary_seal_state": states[:, K.S_ST2].astype(int),
-    }, columns=list(COLUMNS))
+    }, columns=list(COLUMNS), copy=False)  # no consolidating copy: long runs stay small
     _check(frame, model)
     return frame
 
@@ -213,18 +215,22 @@ def _deceleration(model: Model, pw: np.ndarray, on) -> np.ndarray:
                                     brake.pistons_per_caliper, brake.pad_friction,
                                     brake.effective_radius)
             demand[axle] = demand[axle] + n_cal * np.asarray(T) / v.tyre_radius
-    F_f, F_r = static.adhesion_limited_forces(
-        demand[0], demand[1], v.front_axle_load, v.rear_axle_load, v.cg_height, v.wheelbase,
-        v.road_adhesion, braked_front=braked[0] / 2, braked_rear=braked[1] / 2)
     W = v.front_axle_load + v.rear_axle_load
-    return np.asarray(static.deceleration(np.add(F_f, F_r), W), dtype=float)
+    decel = np.empty(len(pw))
+    # in pieces: the static function's temporaries grow with the length of its input
+    for i in range(0, len(pw), DECELERATION_CHUNK):
+        part = slice(i, i + DECELERATION_CHUNK)
+        F_f, F_r = static.adhesion_limited_forces(
+            demand[0][part], demand[1][part], v.front_axle_load, v.rear_axle_load, v.cg_height,
+            v.wheelbase, v.road_adhesion, braked_front=braked[0] / 2, braked_rear=braked[1] / 2)
+        decel[part] = static.deceleration(np.add(F_f, F_r), W)
+    return decel
 
 
 def _check(frame: pd.DataFrame, model: Model) -> None:
     """Refuse non-physical results instead of returning them."""
-    numeric = frame.to_numpy(dtype=float)
-    if not np.all(np.isfinite(numeric)):
-        bad = frame.columns[~np.all(np.isfinite(numeric), axis=0)].tolist()
+    bad = [c for c in frame.columns if not np.all(np.isfinite(frame[c].to_numpy(float)))]
+    if bad:
         raise SolverError(f"the dynamic model produced non-finite values in {', '.join(bad)} "
                           f"(configuration {model.config.name!r})")
     p_atm = model.q[K.P_ATM] / BAR
@@ -234,6 +240,13 @@ def _check(frame: pd.DataFrame, model: Model) -> None:
         if low < -p_atm:
             raise SolverError(f"the dynamic model produced a negative absolute pressure in {col} "
                               f"({low:.3f} bar gauge) in configuration {model.config.name!r}")
+
+
+def _check_size(n: int, what: str, advice: str) -> None:
+    """Refuse a run whose state history would not fit in memory (see inputs.MAX_STEPS)."""
+    if n > MAX_STEPS + 1:
+        raise ParameterError(f"{what} would take {n} samples; at most {MAX_STEPS} are allowed "
+                             f"(they keep a run below about 0.5 GB of memory): {advice}")
 
 
 def _prepare(params: BrakeSystem | Model, config, drive: Drive) -> Model:
@@ -285,6 +298,10 @@ def simulate(params: BrakeSystem | Model, config: str | Config | None = "full",
     n_sub = max(1, int(round(dt_out / h)))
     h = dt_out / n_sub
     n_out = int(math.floor(drive.duration * rate_hz + 1e-9)) + 1
+    _check_size(n_out, f"the output at {rate_hz:g} Hz over {drive.duration:g} s",
+                "lower --rate-hz (rate_hz) or shorten the drive")
+    _check_size((n_out - 1) * n_sub + 1, f"the integration at {h * 1e3:g} ms steps over "
+                f"{drive.duration:g} s", "use a longer step or shorten the drive")
     times = np.arange((n_out - 1) * n_sub + 1) * h
     states, targets, wall = _integrate(model, drive, times, quasi=False)
     keep = slice(None, None, n_sub)
@@ -317,8 +334,16 @@ def quasi_static(params: BrakeSystem | Model, config: str | Config | None = "ful
     """
     if drive is None:
         raise ParameterError("quasi_static needs a drive (e.g. inputs.force_ramp(150.0))")
+    _check_size(int(n_points), f"the quasi-static evaluation at n_points = {n_points}",
+                "use fewer points")
+    if rate_hz:
+        _check_size(int(math.floor(drive.duration * rate_hz + 1e-9)) + 1,
+                    f"the output at {rate_hz:g} Hz over {drive.duration:g} s",
+                    "lower rate_hz or shorten the drive")
     model = _prepare(params, config, drive)
     times = np.union1d(np.linspace(0.0, drive.duration, max(int(n_points), 2)), drive.time)
+    _check_size(len(times), f"the quasi-static evaluation at {n_points} points and the "
+                f"drive's {len(drive.time)} table rows", "resample the drive table")
     states, targets, wall = _integrate(model, drive, times, quasi=True)
     frame = _frame(model, states, times, targets, drive.kind)
     if rate_hz:
