@@ -3,8 +3,11 @@
 Each criterion names the document its limit comes from and how sure that limit is; see
 ``shared/reference/coefficients.md`` section 4. The static model takes the deceleration as
 constant over the stop, so its deceleration stands for the mean fully developed deceleration
-(MFDD) of UN R13-H Annex 4; it does not limit deceleration by tyre-road adhesion (the
-adhesion utilisation is reported and checked separately).
+(MFDD) of UN R13-H Annex 4, limited by tyre-road adhesion and by the rear wheels lifting off
+(:func:`brakecalc.static.adhesion_limited_forces`). The adhesion utilisation the brakes demand
+is checked separately (``r13h_adhesion_rear_first``); where the rear axle lifts off inside the
+check's window its utilisation is unbounded, the value infinite (``null`` in JSON) and the
+check failed.
 """
 
 from __future__ import annotations

@@ -411,10 +411,47 @@ def deceleration(F_brake, W_total):
     return np.multiply(F_brake, G) / W_total
 
 
+def lift_off_braking_rate(W_front, W_rear, h_cg, wheelbase):
+    r"""Braking rate at which the load transfer takes the whole rear axle load (pitch-over).
+
+    .. math:: z_{lift} = \frac{W_r}{W} \frac{L}{h}
+
+    Above it the rear wheels leave the road and the braking force on the front wheels, acting
+    below the centre of gravity, turns the car over the front axle: there is no steady state,
+    so a quasi-static model cannot give a higher deceleration.
+
+    Parameters
+    ----------
+    W_front, W_rear : float or array
+        Static axle loads [N]
+    h_cg : float or array
+        Centre-of-gravity height [m]
+    wheelbase : float or array
+        Wheelbase [m]
+
+    Returns
+    -------
+    float or array
+        Braking rate at rear-wheel lift-off [-]
+
+    Examples
+    --------
+    >>> round(float(lift_off_braking_rate(9205, 7575, 0.45, 2.754)), 3)  # the thesis car
+    2.763
+    >>> round(float(lift_off_braking_rate(9205, 7575, 1.4, 1.5)), 4)  # a very tall short car
+    0.4837
+    """
+    return np.divide(W_rear, np.add(W_front, W_rear)) * np.divide(wheelbase, h_cg)
+
+
 def dynamic_axle_loads(W_front, W_rear, z, h_cg, wheelbase):
     r"""Axle loads while braking at braking rate ``z`` (load transfer to the front).
 
-    .. math:: W_{f,dyn} = W_f + z W h / L, \qquad W_{r,dyn} = W_r - z W h / L
+    .. math:: \Delta W = \min\left(z W h / L,\; W_r\right), \qquad
+              W_{f,dyn} = W_f + \Delta W, \qquad W_{r,dyn} = W_r - \Delta W
+
+    The transfer is capped at the rear axle load: beyond :func:`lift_off_braking_rate` the
+    rear axle carries nothing and the front the whole weight.
 
     Parameters
     ----------
@@ -430,27 +467,50 @@ def dynamic_axle_loads(W_front, W_rear, z, h_cg, wheelbase):
     Returns
     -------
     tuple of (float or array, float or array)
-        Dynamic front and rear axle loads [N]
+        Dynamic front and rear axle loads [N], each between 0 and the vehicle weight
 
     Examples
     --------
     >>> [round(float(w)) for w in dynamic_axle_loads(9205, 7575, 0.9, 0.45, 2.754)]
     [11673, 5107]
+    >>> [round(float(w)) for w in dynamic_axle_loads(9205, 7575, 0.9, 1.4, 1.5)]  # lifted off
+    [16780, 0]
     """
-    transfer = np.multiply(z, np.add(W_front, W_rear)) * np.divide(h_cg, wheelbase)
+    transfer = np.minimum(np.multiply(z, np.add(W_front, W_rear)) * np.divide(h_cg, wheelbase),
+                          W_rear)
     return np.add(W_front, transfer), np.subtract(W_rear, transfer)
 
 
 def adhesion_limited_forces(F_front, F_rear, W_front, W_rear, h_cg, wheelbase, mu_road,
-                            braked_front=1.0, braked_rear=1.0, n_iter=40):
+                            braked_front=1.0, braked_rear=1.0):
     r"""Axle braking forces the road can take: each axle at most μ times its dynamic load.
 
-    .. math:: F_i' = \min\left(F_i,\; \mu W_{i,dyn}(z')\right), \qquad
-              z' = (F_f' + F_r') / W
+    With :math:`\chi = h/L`, the braked share :math:`\beta_i` of each axle's wheels and the
+    demanded forces :math:`F_i`, the achieved braking rate :math:`z` solves
 
-    A locked axle slides and still brakes with about μ times its load. The load transfer
-    depends on the achieved braking rate ``z'``, so the two equations are solved by fixed-point
-    iteration (a contraction: each step changes the loads by μ h / L < 1 of the change in z).
+    .. math:: z W = \min\left(F_f,\; \beta_f \mu (W_f + z W \chi)\right)
+                  + \min\left(F_r,\; \beta_r \mu (W_r - z W \chi)\right)
+
+    (a locked axle slides and still brakes with μ times its load). The right-hand side is
+    piecewise linear in :math:`z`, so the solution is exact on the piece where it lies, one
+    closed form per case:
+
+    * nothing locked: :math:`z = (F_f + F_r)/W`;
+    * front locked, rear below its limit: :math:`z = (\beta_f \mu W_f + F_r) /
+      (W (1 - \beta_f \mu \chi))`;
+    * rear locked, front below its limit: :math:`z = (F_f + \beta_r \mu W_r) /
+      (W (1 + \beta_r \mu \chi))`;
+    * both locked: :math:`z = \mu (\beta_f W_f + \beta_r W_r) /
+      (W (1 - (\beta_f - \beta_r) \mu \chi))`, i.e. :math:`z = \beta \mu` with equal shares;
+    * the rear wheels lifting off first: :math:`z` = :func:`lift_off_braking_rate`, the front
+      brake holding the car at the pitch-over point (front force :math:`z W`, rear 0).
+
+    The front axle locks for :math:`z < (F_f / (\beta_f \mu) - W_f)/(W\chi)` and the rear for
+    :math:`z > (W_r - F_r/(\beta_r \mu))/(W\chi)`, so these two lock points, 0 and
+    :math:`\min(z_{demand}, z_{lift})` cut the axis into pieces on which the residual is linear;
+    the solution is the first zero of the residual (unique: it can rise only while the front is
+    locked, which it stays only up to its lock point). Hence :math:`z \le \mu`, and
+    :math:`z \le \max(\beta_f, \beta_r)\,\mu`, for any parameters.
 
     Parameters
     ----------
@@ -464,11 +524,9 @@ def adhesion_limited_forces(F_front, F_rear, W_front, W_rear, h_cg, wheelbase, m
         Wheelbase [m]
     mu_road : float or array
         Tyre-road friction coefficient [-]
-    braked_front, braked_rear : float
+    braked_front, braked_rear : float or array
         Share of each axle's wheels that are braked (0.5 with one wheel of a failed
         diagonal circuit) [-]
-    n_iter : int
-        Fixed-point iterations [-]
 
     Returns
     -------
@@ -480,15 +538,110 @@ def adhesion_limited_forces(F_front, F_rear, W_front, W_rear, h_cg, wheelbase, m
     >>> F_f, F_r = adhesion_limited_forces(30000.0, 5000.0, 9205, 7575, 0.45, 2.754, 1.0)
     >>> round(float(F_f)), round(float(F_r)), round(float(F_f + F_r) / 16780, 3)  # both locked: z = μ
     (11947, 4833, 1.0)
+    >>> F_f, F_r = adhesion_limited_forces(19800.0, 7190.0, 9205, 7575, 1.4, 1.5, 1.0)
+    >>> round(float(F_f)), round(float(F_r)), round(float(F_f + F_r) / 16780, 4)  # lift-off
+    (8116, 0, 0.4837)
     """
-    W = np.add(W_front, W_rear)
-    z = np.minimum(np.add(F_front, F_rear) / W, mu_road)
-    for _ in range(n_iter):
-        W_fd, W_rd = dynamic_axle_loads(W_front, W_rear, z, h_cg, wheelbase)
-        F_f = np.minimum(F_front, braked_front * mu_road * np.maximum(W_fd, 0.0))
-        F_r = np.minimum(F_rear, braked_rear * mu_road * np.maximum(W_rd, 0.0))
-        z = (F_f + F_r) / W
-    return F_f, F_r
+    F_f, F_r, W_f, W_r, h, L, mu, b_f, b_r = np.broadcast_arrays(*(
+        np.asarray(x, dtype=float) for x in (F_front, F_rear, W_front, W_rear, h_cg, wheelbase,
+                                             mu_road, braked_front, braked_rear)))
+    W = W_f + W_r
+    transfer_per_z = W * h / L  # W χ [N]
+    cap_f, cap_r = b_f * mu, b_r * mu  # braking force per newton of axle load [-]
+    z_lift = lift_off_braking_rate(W_f, W_r, h, L)
+    z_top = np.minimum((F_f + F_r) / W, z_lift)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        z_front_locks = np.where(cap_f > 0, (F_f / cap_f - W_f) / transfer_per_z, 0.0)
+        z_rear_locks = np.where(cap_r > 0, (W_r - F_r / cap_r) / transfer_per_z, 0.0)
+    knots = np.sort(np.stack([np.zeros_like(z_top), np.clip(z_front_locks, 0.0, z_top),
+                              np.clip(z_rear_locks, 0.0, z_top), z_top], axis=-1), axis=-1)
+
+    def achieved(z):  # axle forces at braking rates z (knots on the last axis)
+        col = lambda x: x[..., None]  # noqa: E731
+        return (np.minimum(col(F_f), col(cap_f) * (col(W_f) + z * col(transfer_per_z))),
+                np.minimum(col(F_r), col(cap_r) * np.maximum(col(W_r) - z * col(transfer_per_z),
+                                                             0.0)))
+
+    F_f_k, F_r_k = achieved(knots)
+    residual = (F_f_k + F_r_k) / W[..., None] - knots  # ≥ 0 before the solution, < 0 after
+    # first knot where the residual is no longer positive; past the last one: lift-off
+    below = residual <= 1e-12 * np.maximum(z_top, 1.0)[..., None]
+    k = np.where(below.any(axis=-1), np.argmax(below, axis=-1), knots.shape[-1])
+    i_hi = np.minimum(k, knots.shape[-1] - 1)[..., None]
+    i_lo = np.maximum(i_hi - 1, 0)
+    z_lo, z_hi = (np.take_along_axis(knots, i, axis=-1)[..., 0] for i in (i_lo, i_hi))
+    r_lo, r_hi = (np.take_along_axis(residual, i, axis=-1)[..., 0] for i in (i_lo, i_hi))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        z = np.where(r_lo > r_hi, z_lo + r_lo * (z_hi - z_lo) / (r_lo - r_hi), z_hi)
+    z = np.where(k == 0, 0.0, np.clip(z, z_lo, z_hi))
+    lifted = k == knots.shape[-1]
+    z = np.where(lifted, z_top, z)
+    F_f_out, F_r_out = (x[..., 0] for x in achieved(z[..., None]))
+    F_f_out = np.where(lifted, z * W - F_r_out, F_f_out)
+    return F_f_out[()], F_r_out[()]
+
+
+def pressure_for_braking_force(F_target, gain_front, p_th_front, cap_front, gain_rear, p_th_rear,
+                               cap_rear):
+    r"""Smallest line pressure at which the two axles, each capped, brake with ``F_target``.
+
+    .. math:: F(p) = \min\left(G_f (p - p_{th,f})^+,\; C_f\right)
+                   + \min\left(G_r (p - p_{th,r})^+,\; C_r\right) = F_{target}
+
+    :math:`F(p)` is piecewise linear and does not fall with pressure, with kinks at the two
+    thresholds and where each axle reaches its cap, so the pressure is exact on the piece where
+    it lies. With the caps at μ times the dynamic axle loads of the target braking rate this
+    inverts :func:`adhesion_limited_forces`: the pressure at which the road-limited
+    deceleration first reaches a target.
+
+    Parameters
+    ----------
+    F_target : float or array
+        Total braking force to reach [N]
+    gain_front, gain_rear : float or array
+        Axle braking force per pressure above the threshold [N/Pa]
+    p_th_front, p_th_rear : float or array
+        Threshold pressures [Pa]
+    cap_front, cap_rear : float or array
+        Largest braking force of each axle [N]
+
+    Returns
+    -------
+    float or array
+        Line pressure [Pa]; ``nan`` where the caps add up to less than ``F_target``
+
+    Examples
+    --------
+    >>> # thesis car, 0.9 g = 15 102 N: nothing locks, (15 102 + 149.6 + 109.5)/272.49 = 56.37 bar
+    >>> round(float(pressure_for_braking_force(15102.0, 199.49e-5, 0.75e5, 1e9, 72.997e-5,
+    ...                                        1.5e5, 1e9)) / 1e5, 2)
+    56.37
+    >>> # rear capped at 3000 N: the front brakes the rest, 12 102/199.49 + 0.75 = 61.41 bar
+    >>> round(float(pressure_for_braking_force(15102.0, 199.49e-5, 0.75e5, 1e9, 72.997e-5,
+    ...                                        1.5e5, 3000.0)) / 1e5, 2)
+    61.41
+    """
+    F_t, G_f, p_f, C_f, G_r, p_r, C_r = np.broadcast_arrays(*(
+        np.asarray(x, dtype=float) for x in (F_target, gain_front, p_th_front, cap_front,
+                                             gain_rear, p_th_rear, cap_rear)))
+    C_f, C_r = np.where(G_f > 0, np.maximum(C_f, 0.0), 0.0), np.where(G_r > 0, np.maximum(C_r, 0.0), 0.0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        p_cap_f = np.where(G_f > 0, p_f + C_f / G_f, p_f)
+        p_cap_r = np.where(G_r > 0, p_r + C_r / G_r, p_r)
+    knots = np.sort(np.stack([p_f, p_r, p_cap_f, p_cap_r], axis=-1), axis=-1)
+    col = lambda x: x[..., None]  # noqa: E731
+    F_k = (np.minimum(col(G_f) * np.maximum(knots - col(p_f), 0.0), col(C_f))
+           + np.minimum(col(G_r) * np.maximum(knots - col(p_r), 0.0), col(C_r)))
+    reached = F_k >= col(F_t)
+    k = np.argmax(reached, axis=-1)[..., None]
+    p_hi = np.take_along_axis(knots, k, axis=-1)[..., 0]
+    F_hi = np.take_along_axis(F_k, k, axis=-1)[..., 0]
+    p_lo = np.take_along_axis(knots, np.maximum(k - 1, 0), axis=-1)[..., 0]
+    F_lo = np.take_along_axis(F_k, np.maximum(k - 1, 0), axis=-1)[..., 0]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        p = np.where(F_hi > F_lo, p_lo + (F_t - F_lo) * (p_hi - p_lo) / (F_hi - F_lo), p_hi)
+    p = np.where(reached.any(axis=-1), p, np.nan)
+    return np.where(F_t <= 0.0, 0.0, p)[()]
 
 
 def adhesion_utilisation(F_axle, W_axle_dyn):
@@ -951,8 +1104,25 @@ class StaticModel:
         return volume_losses(self.si, p, self.wheels, self.free_stroke)
 
     # inverse: what it takes to reach a deceleration
+    def pressure_to_reach(self, a):
+        """Smallest line pressure [Pa] at which the road-limited deceleration reaches ``a``
+        [m/s²]: the inverse of :meth:`deceleration`; ``nan`` where the road's adhesion (or the
+        rear wheels lifting off) does not allow it."""
+        v, f, r = self.si.vehicle, self.si.front, self.si.rear
+        z = np.asarray(a, dtype=float) / G
+        W_fd, W_rd = dynamic_axle_loads(v.front_axle_load, v.rear_axle_load, z, v.cg_height,
+                                        v.wheelbase)
+        mu = v.road_adhesion
+        p = pressure_for_braking_force(z * self.W, self.gain_front, f.threshold_pressure,
+                                       self.wheels.front / 2 * mu * W_fd, self.gain_rear,
+                                       r.threshold_pressure, self.wheels.rear / 2 * mu * W_rd)
+        z_lift = lift_off_braking_rate(v.front_axle_load, v.rear_axle_load, v.cg_height,
+                                       v.wheelbase)
+        return np.where(z <= z_lift, p, np.nan)[()]
+
     def pressure_for(self, a):
-        """Line pressure [Pa] for deceleration [m/s²]; ``nan`` if no pressure brakes at all."""
+        """Line pressure [Pa] the brakes demand for deceleration [m/s²], before the road's
+        adhesion limit (see :meth:`pressure_to_reach`); ``nan`` if no pressure brakes at all."""
         f, r = self.si.front, self.si.rear
         F_needed = np.asarray(a, dtype=float) * self.W / G
         knots = sorted([(f.threshold_pressure, self.gain_front), (r.threshold_pressure, self.gain_rear)])
@@ -1034,11 +1204,11 @@ def static_characteristics(params: BrakeSystem, mode: str = "normal", n_points: 
         "adhesion_rear": f_rear,
     })
 
-    a_09 = 0.9 * G
-    p_09 = float(model.pressure_for(a_09))
-    F_09 = float(model.pedal_force_for(p_09)) if math.isfinite(p_09) else math.nan
-    # Reachable: some pedal force gives it and the road can take it (no axle locks short of it).
-    reachable = math.isfinite(F_09) and float(model.deceleration(p_09)) >= a_09 * (1 - 1e-6)
+    # 0.9 g is reachable where the road takes it (with an axle locked, perhaps, at a higher
+    # pressure than the brakes' demand); some pedal force then always gives that pressure
+    p_09 = float(model.pressure_to_reach(0.9 * G))
+    reachable = math.isfinite(p_09)
+    F_09 = float(model.pedal_force_for(p_09)) if reachable else math.nan
     travel_09 = float(model.travel(p_09)) * 1e3 if reachable else None
     budget_p = (budget_pressure_bar * BAR if budget_pressure_bar is not None
                 else (p_09 if reachable else float(p.max())))

@@ -452,7 +452,8 @@ def test_front_rear_split_one_axle_gone(mode, front, rear, p_09, z_max):
 
 
 def test_adhesion_limited_forces_by_hand():
-    # both axles locked on μ = 1: z = 1, transfer 16 780 · 0.163399 = 2741.8 N
+    # thesis car: W = 16 780 N, χ = h/L = 0.45/2.754 = 0.163399, W·χ = 2741.8 N per unit z
+    # both axles locked on μ = 1: z = 1, transfer 2741.8 N
     # → front 9205 + 2741.8 = 11 946.8 N, rear 7575 − 2741.8 = 4833.2 N
     F_f, F_r = static.adhesion_limited_forces(30000.0, 5000.0, 9205, 7575, 0.45, 2.754, 1.0)
     assert float(F_f) == pytest.approx(11946.8, abs=0.2)
@@ -460,7 +461,65 @@ def test_adhesion_limited_forces_by_hand():
     # nothing locks at 0.9 g with the thesis distribution: the demand passes unchanged
     # (front 0.9·16 780·0.7321 = 11 056 N < μ·W_f,dyn(0.9) = 11 672.6 N)
     F_f, F_r = static.adhesion_limited_forces(11056.0, 4046.0, 9205, 7575, 0.45, 2.754, 1.0)
-    assert (float(F_f), float(F_r)) == (11056.0, 4046.0)
+    assert (float(F_f), float(F_r)) == pytest.approx((11056.0, 4046.0), rel=1e-12)
+    # front locked, rear below its limit: z = (μW_f + F_r)/(W(1 − μχ))
+    # = (9205 + 1000)/(16 780 · 0.836601) = 10 205/14 038.2 = 0.726947
+    # front μ(9205 + 0.726947·2741.8) = 11 198.2 N < 15 000 (locked), rear 1000 N passes
+    F_f, F_r = static.adhesion_limited_forces(15000.0, 1000.0, 9205, 7575, 0.45, 2.754, 1.0)
+    assert float(F_f + F_r) / W == pytest.approx(0.726947, abs=1e-6)
+    assert float(F_f) == pytest.approx(11198.2, abs=0.2) and float(F_r) == 1000.0
+    # rear locked, front below: z = (F_f + μW_r)/(W(1 + μχ)) = 15 575/19 521.8 = 0.797825
+    # rear μ(7575 − 0.797825·2741.8) = 5387.5 N < 6000 (locked), front 8000 N passes
+    F_f, F_r = static.adhesion_limited_forces(8000.0, 6000.0, 9205, 7575, 0.45, 2.754, 1.0)
+    assert float(F_f + F_r) / W == pytest.approx(0.797825, abs=1e-6)
+    assert float(F_f) == 8000.0 and float(F_r) == pytest.approx(5387.5, abs=0.2)
+
+
+def test_adhesion_limit_of_a_tall_short_car_is_the_rear_lift_off():
+    # The reviewer's case, CG height 1400 mm on a 1500 mm wheelbase (both inside the allowed
+    # ranges): χ = 1400/1500 = 0.933333, W·χ = 15 661.3 N per unit z. The rear axle is
+    # unloaded at z_lift = W_r/(Wχ) = 7575/15 661.3 = 0.483675; above it the car pitches over
+    # the front axle (the front braking force acts below the CG), so no steady deceleration
+    # is higher: with demands of 19 800 / 7190 N the front holds z_lift·W = 8116.1 N, rear 0.
+    # The fixed-point iteration this replaces gave 15.21 m/s² = 1.55 g on μ = 1: it let the
+    # front axle carry more than the car's weight.
+    assert float(static.lift_off_braking_rate(9205, 7575, 1.4, 1.5)) == pytest.approx(
+        0.483675, abs=1e-6)
+    F_f, F_r = static.adhesion_limited_forces(19800.0, 7190.0, 9205, 7575, 1.4, 1.5, 1.0)
+    assert float(F_f) == pytest.approx(8116.1, abs=0.1) and float(F_r) == 0.0
+    # μχ ≥ 1 (h = L = 1.5 m, μ = 1.5): a locked front gains load faster than z rises, and
+    # the old iteration did not converge; here z_lift = 7575/16 780 = 0.451430
+    F_f, F_r = static.adhesion_limited_forces(14000.0, 0.0, 9205, 7575, 1.5, 1.5, 1.5)
+    assert float(F_f) / W == pytest.approx(0.451430, abs=1e-6) and float(F_r) == 0.0
+    # loads stay between 0 and the weight: at z = 0.9 all of it is on the front
+    assert [float(w) for w in dynamic_axle_loads(9205.0, 7575.0, 0.9, 1.4, 1.5)] == [W, 0.0]
+
+    r = static_characteristics(default().with_values({"vehicle.cg_height": 1400.0,
+                                                      "vehicle.wheelbase": 1500.0}))
+    s = r.summary
+    # 0.483675 · 9.80665 = 4.7432 m/s² at most, well below μg
+    assert s["max_deceleration_mps2"] == pytest.approx(4.7432, abs=1e-4)
+    assert r.curve["deceleration_mps2"].max() <= 0.483675 * G * (1 + 1e-6)
+    assert s["pressure_bar_at_0_9g"] is None and s["pedal_force_N_at_0_9g"] is None
+    assert s["pedal_travel_mm_at_0_9g"] is None
+
+
+def test_0_9_g_with_the_front_locked_is_reached_at_a_higher_pressure():
+    # μ = 0.92: the front needs 11 056/11 672.6 = 0.947 at 0.9 g and locks first, but the
+    # rear can still add what is missing. Front locked: z·W = μ(W_f + zWχ) + F_r, so 0.9 g
+    # needs F_r = 0.9·16 780·(1 − 0.92·0.163399) − 0.92·9205 = 12 831.8 − 8468.6 = 4363.2 N
+    # (rear capacity 0.92·(7575 − 0.9·2741.8) = 4698.8 N: not locked) at
+    # p = 4363.2/72.997 + 1.5 = 61.27 bar, above the 56.37 bar the brakes' demand gives.
+    # Before, 0.9 g was reported unreachable although the curve went on to 0.92 g.
+    m = StaticModel(default().with_values({"vehicle.road_adhesion": 0.92}))
+    assert float(m.pressure_for(0.9 * G)) / BAR == pytest.approx(56.37, abs=0.01)
+    p = float(m.pressure_to_reach(0.9 * G))
+    assert p / BAR == pytest.approx(61.27, abs=0.01)
+    assert float(m.deceleration(p)) == pytest.approx(0.9 * G, rel=1e-9)
+    assert float(m.deceleration(p - 0.01 * BAR)) < 0.9 * G
+    s = static_characteristics(m.params).summary
+    assert s["pressure_bar_at_0_9g"] == pytest.approx(61.27, abs=0.01)
+    assert s["max_deceleration_mps2"] >= 0.9 * G
 
 
 def test_deceleration_never_exceeds_road_adhesion():
@@ -470,6 +529,46 @@ def test_deceleration_never_exceeds_road_adhesion():
     # μ = 0.8 cannot give 0.9 g
     r = static_characteristics(default().with_values({"vehicle.road_adhesion": 0.8}))
     assert r.summary["pressure_bar_at_0_9g"] is None
+
+
+vehicles = st.fixed_dictionaries({
+    "vehicle.front_axle_load": st.floats(500.0, 40000.0),
+    "vehicle.rear_axle_load": st.floats(500.0, 40000.0),
+    "vehicle.wheelbase": st.floats(1500.0, 4500.0),
+    "vehicle.cg_height": st.floats(150.0, 1500.0),
+    "vehicle.road_adhesion": st.floats(0.05, 1.5),
+    "front.threshold_pressure": st.floats(0.0, 5.0, allow_subnormal=False),
+    "rear.threshold_pressure": st.floats(0.0, 5.0, allow_subnormal=False),
+    "rear.piston_diameter": st.floats(20.0, 60.0),
+    "lines.split": st.sampled_from(["diagonal", "front_rear"]),
+})
+
+
+@SETTINGS
+@given(values=vehicles, mode=st.sampled_from(static.MODES),
+       pressures=st.lists(st.floats(0.0, 300e5), min_size=1, max_size=30))
+def test_deceleration_at_most_mu_g_for_any_parameters_in_range(values, mode, pressures):
+    params = default().with_values(values)
+    m = StaticModel(params, mode)
+    v = params.vehicle
+    p = np.sort(np.asarray(pressures))
+    a = m.deceleration(p)
+    z_lift = v.rear_axle_load / (v.front_axle_load + v.rear_axle_load) * v.wheelbase / v.cg_height
+    assert np.all(a <= v.road_adhesion * G * (1 + 1e-12))
+    assert np.all(a <= z_lift * G * (1 + 1e-12))
+    assert np.all(a >= 0) and np.all(np.diff(a) >= -1e-9)  # never falls with pressure
+    assert np.all(a <= sum(m.brake_forces(p)) * G / m.W * (1 + 1e-12))  # never above demand
+    # the summary agrees with the curve: 0.9 g has a pressure exactly when it is reached
+    r = static_characteristics(params, mode, n_points=41)
+    s = r.summary
+    assert s["max_deceleration_mps2"] <= v.road_adhesion * G * (1 + 1e-12)
+    p_09 = s["pressure_bar_at_0_9g"]
+    if s["max_deceleration_mps2"] >= 0.9 * G * (1 + 1e-9):
+        assert p_09 is not None and p_09 <= r.curve["pressure_bar"].max() * (1 + 1e-9)
+    if p_09 is not None:
+        assert float(m.deceleration(p_09 * BAR)) == pytest.approx(0.9 * G, rel=1e-6)
+        assert float(m.deceleration(p_09 * BAR * (1 - 1e-6) - 1.0)) < 0.9 * G
+        assert s["pedal_force_N_at_0_9g"] is not None and s["pedal_travel_mm_at_0_9g"] > 0
 
 
 def test_working_wheels_table():

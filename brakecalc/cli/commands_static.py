@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 import click
@@ -55,7 +56,8 @@ def summary_text(result: CalcResult) -> str:
     lines += ["", "Checks"]
     for row in result.checks.itertuples():
         verdict = {True: "PASS", False: "FAIL", None: "n/a "}[row.passed]
-        value = "—" if row.value is None else f"{row.value:.2f}"
+        value = ("—" if row.value is None or math.isnan(row.value)
+                 else "unbounded" if math.isinf(row.value) else f"{row.value:.2f}")
         lines.append(f"  {verdict}  {row.description}: {value} {row.unit} "
                      f"(limit {row.comparison} {row.limit:g} {row.unit}; {row.document}, {row.status})")
     return "\n".join(lines)
