@@ -354,8 +354,18 @@ def denoise_input(t: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, float]:
     smooth = pd.Series(x).rolling(w, center=True, min_periods=1).mean().to_numpy()
     out = x.copy()
     band = 2.0 * HOLD_BAND * sigma / math.sqrt(w)
-    holds = _hold_runs(x, smooth, band, max(5, int(round(HOLD_MIN_S * rate))), sigma)
-    for a, b in holds:
+    holds = []
+    for a, b in _hold_runs(x, smooth, band, max(5, int(round(HOLD_MIN_S * rate))), sigma):
+        # the running mean reaches the plateau half a window after the corner: take in the
+        # samples next to the run that lie within HOLD_BAND σ of its level, so that the hold
+        # starts where the pedal stopped (a hysteretic model keeps the state it stopped in)
+        level = float(np.median(x[a:b + 1]))
+        lo_end = holds[-1][1] + 1 if holds else 0
+        while a > lo_end and abs(x[a - 1] - level) <= HOLD_BAND * sigma:
+            a -= 1
+        while b < len(x) - 1 and abs(x[b + 1] - level) <= HOLD_BAND * sigma:
+            b += 1
+        holds.append((a, b))
         out[a:b + 1] = np.median(x[a:b + 1])
     # a reversal inside a hold is taken at its end, so that the hold stays one level
     turns = sorted({0, len(x) - 1} | {next((b for a, b in holds if a <= i <= b), i)

@@ -95,7 +95,7 @@ def test_denoised_input_is_still_in_a_hold_and_keeps_a_ramp():
     x_drive, sigma = D.denoise_input(t, x)
     assert sigma == pytest.approx(0.05, rel=0.15)
     hold = (t > 1.05) & (t < 1.75)
-    assert np.ptp(x_drive[hold]) == 0.0  # held exactly still, not dithering
+    assert np.ptp(x_drive[hold]) < 1e-9  # held still (to rounding), not dithering
     assert abs(x_drive[hold][0] - 70.0) < 0.02
     apply, release = (t > 0.35) & (t < 0.95), (t > 1.85) & (t < 2.45)
     assert np.all(np.diff(x_drive[apply]) >= 0) and np.all(np.diff(x_drive[release]) <= 0)
