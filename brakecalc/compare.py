@@ -10,8 +10,9 @@ is set beside the predictions of the static model and of the dynamic model:
 * the **dynamic** model is driven by the record's own input channel over time: its pedal travel
   when it has one (a travel-controlled rig such as the brake robot), else its pedal force.
 
-Every record is split into an apply branch, a hold and a release branch at the peak of its input,
-and the apply branch into regions of the pedal-feel curve (:data:`brakecalc.effects.REGIONS`):
+Every record is split into an apply branch, a hold and a release branch by its input, read
+against the input's own sensor noise (:func:`split_branches`), and the apply branch into regions
+of the pedal-feel curve (:data:`brakecalc.effects.REGIONS`):
 
 ``threshold_jump_in``
     the apply branch from just before the measured pressure leaves zero until it is 5 bar past
@@ -19,7 +20,7 @@ and the apply branch into regions of the pedal-feel curve (:data:`brakecalc.effe
 ``below_10_bar``, ``10_40_bar``, ``above_40_bar``
     the apply branch by measured pressure (these three partition it);
 ``hold``, ``release``
-    the samples at the peak of the input, and those after it.
+    the samples where the input stays at its peak (within its noise), and those where it falls.
 
 Errors are predicted minus measured, in the channel's canonical unit. Features are extracted by
 one function (:func:`extract_features`) from the measured record and from each prediction, so
@@ -50,7 +51,7 @@ from brakecalc.static import BAR, G, StaticModel, piston_area
 
 __all__ = [
     "MODELS", "ALIGN_ON", "STATIC_MODE_OF_CONFIG", "FEATURES", "SAMPLE_RIG_DATA",
-    "ComparisonResult", "compare", "split_branches", "classify_regions", "predict_static",
+    "ComparisonResult", "compare", "split_branches", "input_noise", "classify_regions", "predict_static",
     "predict_dynamic", "dynamic_available", "simulate_drive", "align", "error_metrics", "extract_features",
     "write_report", "report_workbook", "report_bytes", "sample_rig_frame",
     "write_sample_rig_data",
@@ -75,8 +76,13 @@ STATIC_MODE_OF_CONFIG: dict[str, str | None] = {
     "mc_front_rear": None,
 }
 
-#: The input is "at its peak" (the hold) within this share of its range from the peak [-]
-HOLD_TOLERANCE = 0.01
+#: Branches and hold (:func:`split_branches`): the input is smoothed by a centred running
+#: median over HOLD_WINDOW samples [-]; the hold is where it stays within HOLD_BAND noise sigmas
+#: of the smoothed input [-] of its plateau; apply and release turn on a motion of the smoothed
+#: input larger than MOTION_SIGMAS times its noise [-]
+HOLD_WINDOW = 11
+HOLD_BAND = 4.0
+MOTION_SIGMAS = 5.0
 #: Pressure at which the brake counts as applied (threshold force) [bar]
 APPLIED_PRESSURE_BAR = 1.0
 #: Force window after the threshold in which the jump-in pressure is taken [N]
@@ -94,43 +100,156 @@ SAMPLE_RIG_DATA = Path(__file__).parent / "data" / "sample_rig_data.xlsx"
 # ----------------------------------------------------------------------------- branches
 
 
-def split_branches(x) -> np.ndarray:
-    """Label each sample of a record ``apply``, ``hold`` or ``release`` by its input.
+def input_noise(x) -> float:
+    """Sensor noise of a record's input, from its high-pass residual.
 
-    The hold is the run of samples around the input's peak that stay within
-    :data:`HOLD_TOLERANCE` of the input range from the peak; apply is before it, release after.
+    .. math:: \\sigma = \\frac{1.4826\\,\\mathrm{MAD}(\\Delta^2 x)}{\\sqrt{6}}
+
+    The second difference of a ramp or a hold is zero, so only the noise is left in it (its
+    variance is 6 σ² for white noise); the median absolute deviation ignores the few corners
+    and spikes. A noiseless input gives (nearly) zero.
 
     Parameters
     ----------
     x : array
-        The input channel in time order (pedal force [N] or travel [mm])
+        The input channel in time order (pedal force [N] or travel [mm]); NaN is left out
+
+    Returns
+    -------
+    float
+        Standard deviation of the noise [unit of x]
+
+    Examples
+    --------
+    >>> rng = np.random.default_rng(1)
+    >>> x = np.r_[np.linspace(0, 300, 400), np.full(200, 300.0)] + rng.normal(0, 2.0, 600)
+    >>> bool(abs(input_noise(x) - 2.0) < 0.2)  # noise of 2 N on a ramp and a hold
+    True
+    """
+    x = np.asarray(x, dtype=float)
+    x = x[np.isfinite(x)]
+    if x.size < 3:
+        return 0.0
+    d2 = np.diff(x, 2)
+    sigma = 1.4826 * float(np.median(np.abs(d2 - np.median(d2)))) / math.sqrt(6.0)
+    return max(sigma, 1e-9 * float(np.ptp(x)))
+
+
+def split_branches(x) -> np.ndarray:
+    """Label each sample of a record ``apply``, ``hold`` or ``release`` by its input.
+
+    Sensor noise must not decide the branches, so they are read from the input smoothed by a
+    centred running median over ``w =`` :data:`HOLD_WINDOW` samples (a spike does not move
+    it, a corner stays sharp), against the noise σ of the input (:func:`input_noise`):
+
+    * the **hold** is the run of samples around the input's peak in which the smoothed input
+      stays within :data:`HOLD_BAND` noise sigmas of the smoothed input (``σ √(π / 2w)``) of
+      the plateau level (the median of the input over the run), for at least ``w`` samples;
+      shorter, the peak is a reversal and there is no hold. The run goes on across an
+      excursion of up to ``2 w`` samples that comes back to the plateau (noise), not across one
+      that does not (a ramp), and its ends are the corners of a hinge fitted to the raw input;
+    * **apply** before the hold and **release** after it, except where the smoothed input
+      moves the other way by more than :data:`MOTION_SIGMAS` times the noise of that motion:
+      a release before the peak (a partial release and re-apply), an apply after it.
+
+    Parameters
+    ----------
+    x : array
+        The input channel in time order (pedal force [N] or travel [mm]), evenly sampled
 
     Returns
     -------
     numpy.ndarray of str
 
+    Notes
+    -----
+    A noiseless input holds exactly where it is flat. The band alone would end a hold where
+    the ramp next to it leaves a few noise sigmas, later for a ramp that is flat against its
+    noise (a load cell's 1 N on a 150 N/s ramp) than for a steep one (0.05 mm of travel at
+    30 mm/s); the hinge puts both ends at the corner, so a record driven by force and the
+    same record driven by travel get the same hold within a sample or two at each end
+    (``tests/test_compare.py``). With the old rule (within 1 % of the range from the raw
+    peak) a force-driven record with 1 N noise kept 2 of its 201 hold samples.
+
     Examples
     --------
     >>> split_branches([0, 1, 2, 3, 3, 2, 0]).tolist()
     ['apply', 'apply', 'apply', 'hold', 'hold', 'release', 'release']
+    >>> split_branches([0, 1, 2, 3, 2, 1, 0]).tolist()  # a reversal, no hold
+    ['apply', 'apply', 'apply', 'apply', 'release', 'release', 'release']
     """
     x = np.asarray(x, dtype=float)
     labels = np.full(x.shape, "apply", dtype=object)
     if x.size == 0 or not np.isfinite(x).any():
         return labels
     filled = pd.Series(x).ffill().bfill().to_numpy()
-    peak = int(np.argmax(filled))
-    tolerance = HOLD_TOLERANCE * (filled[peak] - np.min(filled))
-    near = filled >= filled[peak] - tolerance
-    start = peak
-    while start > 0 and near[start - 1]:
-        start -= 1
-    end = peak
-    while end < x.size - 1 and near[end + 1]:
-        end += 1
+    n = filled.size
+    w = max(1, min(HOLD_WINDOW, n // 4))
+    smooth = pd.Series(filled).rolling(w, center=True, min_periods=1).median().to_numpy()
+    sigma = input_noise(filled)
+    sigma_smooth = sigma * math.sqrt(math.pi / (2 * w))  # noise of a running median of w
+    band = HOLD_BAND * sigma_smooth
+    peak = int(np.argmax(smooth))
+    start, end = _plateau(filled, smooth, peak, band, w, sigma)
+    if end - start + 1 < max(2, w):
+        start, end = peak + 1, peak  # no hold: the peak ends the apply branch
     labels[start:end + 1] = "hold"
     labels[end + 1:] = "release"
+    h = w // 2 if w > 1 else 1
+    motion = smooth[np.minimum(np.arange(n) + h, n - 1)] - smooth[np.maximum(np.arange(n) - h, 0)]
+    moving = np.abs(motion) > MOTION_SIGMAS * math.sqrt(2.0) * sigma_smooth
+    before, after = np.arange(n) < start, np.arange(n) > end
+    labels[before & moving & (motion < 0)] = "release"
+    labels[after & moving & (motion > 0)] = "apply"
     return labels
+
+
+def _plateau(x, smooth, peak, band, w, sigma) -> tuple[int, int]:
+    """First and last sample of the hold around ``peak``.
+
+    The run around ``peak`` where ``smooth`` stays within ``band`` of the plateau level, joined
+    across excursions of at most ``2 w`` samples (the running median of noise leaves a band of
+    a few sigmas now and then, and comes back; a ramp does not); the level is the median of
+    ``x`` over the run, iterated from the peak value (the peak of a noisy input lies above its
+    plateau). Each end is then placed at the corner between the plateau and the ramp next to
+    it (:func:`_corner`), on the raw input: the band test alone ends the hold where the ramp
+    leaves the band, which is later the flatter the ramp is against the noise.
+    """
+    level, run = smooth[peak], None
+    for _ in range(5):
+        near = np.flatnonzero(np.abs(smooth - level) <= band)
+        if not abs(smooth[peak] - level) <= band:
+            return peak, peak
+        breaks = np.flatnonzero(np.diff(near) > 2 * w + 1)
+        starts, ends = near[np.r_[0, breaks + 1]], near[np.r_[breaks, near.size - 1]]
+        k = int(np.searchsorted(ends, peak))
+        if (starts[k], ends[k]) == run:
+            break
+        run = (int(starts[k]), int(ends[k]))
+        level = float(np.median(x[run[0]:run[1] + 1]))
+    start, end = run
+    outwards = np.arange(max(start, end - w), min(x.size, end + 3 * w + 1))
+    end = int(outwards[_corner(x[outwards] - level, sigma)])
+    inwards = np.arange(min(end, start + w), max(-1, start - 3 * w - 1), -1)
+    start = int(inwards[_corner(x[inwards] - level, sigma)])
+    return start, end
+
+
+def _corner(d, sigma) -> int:
+    """Last sample of a plateau followed by a ramp: the least-squares continuous hinge
+    ``d = 0`` up to the corner ``c`` and ``m (i - c)`` after it, where ``d`` is the deviation
+    from the plateau level from inside the plateau outwards [unit of x]. A hinge that does not
+    beat the plateau alone by (5 σ)² is no corner: the plateau goes on to the last sample."""
+    i = np.arange(d.size, dtype=float)
+    inside = np.cumsum(d ** 2)
+    best, best_sse = d.size - 1, inside[-1] - 25.0 * sigma ** 2
+    for c in range(d.size - 1):
+        k, after = i[c + 1:] - c, d[c + 1:]
+        m = float(k @ after) / float(k @ k)
+        sse = inside[c] + float(((after - m * k) ** 2).sum())
+        if sse < best_sse:
+            best, best_sse = c, sse
+    return best
 
 
 def _first_at_least(values, level) -> int | None:
@@ -930,10 +1049,11 @@ def sample_rig_frame(seed: int = 4, rate_hz: float = 200.0, peak_N: float = 300.
                 raise
             used = "static"
     if used == "static":
-        branch = split_branches(F)
-        # on release, seal friction and booster valve travel hold the pressure back: model it
-        # as the force seen by the static model being 12 N lower
-        F_eff = np.where(branch == "release", np.clip(F - 12.0, 0.0, None), F)
+        # on release (once the force is 1 % below its peak), seal friction and booster valve
+        # travel hold the pressure back: model it as the force seen by the static model being
+        # 12 N lower
+        release = np.arange(F.size) > np.flatnonzero(F >= 0.99 * peak_N)[-1]
+        F_eff = np.where(release, np.clip(F - 12.0, 0.0, None), F)
         pred = predict_static(frame.assign(pedal_force_N=F_eff), params, "normal")
     noise = {"pedal_force_N": 1.0, "pedal_travel_mm": 0.2, "pressure_primary_bar": 0.3,
              "pressure_secondary_bar": 0.3, "deceleration_mps2": 0.05}
