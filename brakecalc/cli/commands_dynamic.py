@@ -50,6 +50,9 @@ def _fmt(value, unit="", digits=1):
 def simulate_text(result) -> str:
     """The readable summary ``brakecalc simulate`` prints."""
     s, solver = result.summary(), result.solver
+    notes = [line for note in result.notes
+             for line in textwrap.wrap(note, 92, initial_indent="  note: ",
+                                       subsequent_indent="        ")]
     return "\n".join([
         f"brakecalc dynamic simulation: configuration {result.config}",
         f"  drive                      {result.drive.description}",
@@ -68,6 +71,7 @@ def simulate_text(result) -> str:
         "",
         f"  solver                     {solver.method}, {solver.n_steps} steps, "
         f"{solver.wall_time_s * 1e3:.1f} ms ({'compiled' if solver.compiled else 'pure Python'})",
+        *([""] + notes if notes else []),
     ])
 
 

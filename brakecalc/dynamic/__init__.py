@@ -14,10 +14,11 @@ from brakecalc.dynamic import inputs
 from brakecalc.dynamic.configs import CONFIGS, Config, get_config
 from brakecalc.dynamic.inputs import Drive, force_ramp, from_frame, from_table, travel_ramp
 from brakecalc.dynamic.model import Model, build_model
-from brakecalc.dynamic.solver import COLUMNS, DynamicResult, SolverInfo, quasi_static, simulate, summarize
+from brakecalc.dynamic.solver import (COLUMNS, DriveLimitError, DynamicResult, SolverInfo,
+                                      quasi_static, simulate, summarize)
 
 __all__ = [
     "inputs", "CONFIGS", "Config", "get_config", "Drive", "force_ramp", "travel_ramp",
     "from_table", "from_frame", "Model", "build_model", "COLUMNS", "DynamicResult",
-    "SolverInfo", "simulate", "quasi_static", "summarize",
+    "SolverInfo", "DriveLimitError", "simulate", "quasi_static", "summarize",
 ]

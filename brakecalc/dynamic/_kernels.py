@@ -41,6 +41,8 @@ def _jit(func):
 
 # ---- parameter vector layout --------------------------------------------------------------
 A_MC, S0P, S0S, K1, F1, K2, F2, FS1, FC1, FS2, FC2, C1, C2, X2MAX, KSTOP, P_ATM, P_KNEE = range(17)
+X1MAX = 17  # primary chamber length: the primary piston bottoms on the secondary there
+KEND = 18  # contact stiffness of the two end stops [N/m]
 NODE0, NODE_LEN = 20, 5  # per circuit c: base NODE0 + c * NODE_LEN
 N_K, N_NSEAL, N_V0, N_RATE, N_AIR = range(5)
 GRP0, GRP_LEN = 30, 10  # per group g = 2 * circuit + axle (axle 0 front, 1 rear)
@@ -367,14 +369,15 @@ def _residual(q, s, z, st1, st2, valve, h, mode, target, out, pw_buf):
                                       h, pw_buf[2:4])
     ks = q[KSTOP]
     # the primary spring is caged at its installed length: it cannot push the pistons apart
-    # beyond it (otherwise its 70 N preload would pressurise the secondary chamber at rest)
-    Fk1 = q[F1] + q[K1] * s1 - ks * max(-s1, 0.0)
+    # beyond it (otherwise its 70 N preload would pressurise the secondary chamber at rest);
+    # with the primary chamber emptied the primary piston bottoms on the secondary one
+    Fk1 = q[F1] + q[K1] * s1 - ks * max(-s1, 0.0) + q[KEND] * max(s1 - q[X1MAX], 0.0)
     Fk2 = q[F2] + q[K2] * s2
     c1 = q[C1] / h if h > 0.0 else 0.0
     c2 = q[C2] / h if h > 0.0 else 0.0
     N1 = F_out - p1 * A - Fk1 - c1 * (x1 - s[S_X1]) + ks * max(-x1, 0.0)
     N2 = (p1 * A + Fk1 - p2 * A - Fk2 - c2 * (x2 - s[S_X2]) + ks * max(-x2, 0.0)
-          - ks * max(x2 - q[X2MAX], 0.0))
+          - q[KEND] * max(x2 - q[X2MAX], 0.0))
     r1 = x1 - s[S_X1] if st1 == 0 else N1 - st1 * q[FC1]
     r2 = x2 - s[S_X2] if st2 == 0 else N2 - st2 * q[FC2]
     u = x_rel - q[B_FTH] / q[B_KPL] if booster else 0.0

@@ -68,8 +68,13 @@ from brakecalc.dynamic.configs import Config, get_config
 from brakecalc.effects import active, resolve
 from brakecalc.params import BrakeSystem
 
-#: contact stiffness of the end stops (pistons at rest, bottomed secondary piston) [N/m]
+#: contact stiffness of the rest stops (pistons at rest, the caged primary spring) [N/m]
 STOP_STIFFNESS = 1e7
+#: contact stiffness of the end stops (primary piston on the secondary, secondary at the end
+#: of the bore): ten times the rest stops, about 15 times the stiffness of a closed MC
+#: (≈ 6·10⁶ N/m at the pushrod) and 100 times the full system's, so that a pedal force
+#: pressing the pistons onto them hardly raises the pressures [N/m]
+END_STOP_STIFFNESS = 1e8
 #: contact stiffness when the plunger bottoms on the valve body (knee, failed booster) [N/m]
 PLUNGER_CONTACT_STIFFNESS = 1e6
 #: the jump-in law's contact band, as a share of the jump-in force [-]
@@ -355,8 +360,12 @@ def build_model(params: BrakeSystem, config: str | Config = "full") -> Model:
     q[K.FS1], q[K.FC1] = mc.primary_stiction, mc.primary_coulomb
     q[K.FS2], q[K.FC2] = mc.secondary_stiction, mc.secondary_coulomb
     q[K.C1] = q[K.C2] = mc.damping
+    # end stops: the primary piston bottoms on the secondary when its chamber is emptied, the
+    # secondary at the end of the bore (see the end-stop notes in brakecalc.dynamic.solver)
+    q[K.X1MAX] = _get(mc, "primary_stroke", 18e-3)
     q[K.X2MAX] = _get(mc, "secondary_stroke", 18e-3)
     q[K.KSTOP] = STOP_STIFFNESS
+    q[K.KEND] = END_STOP_STIFFNESS
     q[K.P_ATM] = b.atmospheric_pressure
     q[K.P_KNEE] = 1e5  # the seal tables' 1 bar point (static.seal_deformation_loss)
 

@@ -53,10 +53,11 @@ class _System:
         if q[K.CFAIL0 + 1] == 0 and s2 >= q[K.S0S]:
             p2 = K.circuit_pressure(q, 1, A * (s2 - q[K.S0S]), self.pw_old, 0.0, self.pw)[0]
         ks = q[K.KSTOP]
-        Fk1 = q[K.F1] + q[K.K1] * s1 - ks * max(-s1, 0.0)
+        Fk1 = (q[K.F1] + q[K.K1] * s1 - ks * max(-s1, 0.0)
+               + q[K.KEND] * max(s1 - q[K.X1MAX], 0.0))  # the stops of the production kernel
         Fk2 = q[K.F2] + q[K.K2] * s2
         N1 = F_out - p1 * A - Fk1 + ks * max(-x1, 0.0)
-        N2 = p1 * A + Fk1 - p2 * A - Fk2 + ks * max(-x2, 0.0) - ks * max(x2 - q[K.X2MAX], 0.0)
+        N2 = p1 * A + Fk1 - p2 * A - Fk2 + ks * max(-x2, 0.0) - q[K.KEND] * max(x2 - q[K.X2MAX], 0.0)
         u = x_rel - q[K.B_FTH] / q[K.B_KPL] if booster else 0.0
         return N1, N2, u, F_in, x_rel, x_in, F_out, p1, p2
 

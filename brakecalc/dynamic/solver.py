@@ -24,6 +24,26 @@ return mapping**, compiled with numba when it is installed (pure-Python fallback
   the seals' stick/slip still exact. :func:`quasi_static` evaluates it at a few hundred drive
   points, for fits that need thousands of runs.
 
+End stops (a design decision). The primary piston bottoms on the secondary one when its
+chamber is emptied (``master_cylinder.primary_stroke``; the caged spring already keeps the
+two from parting beyond its installed length), the secondary at the end of the bore
+(``secondary_stroke``). Both are contacts of 10⁸ N/m (about 15 times a closed MC's
+hydraulic stiffness at the pushrod), so the stroke is used up where the real one is and the pressures hardly rise
+once the pistons sit on them. What happens then depends on what controls the pedal:
+
+* force control — the driver's force beyond that goes into the housing, which is physical:
+  the run goes on and ``notes`` says when each piston bottomed (the secondary one does so
+  by design with a failed secondary circuit);
+* travel control — travel beyond the stop would need an unbounded force in the rigid limit,
+  and the contact stiffness would turn it into an arbitrary one (7 kN at 300 mm before
+  these stops). The run is refused (:class:`DriveLimitError`) with the largest travel the
+  system allows. A travel drive that needs more than the pedal force limit
+  (:data:`~brakecalc.dynamic.inputs.MAX_PEDAL_FORCE_N`) is refused in the same way: a
+  closed master cylinder is nearly rigid too (80 mm asked 16.9 kN and 1308 bar).
+
+Refusing rather than clipping keeps a result what the drive asked for; a fit whose trial
+parameters run a record into the stop sees a failed run, as for a solver failure.
+
 Every run checks its result: a step that does not converge, a NaN, or a negative absolute
 pressure raises :class:`~brakecalc.errors.SolverError`; none is returned as a result.
 """
@@ -40,7 +60,7 @@ import pandas as pd
 from brakecalc import static
 from brakecalc.dynamic import _kernels as K
 from brakecalc.dynamic.configs import Config, get_config
-from brakecalc.dynamic.inputs import MAX_STEPS, Drive
+from brakecalc.dynamic.inputs import MAX_PEDAL_FORCE_N, MAX_STEPS, Drive
 from brakecalc.dynamic.model import Model, build_model
 from brakecalc.errors import ParameterError, SolverError
 from brakecalc.params import BrakeSystem
@@ -49,6 +69,13 @@ BAR = 1e5
 G = static.G
 #: rows per call of the static adhesion limit (bounds its temporaries on long runs)
 DECELERATION_CHUNK = 50_000
+
+#: a piston is on its end stop once it presses on it with about 100 N (at the end-stop
+#: stiffness of :data:`brakecalc.dynamic.model.END_STOP_STIFFNESS`) [m]
+ON_STOP = 1e-6
+#: a travel-controlled drive is refused once the bottomed pistons press on their stops with
+#: about 1 kN: the travel then asks for more than the master cylinder's stroke [m]
+INTO_STOP = 1e-5
 
 #: canonical channels first, then the internal states with their units in the names
 COLUMNS: tuple[str, ...] = (
@@ -59,6 +86,15 @@ COLUMNS: tuple[str, ...] = (
     "pressure_primary_rear_bar", "pressure_secondary_front_bar", "pressure_secondary_rear_bar",
     "primary_seal_state", "secondary_seal_state",
 )
+
+
+class DriveLimitError(SolverError, ParameterError):
+    """A travel-controlled drive the brake system cannot follow: it pushes the master cylinder
+    past its end stop or needs more than the largest pedal force a drive may use.
+
+    A :class:`~brakecalc.errors.SolverError` (no result is returned, a fit treats the trial as
+    failed) and a :class:`~brakecalc.errors.ParameterError` (the input asks too much).
+    """
 
 
 @dataclass
@@ -242,6 +278,69 @@ def _check(frame: pd.DataFrame, model: Model) -> None:
                               f"({low:.3f} bar gauge) in configuration {model.config.name!r}")
 
 
+def _first(mask: np.ndarray) -> int | None:
+    hits = np.flatnonzero(mask)
+    return int(hits[0]) if len(hits) else None
+
+
+def _end_stops(model: Model, states: np.ndarray, frame: pd.DataFrame, kind: str) -> list[str]:
+    """Notes on the pistons reaching their end stops; refuse a travel drive beyond them.
+
+    Raises
+    ------
+    DriveLimitError
+        Under travel control, when the drive pushes both pistons into their end stops (the
+        master cylinder's stroke is used up) or needs more than MAX_PEDAL_FORCE_N.
+    """
+    q = model.q
+    x1, x2 = states[:, K.S_X1], states[:, K.S_X2]
+    into_1 = (x1 - x2) - q[K.X1MAX]  # primary piston into the secondary one [m]
+    into_2 = x2 - q[K.X2MAX]  # secondary piston into the bore's end [m]
+    t = frame["time_s"].to_numpy()
+    F = frame["pedal_force_N"].to_numpy()
+    s = frame["pedal_travel_mm"].to_numpy()
+    p1 = frame["pressure_primary_bar"].to_numpy()
+    stroke_mm = (q[K.X1MAX] + q[K.X2MAX]) * 1e3
+    both = np.minimum(into_1, into_2)
+    i_stop = _first(both > ON_STOP)
+    if kind == "travel":
+        i_into = _first(both > INTO_STOP)
+        i_force = _first(F > MAX_PEDAL_FORCE_N)
+        if i_into is not None and (i_force is None or i_into <= i_force):
+            travel = s[i_stop] if i_stop is not None else s[i_into]
+            raise DriveLimitError(
+                f"the pedal travel of {s.max():.4g} mm drives the master cylinder to its end "
+                f"stop at {stroke_mm:.4g} mm primary piston travel (t = {t[i_into]:.3f} s, "
+                f"configuration {model.config.name!r}): no force could push it further. The "
+                f"largest travel this system allows is about {travel:.0f} mm: ask for less "
+                f"travel, or drive with a pedal force instead")
+        if i_force is not None:
+            raise DriveLimitError(
+                f"the pedal travel of {s.max():.4g} mm needs a pedal force of {F.max():.0f} N "
+                f"(configuration {model.config.name!r}); a drive may use at most "
+                f"{MAX_PEDAL_FORCE_N:g} N. The largest travel this system allows is about "
+                f"{s[i_force]:.0f} mm (where the force passes {MAX_PEDAL_FORCE_N:g} N)")
+    notes = []
+    if i_stop is not None:
+        notes.append(
+            f"the master cylinder reached its end stop (both pistons bottomed, "
+            f"{stroke_mm:.4g} mm primary piston travel) at t = {t[i_stop]:.3f} s, pedal force "
+            f"{F[i_stop]:.0f} N, {p1[i_stop]:.1f} bar: pedal force beyond that goes into the "
+            f"housing, the pressures rise only with the stops' contact stiffness")
+        return notes
+    i_1, i_2 = _first(into_1 > ON_STOP), _first(into_2 > ON_STOP)
+    if i_2 is not None:
+        notes.append(
+            f"the secondary piston bottomed at its {q[K.X2MAX] * 1e3:.4g} mm stroke at "
+            f"t = {t[i_2]:.3f} s (pedal force {F[i_2]:.0f} N, pedal travel {s[i_2]:.1f} mm)")
+    if i_1 is not None:
+        notes.append(
+            f"the primary piston bottomed on the secondary one (primary chamber emptied, "
+            f"{q[K.X1MAX] * 1e3:.4g} mm) at t = {t[i_1]:.3f} s (pedal force {F[i_1]:.0f} N, "
+            f"pedal travel {s[i_1]:.1f} mm)")
+    return notes
+
+
 def _check_size(n: int, what: str, advice: str) -> None:
     """Refuse a run whose state history would not fit in memory (see inputs.MAX_STEPS)."""
     if n > MAX_STEPS + 1:
@@ -306,9 +405,10 @@ def simulate(params: BrakeSystem | Model, config: str | Config | None = "full",
     states, targets, wall = _integrate(model, drive, times, quasi=False)
     keep = slice(None, None, n_sub)
     frame = _frame(model, states[keep], times[keep], targets[keep], drive.kind)
+    notes = _end_stops(model, states[keep], frame, drive.kind)
     info = SolverInfo("implicit_euler_return_mapping", wall, len(times) - 1,
                       int(states[:, K.S_NIT].sum()), h, K.HAVE_NUMBA)
-    return DynamicResult(frame, info, model.config.name, model.effects, drive)
+    return DynamicResult(frame, info, model.config.name, model.effects, drive, notes)
 
 
 def quasi_static(params: BrakeSystem | Model, config: str | Config | None = "full",
@@ -346,6 +446,7 @@ def quasi_static(params: BrakeSystem | Model, config: str | Config | None = "ful
                 f"drive's {len(drive.time)} table rows", "resample the drive table")
     states, targets, wall = _integrate(model, drive, times, quasi=True)
     frame = _frame(model, states, times, targets, drive.kind)
+    notes = _end_stops(model, states, frame, drive.kind)
     if rate_hz:
         t_out = np.arange(int(math.floor(drive.duration * rate_hz + 1e-9)) + 1) / rate_hz
         frame = pd.DataFrame({c: np.interp(t_out, frame["time_s"], frame[c])
@@ -354,7 +455,7 @@ def quasi_static(params: BrakeSystem | Model, config: str | Config | None = "ful
             frame[c] = np.rint(frame[c]).astype(int)
     info = SolverInfo("quasi_static_return_mapping", wall, len(times) - 1,
                       int(states[:, K.S_NIT].sum()), 0.0, K.HAVE_NUMBA)
-    return DynamicResult(frame, info, model.config.name, model.effects, drive)
+    return DynamicResult(frame, info, model.config.name, model.effects, drive, notes)
 
 
 # ---- key figures --------------------------------------------------------------------------

@@ -18,6 +18,9 @@ from brakecalc.dynamic import force_ramp, simulate, travel_ramp
 from brakecalc.effects import CATALOGUE, without
 
 DRIVES = [travel_ramp(60.0, 100.0, 0.5), force_ramp(150.0, 300.0, 0.5)]
+#: a closed master cylinder is nearly rigid: 60 mm of pedal travel would need 13.5 kN, which
+#: the model refuses (more than the 2500 N pedal force limit); 8 mm needs about 1.7 kN
+MC_ONLY_DRIVES = [travel_ramp(8.0, 100.0, 0.5), force_ramp(150.0, 300.0, 0.5)]
 
 
 def _check(frame):
@@ -44,7 +47,7 @@ def test_any_two_effects_out_still_simulate(params, pair):
 def test_no_dead_stroke_in_every_configuration(params, config):
     # the case that failed: the piston slides back onto its stop, which is also the port edge
     reduced = without(params, ["dead_travel"])
-    for drive in DRIVES:
+    for drive in MC_ONLY_DRIVES if config == "mc_only" else DRIVES:
         _check(simulate(reduced, config, drive, rate_hz=200.0).to_frame())
 
 
