@@ -16,9 +16,14 @@ return mapping**, compiled with numba when it is installed (pure-Python fallback
   the Coulomb force, so the stick/slip hysteresis is exact, with none of the chatter of
   ``sign(v)`` in an adaptive ODE solver or the lost breakaway of ``tanh`` friction.
 * Backward Euler is L-stable: the stiff fluid (10⁷ N/m), the valve and the line restrictions
-  are integrated at the output step (1 ms) without instability. Its first-order error is a lag
-  of about h/2 on the slow booster and line states; the test against the event-based
-  reference (:mod:`brakecalc.dynamic.reference`) bounds it.
+  are integrated at a 1 ms step without instability. Its first-order error is a lag of about
+  h/2 on the slow booster and line states; the test against the event-based reference
+  (:mod:`brakecalc.dynamic.reference`) bounds it.
+* The step is the same whatever output rate is asked for: the output is sampled from the
+  integration (rows of it where the output times lie on its grid, linear interpolation
+  otherwise) and the key figures are computed from every step. A step tied to the output
+  interval made both change with ``rate_hz`` (at 1 Hz a 1 s step: threshold 1.2 N instead
+  of 31 N).
 * The same step with ``h = 0`` is the quasi-static (rate-independent) limit: no damping, no
   line flow lag, the booster valve exactly at its lap point (with its release dead band) and
   the seals' stick/slip still exact. :func:`quasi_static` evaluates it at a few hundred drive
@@ -67,6 +72,8 @@ from brakecalc.params import BrakeSystem
 
 BAR = 1e5
 G = static.G
+#: the production integration step, the longest allowed [s] (see the numerics notes)
+STEP_S = 1e-3
 #: rows per call of the static adhesion limit (bounds its temporaries on long runs)
 DECELERATION_CHUNK = 50_000
 
@@ -97,6 +104,12 @@ class DriveLimitError(SolverError, ParameterError):
     """
 
 
+SEAL_STATES = ("primary_seal_state", "secondary_seal_state")
+#: the channels :func:`summarize` reads
+SUMMARY_COLUMNS = ("time_s", "pedal_force_N", "pedal_travel_mm", "pressure_primary_bar",
+                   "pressure_secondary_bar", "deceleration_mps2")
+
+
 @dataclass
 class SolverInfo:
     """How a result was computed."""
@@ -124,14 +137,18 @@ class DynamicResult:
     effects: tuple[str, ...]
     drive: Drive
     notes: list[str] = field(default_factory=list)
+    #: the channels at the integration's own resolution, for the key figures (None: the frame)
+    summary_frame: pd.DataFrame | None = field(default=None, repr=False)
 
     def to_frame(self) -> pd.DataFrame:
         """The channels (canonical names first), one row per output sample."""
         return self.frame
 
     def summary(self) -> dict:
-        """Key figures with their units in the names (see :func:`summarize`)."""
-        return summarize(self.frame)
+        """Key figures with their units in the names (see :func:`summarize`), from every
+        integration step rather than the output samples: they do not change with the
+        output rate."""
+        return summarize(self.frame if self.summary_frame is None else self.summary_frame)
 
     def to_dict(self) -> dict:
         """JSON-ready: configuration, effects, summary, solver block."""
@@ -376,7 +393,10 @@ def simulate(params: BrakeSystem | Model, config: str | Config | None = "full",
     rate_hz : float
         Output sample rate [Hz]
     step_s : float, optional
-        Integration step [s]; default the output interval, never longer than 2 ms.
+        Integration step [s], at most and by default :data:`STEP_S` (1 ms), whatever the
+        output rate: the output is sampled from the integration (interpolated between steps
+        when ``rate_hz`` is above 1/step_s or off its grid), and :meth:`DynamicResult.summary`
+        is computed from the integration itself, so neither depends on ``rate_hz``.
 
     Returns
     -------
@@ -391,24 +411,64 @@ def simulate(params: BrakeSystem | Model, config: str | Config | None = "full",
         raise ParameterError("simulate needs a drive (e.g. inputs.force_ramp(150.0))")
     if not (rate_hz > 0 and math.isfinite(rate_hz)) or rate_hz > 100_000:
         raise ParameterError(f"rate_hz must be between 0 and 100000 Hz, not {rate_hz!r}")
+    h = STEP_S if step_s is None else step_s
+    if not (0 < h <= STEP_S):
+        raise ParameterError(f"step_s must be a positive step of at most {STEP_S:g} s, "
+                             f"not {step_s!r}")
     model = _prepare(params, config, drive)
-    dt_out = 1.0 / rate_hz
-    h = min(step_s or dt_out, 2e-3, dt_out)
-    n_sub = max(1, int(round(dt_out / h)))
-    h = dt_out / n_sub
     n_out = int(math.floor(drive.duration * rate_hz + 1e-9)) + 1
     _check_size(n_out, f"the output at {rate_hz:g} Hz over {drive.duration:g} s",
                 "lower --rate-hz (rate_hz) or shorten the drive")
-    _check_size((n_out - 1) * n_sub + 1, f"the integration at {h * 1e3:g} ms steps over "
+    _check_size(int(drive.duration / h) + 2, f"the integration at {h * 1e3:g} ms steps over "
                 f"{drive.duration:g} s", "use a longer step or shorten the drive")
-    times = np.arange((n_out - 1) * n_sub + 1) * h
+    times = _time_grid(drive.duration, h)
     states, targets, wall = _integrate(model, drive, times, quasi=False)
-    keep = slice(None, None, n_sub)
-    frame = _frame(model, states[keep], times[keep], targets[keep], drive.kind)
-    notes = _end_stops(model, states[keep], frame, drive.kind)
+    full = _frame(model, states, times, targets, drive.kind)
+    notes = _end_stops(model, states, full, drive.kind)
     info = SolverInfo("implicit_euler_return_mapping", wall, len(times) - 1,
                       int(states[:, K.S_NIT].sum()), h, K.HAVE_NUMBA)
-    return DynamicResult(frame, info, model.config.name, model.effects, drive, notes)
+    del states
+    frame = _sample(full, np.arange(n_out) / rate_hz)
+    return DynamicResult(frame, info, model.config.name, model.effects, drive, notes,
+                         summary_frame=_summary_columns(full, frame))
+
+
+def _time_grid(duration: float, h: float) -> np.ndarray:
+    """Integration times: steps of h [s] from 0, the last one shortened to end at the drive's
+    end (a remainder below 10⁻⁶ h is absorbed by the step before)."""
+    n = int(math.floor(duration / h + 1e-6))
+    times = np.arange(n + 1) * h
+    if duration - times[-1] > 1e-6 * h:
+        return np.append(times, duration)
+    if n > 0:
+        times[-1] = duration
+    return times
+
+
+def _sample(full: pd.DataFrame, t_out: np.ndarray) -> pd.DataFrame:
+    """The output frame at times t_out [s]: rows of the integration where t_out lies on its
+    grid (sub-sampling), else linear interpolation between steps (seal states: the step at
+    or before)."""
+    t = full["time_s"].to_numpy()
+    tol = 1e-9 * max(float(t[-1]), 1.0)
+    idx = np.minimum(np.searchsorted(t, t_out - tol), len(t) - 1)
+    if np.all(np.abs(t[idx] - t_out) <= tol):
+        if len(idx) == len(t):
+            return full  # every step is an output sample (1 kHz output of the 1 ms step)
+        frame = full.iloc[idx].reset_index(drop=True)
+    else:
+        before = np.maximum(np.searchsorted(t, t_out + tol, side="right") - 1, 0)
+        frame = pd.DataFrame({
+            c: (full[c].to_numpy()[before] if c in SEAL_STATES
+                else np.interp(t_out, t, full[c].to_numpy())) for c in full.columns})
+    frame["time_s"] = t_out
+    return frame
+
+
+def _summary_columns(full: pd.DataFrame, frame: pd.DataFrame) -> pd.DataFrame:
+    """What :func:`summarize` reads, at the integration's resolution (no copy if the output
+    frame is the full one)."""
+    return full if frame is full else full[list(SUMMARY_COLUMNS)]
 
 
 def quasi_static(params: BrakeSystem | Model, config: str | Config | None = "full",
@@ -445,17 +505,19 @@ def quasi_static(params: BrakeSystem | Model, config: str | Config | None = "ful
     _check_size(len(times), f"the quasi-static evaluation at {n_points} points and the "
                 f"drive's {len(drive.time)} table rows", "resample the drive table")
     states, targets, wall = _integrate(model, drive, times, quasi=True)
-    frame = _frame(model, states, times, targets, drive.kind)
-    notes = _end_stops(model, states, frame, drive.kind)
+    points = _frame(model, states, times, targets, drive.kind)
+    notes = _end_stops(model, states, points, drive.kind)
+    frame = points
     if rate_hz:
         t_out = np.arange(int(math.floor(drive.duration * rate_hz + 1e-9)) + 1) / rate_hz
-        frame = pd.DataFrame({c: np.interp(t_out, frame["time_s"], frame[c])
-                              for c in frame.columns})
-        for c in ("primary_seal_state", "secondary_seal_state"):
+        frame = pd.DataFrame({c: np.interp(t_out, points["time_s"], points[c])
+                              for c in points.columns})
+        for c in SEAL_STATES:
             frame[c] = np.rint(frame[c]).astype(int)
     info = SolverInfo("quasi_static_return_mapping", wall, len(times) - 1,
                       int(states[:, K.S_NIT].sum()), 0.0, K.HAVE_NUMBA)
-    return DynamicResult(frame, info, model.config.name, model.effects, drive, notes)
+    return DynamicResult(frame, info, model.config.name, model.effects, drive, notes,
+                         summary_frame=_summary_columns(points, frame))
 
 
 # ---- key figures --------------------------------------------------------------------------

@@ -67,7 +67,9 @@ def test_result_object_columns_summary_and_solver_block(params):
         assert key in summary
     info = result.solver.to_dict()
     assert info["method"] == "implicit_euler_return_mapping"
-    assert info["n_steps"] == len(frame) - 1 and info["wall_time_s"] > 0
+    # the 1 ms integration step, whatever the output rate
+    assert info["step_s"] == 1e-3 and info["wall_time_s"] > 0
+    assert info["n_steps"] == round(result.drive.duration / 1e-3) == 2 * (len(frame) - 1)
 
 
 def test_cli_simulate_json(capsys):
