@@ -6,7 +6,8 @@ Run: ``python benchmarks/bench_static.py [--designs 100000] [--loop-designs 2000
    1000-point curve, 0.9 g figures, volume budget, summary).
 2. A sweep over random designs (MC bore, boost ratio, caliper piston diameters, pedal ratio and
    the compliance coefficients, each uniform within its parameter range): line pressure at
-   0.9 g, the pedal force and the pedal travel there, computed with the pure functions of
+   0.9 g, the pedal force and the pedal travel there (volume losses, booster input-rod stroke
+   and pedal deflection), computed with the pure functions of
    brakecalc.static, once on arrays and once per design in a Python loop over a subset
    (extrapolated to the full count). The same function does both, so the speed-up is the
    vectorisation alone; the loop's results are checked equal to the sweep's.
@@ -37,9 +38,12 @@ from brakecalc.static import (
     clearance_loss,
     fluid_compression_loss,
     pad_compression_loss,
+    pedal_deflection,
     pedal_travel,
     pipe_loss_coefficient,
     piston_area,
+    plunger_spring_force,
+    plunger_stroke,
     proportional_loss,
     seal_deformation_loss,
     static_characteristics,
@@ -82,9 +86,17 @@ def at_0_9_g(d: dict, si) -> tuple:
     p = (F_brake + G_f * f.threshold_pressure + G_r * r.threshold_pressure) / (G_f + G_r)
     # booster and pedal
     B, eta, L_p = d["booster.boost_ratio"], mc.efficiency, d["pedal.ratio"]
-    F_in = booster_input_force(p * A_mc / eta, B, b.threshold_force,
-                               b.jump_in_pressure * A_mc / eta, b.max_assist_force)
+    F_out = p * A_mc / eta
+    F_ji = b.jump_in_pressure * A_mc / eta
+    F_in = booster_input_force(F_out, B, b.threshold_force, F_ji, b.max_assist_force,
+                               b.return_spring_preload)
     F_pedal = F_in / L_p
+    # strokes at the pushrod: pedal deflection and the booster's input rod (plunger)
+    G = plunger_spring_force(F_out, b.threshold_force, B, F_ji, b.max_assist_force,
+                             b.return_spring_preload)
+    s_rod = (pedal_deflection(F_in, si.pedal.pushrod_stiffness)
+             + plunger_stroke(G, b.air_valve_spring_rate + b.plunger_stiffness,
+                              b.air_valve_clearance, b.threshold_force))
     # volume losses [m³] and pedal travel
     K_pipe = pipe_loss_coefficient(lines.pipe_outer_diameter - 2 * lines.pipe_wall,
                                    lines.pipe_wall, lines.pipe_modulus)
@@ -102,7 +114,7 @@ def at_0_9_g(d: dict, si) -> tuple:
          + pad_compression_loss(A_f, n_f, d["front.pad_compressibility"], p)
          + pad_compression_loss(A_r, n_r, d["rear.pad_compressibility"], p)
          + fluid_compression_loss(fluid.volume, fluid.bulk_modulus, p))
-    return p, F_pedal, pedal_travel(V, A_mc, 0.0, L_p)
+    return p, F_pedal, pedal_travel(V, A_mc, s_rod, L_p)
 
 
 def check_against_orchestrator(si) -> None:

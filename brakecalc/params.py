@@ -109,8 +109,8 @@ class Pedal(Group):
     mass: float = P(0.5, "kg", 0.01, 5, "Pedal and pushrod mass referred to the pushrod",
                     "assumed: typical pressed-steel pedal")
     pushrod_stiffness: float = P(2e6, "N/m", 1e4, 1e8,
-                                 "Stiffness of pedal lever, pivot and pushrod, at the pushrod "
-                                 "(dynamic model: links pedal-pad travel and pushrod)",
+                                 "Stiffness of pedal lever, pivot and pushrod, at the pushrod: "
+                                 "its deflection under the pushrod force adds pedal travel",
                                  "assumed: 1 mm at 2 kN; the thesis gives no value")
 
     @model_validator(mode="after")
@@ -160,8 +160,9 @@ class Booster(Group):
                                       f"{THESIS}, Table 5.3")
     air_valve_spring_rate: float = P(1500.0, "N/m", 0, 50000, "Air valve spring rate",
                                      f"{THESIS}, Table 5.3; section 6.6.1.1 studies 1000-1800 N/m")
-    air_valve_clearance: float = P(5.0, "mm", 0, 20, "Air valve travel from closed to open",
-                                   f"{THESIS}, Table 5.3")
+    air_valve_clearance: float = P(5.0, "mm", 0, 20, "Air valve travel from closed to open: "
+                                   "the plunger's travel beyond its lap point to its stop on "
+                                   "the valve body", f"{THESIS}, Table 5.3")
     reaction_disc_diameter: float = P(27.0, "mm", 5, 80, "Rubber reaction disc diameter",
                                       f"{THESIS}, Table 5.3")
     plunger_diameter: float = P(10.0, "mm", 2, 40, "Valve plunger diameter at the reaction disc",
@@ -172,7 +173,7 @@ class Booster(Group):
                                  "Stiffness of the plunger besides the air-valve spring (vacuum "
                                  "valve spring, rubber under the plunger), in parallel with it; "
                                  "the stroke at lap is threshold_force / (air_valve_spring_rate + "
-                                 "plunger_stiffness) (dynamic model)",
+                                 "plunger_stiffness), pedal travel the booster takes",
                                  f"chosen: 4 mm at lap (≈ 10 mm pedal), {THESIS} Fig 6.2 "
                                  "(≈ 8 mm to initiate the booster) and the 65 mm at 70 bar of "
                                  "Fig 6.6 against 52 mm at 58 bar without booster (Fig 4.17)")

@@ -8,7 +8,9 @@ The model follows the spreadsheet model of [1]_ section 3.3 (after Limpert [2]_)
 corrections of ``shared/reference/coefficients.md``: loss coefficients of plausible size,
 two pad faces per disc, a booster with threshold, jump-in and a knee at the maximum assist the
 depression can give, the master-cylinder dead stroke, the pad running clearance, seal
-deformation (thesis Table C1) and entrained air.
+deformation (thesis Table C1) and entrained air; and, besides the volumes, the strokes at the
+pushrod that the dynamic model has in its quasi-static limit: the booster's input rod moving
+relative to its output rod (the plunger) and the deflection of pedal and pushrod.
 
 References
 ----------
@@ -901,7 +903,7 @@ def clearance_loss(A_piston, n_pistons, clearance, p, p_threshold):
 
 
 def pedal_travel(V_total, A_mc, s0, L_p):
-    r"""Pedal travel from the total volume loss, Eq. 3.28 of [1]_.
+    r"""Pedal travel from the total volume loss and the pushrod-side strokes, Eq. 3.28 of [1]_.
 
     .. math:: S_p = L_p \left(\frac{\sum V}{A_{mc}} + s_0\right)
 
@@ -912,7 +914,9 @@ def pedal_travel(V_total, A_mc, s0, L_p):
     A_mc : float or array
         Master cylinder piston area [m²]
     s0 : float or array
-        Master cylinder dead stroke [m]
+        Stroke at the pushrod besides the master-cylinder displacement [m]: the dead stroke
+        when it is not counted as a volume, the booster's input-rod stroke
+        (:func:`plunger_stroke`), the pedal deflection (:func:`pedal_deflection`)
     L_p : float or array
         Pedal ratio [-]
 
@@ -930,10 +934,157 @@ def pedal_travel(V_total, A_mc, s0, L_p):
 
 
 # --------------------------------------------------------------------------------------------
+# Pedal-side strokes: the booster's input rod and the pedal's deflection
+# --------------------------------------------------------------------------------------------
+
+#: Contact stiffness once the booster plunger bottoms on the valve body (the key) [N/m]; the
+#: value of the dynamic model (``brakecalc.dynamic.model.PLUNGER_CONTACT_STIFFNESS``).
+PLUNGER_CONTACT_STIFFNESS = 1e6
+
+
+def plunger_spring_force(F_out, F_th, B, F_ji, F_max=np.inf, F_return=0.0):
+    r"""Force in the booster plunger's springs at a steady output force (quasi-static).
+
+    .. math::
+        F_{lap} = \begin{cases} F_{th} & F_{out} < F_{ji} \\
+                                \max(F_{th},\, F_{out}/B) & F_{out} \ge F_{ji} \end{cases}
+        \qquad
+        G = F_{th} + \max\left(0,\; F_{out} - F_{max} + F_{ret} - F_{lap}\right)
+
+    The plunger (the end of the input rod) sits in the valve body, which is fixed to the
+    output rod, on the air-valve spring and the rest of its stiffness; the input force it does
+    not pass on to the reaction disc compresses them: :math:`G = F_{in} - F_{lap} + F_{th}`,
+    :math:`F_{lap}` being the input force at which the control valve laps (the reaction disc
+    returns :math:`F_{out}/B` once its rubber has crossed the plunger air gap, the jump-in;
+    before that only the valve springs act, with the threshold force). While the assist can
+    follow, the valve laps (:math:`F_{in} = F_{lap}`) and the springs carry the threshold force;
+    once the assist is saturated — above the knee, and from the start with the booster failed
+    (:math:`F_{max} = 0`) — the input is :math:`F_{out} - F_{max} + F_{ret}` and the springs
+    take what the reaction disc does not return.
+
+    This is the quasi-static limit of the dynamic model's booster ([1]_ section 3.2.3;
+    ``brakecalc.dynamic._kernels.lap_input_force`` and ``_rod_residual``: the plunger force
+    ``G = F_in - lap_input_force(F_out) + F_th``), without its rubber contact band.
+
+    Parameters
+    ----------
+    F_out : float or array
+        Booster output force [N]
+    F_th : float or array
+        Threshold input force (valve-spring preload) [N]
+    B : float or array
+        Boost ratio, reaction-disc area over plunger area [-]
+    F_ji : float or array
+        Output force at the jump-in, where the rubber meets the plunger [N]
+    F_max : float or array
+        Maximum assist force [N]; 0 with the booster failed, ``inf`` without a knee
+    F_return : float or array
+        Diaphragm return-spring preload [N]
+
+    Returns
+    -------
+    float or array
+        Force in the plunger springs [N]
+
+    Examples
+    --------
+    >>> float(plunger_spring_force(1673.0, 70.0, 6.4, 502.0, 3289.0, 200.0))  # 50 bar: at lap
+    70.0
+    >>> round(float(plunger_spring_force(334.6, 70.0, 6.4, 502.0, 0.0, 200.0)), 1)  # failed
+    534.6
+    """
+    F_out = np.asarray(F_out, dtype=float)
+    F_lap = np.where(F_out < F_ji, F_th, np.maximum(F_th, np.divide(F_out, B)))
+    with np.errstate(invalid="ignore"):  # inf - inf cannot occur: F_max is finite or F_out is
+        saturated_input = F_out - F_max + F_return
+    return F_th + np.maximum(saturated_input - F_lap, 0.0)
+
+
+def plunger_stroke(G, k_pl, s_av, F_th, k_contact=PLUNGER_CONTACT_STIFFNESS):
+    r"""Stroke of the booster's input rod relative to its output rod: the plunger travel.
+
+    .. math::
+        x_{pl} = \begin{cases} G / k_{pl} & G \le k_{pl} x_{stop} \\
+                 x_{stop} + (G - k_{pl} x_{stop}) / k_c & G > k_{pl} x_{stop} \end{cases},
+        \qquad x_{stop} = F_{th}/k_{pl} + s_{av}
+
+    At lap the stroke is :math:`F_{th}/k_{pl}`: the air gap and the valve travel that the pedal
+    covers before the boost starts ([1]_ Fig 6.2, ≈ 8 mm of pedal travel to initiate the
+    booster). The plunger bottoms on the valve body (its key) after the air-valve clearance
+    :math:`s_{av}` beyond the lap point; from there the input force goes on mechanically through
+    the contact stiffness :math:`k_c`. The dynamic model's law
+    (``brakecalc.dynamic._kernels.plunger_stroke``).
+
+    Parameters
+    ----------
+    G : float or array
+        Force in the plunger springs, :func:`plunger_spring_force` [N]
+    k_pl : float or array
+        Plunger stiffness: air-valve spring and plunger stiffness in parallel [N/m]
+    s_av : float or array
+        Air-valve clearance, plunger travel from the lap point to the stop [m]
+    F_th : float or array
+        Threshold force (the springs' force at lap) [N]
+    k_contact : float or array
+        Contact stiffness at the stop [N/m]
+
+    Returns
+    -------
+    float or array
+        Plunger stroke [m]
+
+    Examples
+    --------
+    >>> round(float(plunger_stroke(70.0, 17500.0, 5e-3, 70.0)) * 1e3, 3)  # at lap: 4 mm
+    4.0
+    >>> round(float(plunger_stroke(534.6, 17500.0, 5e-3, 70.0)) * 1e3, 3)  # on the stop
+    9.377
+    """
+    G = np.maximum(np.asarray(G, dtype=float), 0.0)
+    x_stop = np.divide(F_th, k_pl) + s_av
+    G_stop = np.multiply(k_pl, x_stop)
+    return np.where(G <= G_stop, np.divide(G, k_pl), x_stop + (G - G_stop) / k_contact)
+
+
+def pedal_deflection(F_in, k_pr):
+    r"""Deflection of the pedal lever, pivot and pushrod under the pushrod force.
+
+    .. math:: x_{pr} = F_{in} / k_{pr}
+
+    The dynamic model's pushrod spring (``brakecalc.dynamic._kernels._rod_residual``:
+    ``x_in = x_1 + x_rel + F_in / k_pr``), referred to the pushrod.
+
+    Parameters
+    ----------
+    F_in : float or array
+        Pushrod force [N]
+    k_pr : float or array
+        Stiffness of pedal lever, pivot and pushrod at the pushrod [N/m]
+
+    Returns
+    -------
+    float or array
+        Deflection at the pushrod [m]
+
+    Examples
+    --------
+    >>> round(float(pedal_deflection(1761.0, 2e6)) * 1e3, 4)  # no booster, 50 bar
+    0.8805
+    """
+    return np.divide(F_in, k_pr)
+
+
+# --------------------------------------------------------------------------------------------
 # The orchestrator
 # --------------------------------------------------------------------------------------------
 
+#: Strokes at the pushrod that take pedal travel but no fluid (:meth:`StaticModel.strokes`).
+STROKES: tuple[str, ...] = ("pedal_deflection", "booster_plunger")
+#: Rows of the volume budget: the two strokes at the pushrod (no volume, travel only), then the
+#: volume losses in the order of :func:`volume_losses`.
 LOSS_NAMES: dict[str, str] = {
+    "pedal_deflection": "pedal lever and pushrod deflection",
+    "booster_plunger": "booster input-rod stroke (plunger)",
     "dead_stroke": "master-cylinder dead stroke",
     "pad_clearance": "pad running clearance",
     "seal_deformation": "seal deformation (MC and calipers)",
@@ -1057,6 +1208,9 @@ class StaticModel:
         self.F_jump = b.jump_in_pressure * self.A_mc / self.eta if self.boosted else 0.0
         self.F_max = b.max_assist_force if self.boosted else 0.0
         self.F_return = b.return_spring_preload  # also to be compressed with the booster failed
+        # the plunger's springs and reaction disc stay, with the booster failed too
+        self.F_ji_rubber = b.jump_in_pressure * self.A_mc / self.eta
+        self.k_plunger = b.air_valve_spring_rate + b.plunger_stiffness
         # With a circuit failed its chamber gives no pressure: the piston first travels freely
         # until it bottoms (secondary) or meets the secondary piston (primary).
         self.free_stroke = {"primary_failed": mc.primary_stroke,
@@ -1095,13 +1249,32 @@ class StaticModel:
         return deceleration(F_f + F_r, self.W)
 
     def travel(self, p):
-        """Pedal travel [m] at line pressure [Pa] (dead stroke included as a volume)."""
+        """Pedal travel [m] at line pressure [Pa]: the volume losses (dead stroke included as a
+        volume) and the strokes at the pushrod; zero at zero pressure (nothing has moved)."""
+        p = np.asarray(p, dtype=float)
         V = sum(self.losses(p).values())
-        return pedal_travel(V, self.A_mc, 0.0, self.L_p) * np.where(np.asarray(p) > 0, 1.0, 0.0)
+        s = sum(self.strokes(p).values())
+        return pedal_travel(V, self.A_mc, s, self.L_p) * np.where(p > 0, 1.0, 0.0)
 
     def losses(self, p) -> dict[str, np.ndarray]:
         """The volume losses [m³] at line pressure [Pa] in this mode (see volume_losses)."""
         return volume_losses(self.si, p, self.wheels, self.free_stroke)
+
+    def strokes(self, p) -> dict[str, np.ndarray]:
+        """Strokes at the pushrod [m] besides the MC displacement, at line pressure [Pa]: the
+        pedal deflection and the booster's input-rod (plunger) stroke relative to its output
+        rod (:func:`plunger_spring_force`, :func:`plunger_stroke`; booster failed: all of the
+        input through the plunger to its stop)."""
+        p = np.asarray(p, dtype=float)
+        b = self.si.booster
+        F_in = self.pedal_force_for(p) * self.L_p
+        G = plunger_spring_force(p * self.A_mc / self.eta, b.threshold_force, b.boost_ratio,
+                                 self.F_ji_rubber, self.F_max, self.F_return)
+        return {
+            "pedal_deflection": pedal_deflection(F_in, self.si.pedal.pushrod_stiffness),
+            "booster_plunger": plunger_stroke(G, self.k_plunger, b.air_valve_clearance,
+                                              b.threshold_force),
+        }
 
     # inverse: what it takes to reach a deceleration
     def pressure_to_reach(self, a):
@@ -1214,13 +1387,20 @@ def static_characteristics(params: BrakeSystem, mode: str = "normal", n_points: 
                 else (p_09 if reachable else float(p.max())))
     losses = {k: float(v_) for k, v_ in model.losses(budget_p).items()}
     total = sum(losses.values())
+    # The pushrod-side strokes take pedal travel but no fluid: their rows have volume and MC
+    # stroke 0, so every column adds up (volume to the total volume, MC stroke to the MC
+    # stroke, pedal travel to the pedal travel); the share is of the pedal travel.
+    strokes = {k: float(v_) for k, v_ in model.strokes(budget_p).items()}
+    rows = {**{k: (0.0, s_) for k, s_ in strokes.items()},
+            **{k: (vol, vol / model.A_mc) for k, vol in losses.items()}}
+    travel_total = sum(s_ for _, s_ in rows.values()) * model.L_p
     budget = pd.DataFrame([{
         "loss": name, "description": LOSS_NAMES[name],
         "volume_cm3": vol * 1e6,
         "mc_stroke_mm": vol / model.A_mc * 1e3,
-        "pedal_travel_mm": vol / model.A_mc * model.L_p * 1e3,
-        "share_percent": 100 * vol / total if total > 0 else 0.0,
-    } for name, vol in losses.items()])
+        "pedal_travel_mm": stroke * model.L_p * 1e3,
+        "share_percent": 100 * stroke * model.L_p / travel_total if travel_total > 0 else 0.0,
+    } for name, (vol, stroke) in rows.items()])
     compliance = (sum(model.losses(budget_p + 1e5).values()) - total) / 1e5
     summary = {
         "name": params.name,

@@ -253,6 +253,67 @@ def test_pedal_travel_eq_3_28_fig_6_2():
     assert pedal_travel(4.76e-6, A_MC, 2e-3, 2.6) == pytest.approx(42.19e-3, rel=1e-3)
 
 
+# ------------------------------------------------------------------------------------------
+# Strokes at the pushrod: booster input rod (plunger) and pedal deflection
+# ------------------------------------------------------------------------------------------
+# Thesis booster (Table 5.3 and params.py): threshold F_th = 70 N, B = 6.4, air-valve spring
+# 1500 N/m + plunger stiffness 16 000 N/m = k_pl = 17 500 N/m, air-valve clearance 5 mm,
+# jump-in 15 bar · 334.587 mm² = F_ji = 501.88 N, F_max = 3289 N, return spring 200 N.
+# Stop at x_stop = 70/17 500 + 5 mm = 9 mm, i.e. G_stop = 17 500 · 9e-3 = 157.5 N.
+K_PL, S_AV, F_TH, F_JI, F_MAX = 17500.0, 5e-3, 70.0, 501.88, 3289.0
+
+
+def test_plunger_spring_force_branches():
+    f = static.plunger_spring_force
+    # at lap (between threshold and knee) the springs hold the threshold force
+    assert float(f(1673.0, F_TH, 6.4, F_JI, F_MAX, 200.0)) == 70.0
+    assert float(f(300.0, F_TH, 6.4, F_JI, F_MAX, 200.0)) == 70.0  # below the jump-in
+    # above the knee: input F_out − F_max + F_ret, the disc returns F_out/B:
+    # 4000 − 3289 + 200 − 4000/6.4 = 911 − 625 = 286 N more, G = 356 N
+    assert float(f(4000.0, F_TH, 6.4, F_JI, F_MAX, 200.0)) == pytest.approx(356.0)
+    # booster failed (F_max = 0), output below the jump-in: the rubber has not reached the
+    # plunger, all of the input 334.6 + 200 = 534.6 N is on the springs
+    assert float(f(334.6, F_TH, 6.4, F_JI, 0.0, 200.0)) == pytest.approx(534.6)
+    # ... above it the disc returns 1000/6.4 = 156.25 N: G = 70 + 1200 − 156.25 = 1113.75 N
+    assert float(f(1000.0, F_TH, 6.4, F_JI, 0.0, 200.0)) == pytest.approx(1113.75)
+    # without a knee the valve always laps
+    assert float(f(1e5, F_TH, 6.4, F_JI, np.inf, 200.0)) == 70.0
+
+
+def test_plunger_stroke_lap_and_stop():
+    assert float(static.plunger_stroke(70.0, K_PL, S_AV, F_TH)) == pytest.approx(4e-3)
+    assert float(static.plunger_stroke(157.5, K_PL, S_AV, F_TH)) == pytest.approx(9e-3)
+    # on the stop: 9 mm + (534.6 − 157.5) N / 1e6 N/m = 9.3771 mm
+    assert float(static.plunger_stroke(534.6, K_PL, S_AV, F_TH)) == pytest.approx(9.3771e-3)
+    assert float(static.plunger_stroke(-5.0, K_PL, S_AV, F_TH)) == 0.0
+
+
+def test_pedal_deflection():
+    # 1761 N on the 2e6 N/m pedal and pushrod: 0.8805 mm (no booster, 50 bar)
+    assert float(static.pedal_deflection(1761.0, 2e6)) == pytest.approx(0.8805e-3)
+
+
+def test_static_contact_stiffness_is_the_dynamic_models():
+    from brakecalc.dynamic import model
+
+    assert static.PLUNGER_CONTACT_STIFFNESS == model.PLUNGER_CONTACT_STIFFNESS
+
+
+def test_booster_failed_travel_by_hand():
+    # booster failed at 10 bar: F_out = 10e5 · 334.587e-6 = 334.587 N, F_in = 534.587 N
+    #   plunger on its stop: 9 mm + (534.587 − 157.5)/1e6 = 9.3771 mm
+    #   pedal deflection 534.587/2e6 = 0.2673 mm
+    m = StaticModel(default(), "booster_failed")
+    strokes = {k: float(v) for k, v in m.strokes(10e5).items()}
+    assert strokes["booster_plunger"] == pytest.approx(9.3771e-3, rel=1e-5)
+    assert strokes["pedal_deflection"] == pytest.approx(0.26729e-3, rel=1e-4)
+    # against normal operation (plunger at lap, 4 mm; F_in = F_th = 70 N below the jump-in):
+    # 2.60234 · (9.3771 − 4.0 + 0.2673 − 0.035) mm = 2.60234 · 5.6094 = 14.60 mm more pedal
+    normal = StaticModel(default())
+    assert float(m.travel(10e5) - normal.travel(10e5)) * 1e3 == pytest.approx(14.60, abs=0.01)
+
+
+
 def test_volume_losses_thesis_car_by_hand():
     """Every row of the volume loss at 50 bar, normal mode, by hand (mm³ in the comments)."""
     si = StaticModel(default()).si
@@ -282,7 +343,7 @@ def test_volume_losses_thesis_car_by_hand():
         # no circuit failed: no free piston stroke
         "failed_chamber": 0.0,
     }
-    assert set(V) == set(expected) == set(LOSS_NAMES)
+    assert set(V) == set(expected) == set(LOSS_NAMES) - set(static.STROKES)
     for name, value in expected.items():
         assert V[name] == pytest.approx(value, rel=1e-4), name
 
@@ -615,14 +676,29 @@ def test_volume_budget_rows_sum_to_total_and_travel(normal):
     assert list(b["loss"]) == list(LOSS_NAMES)
     assert b["volume_cm3"].sum() == pytest.approx(s["total_volume_cm3"], rel=1e-12)
     assert b["share_percent"].sum() == pytest.approx(100.0, rel=1e-12)
-    # budget at the 0.9 g pressure, where the travel is L_p·ΣV/A_mc
-    # = 2.60234 · 5576.1 mm³ / 334.587 mm² = 2.60234 · 16.666 mm = 43.37 mm
+    # budget at the 0.9 g pressure, 56.3745 bar, where the travel is L_p·(ΣV/A_mc + strokes):
+    #   volumes   ΣV/A_mc = 5576.1 mm³ / 334.587 mm² = 16.666 mm of MC stroke
+    #   plunger   at lap the valve springs hold the threshold force: 70 N / (1500 + 16 000) N/m
+    #             = 4.000 mm
+    #   pedal     F_in = (56.3745 bar · 334.587 mm² + 200 N)/6.4 = (1886.2 + 200)/6.4 = 325.97 N,
+    #             / 2e6 N/m = 0.163 mm
+    #   travel    2.60234 · (16.666 + 4.000 + 0.163) = 2.60234 · 20.829 mm = 54.20 mm
+    # (43.37 mm before the two strokes were counted)
     assert s["volume_budget_pressure_bar"] == pytest.approx(s["pressure_bar_at_0_9g"])
     assert b["pedal_travel_mm"].sum() == pytest.approx(s["pedal_travel_mm_at_0_9g"], rel=1e-12)
     assert s["total_volume_cm3"] == pytest.approx(5.5761, abs=2e-4)
-    assert s["pedal_travel_mm_at_0_9g"] == pytest.approx(43.37, abs=0.01)
-    assert_allclose(b["pedal_travel_mm"], b["mc_stroke_mm"] * L_P, rtol=1e-5)
-    assert_allclose(b["mc_stroke_mm"], b["volume_cm3"] * 1e3 / 334.587, rtol=1e-5)
+    assert s["pedal_travel_mm_at_0_9g"] == pytest.approx(54.20, abs=0.01)
+    rows = b.set_index("loss")
+    assert rows.loc["booster_plunger", "pedal_travel_mm"] == pytest.approx(L_P * 4.0, rel=1e-5)
+    assert rows.loc["pedal_deflection", "pedal_travel_mm"] == pytest.approx(
+        L_P * 0.16299, rel=1e-4)
+    # the strokes take travel, not fluid: their volume and MC stroke are 0
+    assert (rows.loc[list(static.STROKES), ["volume_cm3", "mc_stroke_mm"]] == 0).all().all()
+    volumes = rows.drop(index=list(static.STROKES))
+    assert_allclose(volumes["pedal_travel_mm"], volumes["mc_stroke_mm"] * L_P, rtol=1e-5)
+    assert_allclose(volumes["mc_stroke_mm"], volumes["volume_cm3"] * 1e3 / 334.587, rtol=1e-5)
+    # the share is of the pedal travel: 10.409 mm of 54.203 mm = 19.20 %
+    assert rows.loc["booster_plunger", "share_percent"] == pytest.approx(19.20, abs=0.01)
 
 
 def test_volume_budget_at_a_given_pressure():
@@ -777,9 +853,11 @@ def test_volume_budget_sums_to_total(values, p_bar, mode, split):
     assert b["volume_cm3"].sum() == pytest.approx(s["total_volume_cm3"], rel=1e-12)
     m = StaticModel(params, mode)
     travel_mm = float(m.travel(p_bar * BAR)) * 1e3
-    # pedal travel = L_p·ΣV/A_mc (zero at zero pressure: nothing has moved)
+    # pedal travel = L_p·(ΣV/A_mc + strokes) (zero at zero pressure: nothing has moved)
     # (the free stroke of a failed circuit's piston is a row of the budget too)
-    expected = m.L_p * s["total_volume_cm3"] * 1e-6 / m.A_mc * 1e3 if p_bar > 0 else 0.0
+    strokes = sum(float(x) for x in m.strokes(p_bar * BAR).values())
+    expected = (m.L_p * (s["total_volume_cm3"] * 1e-6 / m.A_mc + strokes) * 1e3
+                if p_bar > 0 else 0.0)
     assert travel_mm == pytest.approx(expected, rel=1e-12, abs=1e-12)
     if p_bar > 0:
         assert b["pedal_travel_mm"].sum() == pytest.approx(travel_mm, rel=1e-12)
@@ -865,6 +943,9 @@ def test_vectorised_equals_elementwise(x, data):
         (seal_deformation_loss, (col(0.0, 1e-8), C, p, col(0, 4))),
         (clearance_loss, (d, col(1, 4), col(0.0, 3e-4), p, p_th)),
         (pedal_travel, (col(0.0, 1e-5), d, col(0.0, 5e-3), col(1.5, 6.0))),
+        (static.plunger_spring_force, (F * 5, th, B, jump, fmax, col(0.0, 500.0))),
+        (static.plunger_stroke, (F, col(1e3, 5e4), col(0.0, 1e-2), th)),
+        (static.pedal_deflection, (F, col(1e4, 1e8))),
         (knee_point, (fmax, B + 0.1, d)),
         (dynamic_axle_loads, (F, F, col(0.0, 1.2), col(0.3, 0.8), col(2.0, 3.5))),
     ]

@@ -13,6 +13,7 @@ from brakecalc.cli.common import load_params, params_option, without_option
 from brakecalc.fileio.params_io import write_params
 from brakecalc.fileio.results_io import write_tables
 from brakecalc.params import default
+from brakecalc.static import STROKES
 
 PARAMS_TEMPLATE = "parameters_template.xlsx"
 RIG_TEMPLATE = "rig_data_template.xlsx"
@@ -51,7 +52,9 @@ def summary_text(result: CalcResult) -> str:
         f"Volume budget at {s['volume_budget_pressure_bar']:.1f} bar",
     ]
     for row in result.normal.volume_budget.itertuples():
-        lines.append(f"  {row.description:<38} {row.volume_cm3:6.3f} cm³  "
+        # the pushrod-side strokes take travel, not fluid
+        volume = f"{'—':>6}    " if row.loss in STROKES else f"{row.volume_cm3:6.3f} cm³"
+        lines.append(f"  {row.description:<38} {volume}  "
                      f"{row.pedal_travel_mm:5.1f} mm pedal  {row.share_percent:5.1f} %")
     lines += ["", "Checks"]
     for row in result.checks.itertuples():
