@@ -18,7 +18,7 @@ from brakecalc.channels import CHANNELS
 from brakecalc.compare import SAMPLE_RIG_DATA
 from brakecalc.dynamic.configs import CONFIGS
 from brakecalc.errors import BrakecalcError
-from brakecalc.fileio.rigdata import RigData, read_rig_data
+from brakecalc.fileio.rigdata import RigData, config_from_metadata, read_rig_data
 
 IGNORE = "(ignore this column)"
 
@@ -141,7 +141,6 @@ def _mapping_editor(keys: Keys, meta: dict, mapping: dict) -> None:
 def config_select(rig: RigData, where, label: str = "Configuration of the record") -> str:
     """Configuration selectbox, preset from the record's metadata (``rig_configuration``)."""
     names = list(CONFIGS)
-    preset = str(rig.meta.get("metadata", {}).get("rig_configuration", "full"))
-    return where.selectbox(label, names,
-                           index=names.index(preset) if preset in CONFIGS else names.index("full"),
+    preset, _ = config_from_metadata(rig)
+    return where.selectbox(label, names, index=names.index(preset),
                            format_func=lambda n: f"{n}: {CONFIGS[n].description}")

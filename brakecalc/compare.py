@@ -51,7 +51,8 @@ from brakecalc.static import BAR, G, StaticModel, piston_area
 
 __all__ = [
     "MODELS", "ALIGN_ON", "STATIC_MODE_OF_CONFIG", "FEATURES", "SAMPLE_RIG_DATA",
-    "ComparisonResult", "compare", "split_branches", "input_noise", "classify_regions", "predict_static",
+    "ComparisonResult", "compare", "record_conditions", "split_branches", "input_noise",
+    "classify_regions", "predict_static",
     "predict_dynamic", "dynamic_available", "simulate_drive", "align", "error_metrics", "extract_features",
     "write_report", "report_workbook", "report_bytes", "sample_rig_frame",
     "write_sample_rig_data",
@@ -83,6 +84,8 @@ STATIC_MODE_OF_CONFIG: dict[str, str | None] = {
 HOLD_WINDOW = 11
 HOLD_BAND = 4.0
 MOTION_SIGMAS = 5.0
+#: A record's vacuum_bar (metadata) that differs from booster.vacuum by more is noted [bar]
+VACUUM_TOLERANCE_BAR = 0.02
 #: Pressure at which the brake counts as applied (threshold force) [bar]
 APPLIED_PRESSURE_BAR = 1.0
 #: Force window after the threshold in which the jump-in pressure is taken [N]
@@ -747,6 +750,60 @@ def extract_features(frame: pd.DataFrame, input_channel: str | None = None,
 # ----------------------------------------------------------------------------- the job
 
 
+def record_conditions(rig, params: BrakeSystem, config: str | None = None
+                      ) -> tuple[str, list[str]]:
+    """The configuration to model a record in, and notes on its metadata against the model.
+
+    The configuration is :func:`~brakecalc.fileio.rigdata.config_from_metadata`'s: the one
+    asked for, else the record's ``rig_configuration``, else ``full``. The record's
+    ``vacuum_bar`` is compared with the parameter set's ``booster.vacuum`` where the model has
+    a booster; a difference is **noted, not applied**: the parameter set is the one model
+    under test, and the report's parameters are what was simulated (set ``booster.vacuum`` in
+    the parameter file to model the test's depression).
+
+    Parameters
+    ----------
+    rig : RigData
+        The record, with its metadata sheet in ``rig.meta["metadata"]``
+    params : BrakeSystem
+        The parameter set of the model
+    config : str, optional
+        The configuration asked for (``--config``), None for the record's
+
+    Returns
+    -------
+    config : str
+    notes : list of str
+        Where the configuration came from or how it contradicts the metadata; the vacuum.
+    """
+    from brakecalc.dynamic.configs import get_config
+    from brakecalc.fileio.rigdata import config_from_metadata
+
+    config, note = config_from_metadata(rig, config)
+    notes = [note] if note else []
+    value = (getattr(rig, "meta", None) or {}).get("metadata", {}).get("vacuum_bar")
+    if value is None or (isinstance(value, str) and not value.strip()):
+        return config, notes
+    try:
+        vacuum = float(value)
+    except (TypeError, ValueError):
+        return config, notes + [f"the record's vacuum_bar {value!r} is not a number; not used"]
+    booster = get_config(config).booster
+    model = params.booster.vacuum
+    said = f"the record's metadata says vacuum_bar {vacuum:g} bar"
+    if booster == "failed" and vacuum > VACUUM_TOLERANCE_BAR:
+        notes.append(f"{said}, but configuration {config!r} models the booster without depression")
+    elif booster == "assisting" and vacuum <= VACUUM_TOLERANCE_BAR:
+        notes.append(f"{said}: a booster without depression gives no assist, but configuration "
+                     f"{config!r} models it with booster.vacuum = {model:g} bar; use "
+                     "'booster_failed' if the booster had no vacuum")
+    elif booster == "assisting" and abs(vacuum - model) > VACUUM_TOLERANCE_BAR:
+        notes.append(f"{said}, the parameter set's booster.vacuum is {model:g} bar; the model "
+                     f"uses {model:g} bar (set booster.vacuum to model the test's depression)")
+    return config, notes
+
+
+
 @dataclass
 class ComparisonResult:
     """Measured and predicted, aligned, with errors by region and features of each source."""
@@ -830,7 +887,7 @@ def _jsonable_meta(meta: Any) -> Any:
     return str(meta)
 
 
-def compare(rig, params: BrakeSystem, config: str = "full", model: str = "both",
+def compare(rig, params: BrakeSystem, config: str | None = None, model: str = "both",
             align_on: str = "time") -> ComparisonResult:
     """Compare a rig record with the static and/or dynamic model.
 
@@ -840,8 +897,11 @@ def compare(rig, params: BrakeSystem, config: str = "full", model: str = "both",
         Measured record (``rig.data`` canonical channels, ``rig.meta`` provenance)
     params : BrakeSystem
         Parameter set of the models
-    config : str
-        Configuration of the rig or car (:data:`brakecalc.dynamic.configs.CONFIGS`)
+    config : str, optional
+        Configuration of the rig or car (:data:`brakecalc.dynamic.configs.CONFIGS`); by
+        default the record's ``rig_configuration`` (metadata), else ``full``. The notes say
+        where it came from, when it contradicts the metadata, and a metadata ``vacuum_bar``
+        other than the parameters' (:func:`record_conditions`)
     model : str
         ``both``, ``static`` or ``dynamic``. With ``both``, a model that cannot run (the
         dynamic model not yet available, a configuration the static model cannot represent) is
@@ -865,6 +925,8 @@ def compare(rig, params: BrakeSystem, config: str = "full", model: str = "both",
     predictions: dict[str, pd.DataFrame] = {}
     driven_by: dict[str, str] = {}
     notes: list[str] = [f"import: {note}" for note in rig.meta.get("notes", [])]
+    config, conditions = record_conditions(rig, params, config)
+    notes += conditions
     if "static" in wanted:
         mode = _static_mode(config)
         if mode is None:

@@ -227,6 +227,50 @@ def test_cli_compare_reports_an_ignored_column(tmp_path, capsys):
     assert set(doc["metrics"]["static"]) == {"pressure_secondary_bar"}
 
 
+def _record_with_metadata(tmp_path, name, **changes):
+    rig = read_rig_data(SAMPLE_RIG_DATA)
+    return write_rig_data(rig.data, tmp_path / name, meta={**rig.meta["metadata"], **changes})
+
+
+def test_cli_compare_takes_the_configuration_from_the_metadata(tmp_path, capsys):
+    record = _record_with_metadata(tmp_path, "rig.xlsx", rig_configuration="no_booster",
+                                   vacuum_bar=0)
+    assert main(["compare", "--data", str(record), "--model", "static", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["config"] == "no_booster"
+    assert "configuration 'no_booster' from the record's metadata (rig_configuration)" in doc["notes"]
+    assert not any("vacuum" in note for note in doc["notes"])  # no booster: the vacuum is moot
+    assert main(["compare", "--data", str(record), "--model", "static"]) == 0
+    text = capsys.readouterr().out
+    assert "configuration 'no_booster', aligned on time" in text
+    assert "note: configuration 'no_booster' from the record's metadata" in text
+    # asked for another: it is run, with notes on the metadata it contradicts
+    assert main(["compare", "--data", str(record), "--model", "static", "--config", "full",
+                 "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["config"] == "full"
+    assert ("configuration 'full' as asked, but the record's metadata says rig_configuration "
+            "'no_booster'") in doc["notes"]
+    assert any(note.startswith("the record's metadata says vacuum_bar 0 bar: a booster without "
+                               "depression gives no assist") for note in doc["notes"])
+
+
+def test_a_metadata_vacuum_other_than_the_parameters_is_noted_not_applied(tmp_path):
+    record = _record_with_metadata(tmp_path, "rig.csv", rig_configuration="full", vacuum_bar=0.5)
+    result = compare(read_rig_data(record), default(), model="static")
+    assert result.config == "full"
+    assert ("the record's metadata says vacuum_bar 0.5 bar, the parameter set's booster.vacuum is "
+            "0.7 bar; the model uses 0.7 bar (set booster.vacuum to model the test's depression)"
+            ) in result.notes
+    assert result.params.booster.vacuum == 0.7
+    same = compare(read_rig_data(_record_with_metadata(tmp_path, "same.csv", vacuum_bar=0.7)),
+                   default(), model="static")
+    assert not any("vacuum" in note for note in same.notes)
+    failed = compare(read_rig_data(record), default(), config="booster_failed", model="static")
+    assert ("the record's metadata says vacuum_bar 0.5 bar, but configuration 'booster_failed' "
+            "models the booster without depression") in failed.notes
+
+
 def test_sample_data_round_trips_through_the_template_writer(tmp_path):
     rig = read_rig_data(SAMPLE_RIG_DATA)
     copy = write_rig_data(rig.data, tmp_path / "copy.csv", meta=rig.meta["metadata"])

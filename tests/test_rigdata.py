@@ -14,7 +14,7 @@ import pytest
 from numpy.testing import assert_allclose
 
 from brakecalc.errors import InputFileError, ParameterError
-from brakecalc.fileio.rigdata import RigData, read_rig_data
+from brakecalc.fileio.rigdata import RigData, config_from_metadata, read_rig_data
 from brakecalc.fileio.rigtemplate import (
     main,
     template_sheets,
@@ -649,3 +649,31 @@ def test_column_override_with_an_unknown_channel_is_refused(tmp_path):
     path = _odd_headers_csv(tmp_path)
     with pytest.raises(InputFileError, match="unknown channels"):
         read_rig_data(path, columns={"Kanal 3 [psi]": "pressure_middle_bar"})
+
+
+def _with_metadata(**metadata):
+    return RigData(data=pd.DataFrame(), meta={"metadata": metadata})
+
+
+def test_configuration_from_the_metadata():
+    assert config_from_metadata(_with_metadata(rig_configuration="no_booster")) == (
+        "no_booster", "configuration 'no_booster' from the record's metadata (rig_configuration)")
+    assert config_from_metadata(_with_metadata(rig_configuration=" No booster "))[0] == "no_booster"
+    assert config_from_metadata(_with_metadata(rig_configuration="mc-front"))[0] == "mc_front"
+    assert config_from_metadata(_with_metadata()) == ("full", None)
+    assert config_from_metadata(_with_metadata(rig_configuration=None)) == ("full", None)
+    assert config_from_metadata(RigData(data=pd.DataFrame(), meta={})) == ("full", None)
+    config, note = config_from_metadata(_with_metadata(rig_configuration="pedal + booster"))
+    assert config == "full"
+    assert note.startswith("the record's rig_configuration 'pedal + booster' is not a "
+                           "configuration name (mc_only, ")
+
+
+def test_an_explicit_configuration_wins_with_a_note_when_the_metadata_says_another():
+    rig = _with_metadata(rig_configuration="no_booster")
+    assert config_from_metadata(rig, "full") == (
+        "full", "configuration 'full' as asked, but the record's metadata says "
+                "rig_configuration 'no_booster'")
+    assert config_from_metadata(rig, "no_booster") == ("no_booster", None)
+    assert config_from_metadata(_with_metadata(rig_configuration="full rig"), "mc_only") == (
+        "mc_only", None)

@@ -61,9 +61,10 @@ def comparison_text(result) -> str:
 @click.option("--sheet", default=None, help="Sheet of the workbook to read (default: the first "
                                             "that holds rig data).")
 @params_option
-@click.option("--config", "config", default="full", show_default=True,
+@click.option("--config", "config", default=None,
               help="Rig or car configuration the record was measured in (see the dynamic model's "
-                   "configurations, e.g. full, no_booster, booster_failed).")
+                   "configurations, e.g. full, no_booster, booster_failed). Default: the "
+                   "record's rig_configuration (metadata sheet), else full.")
 @without_option
 @click.option("--model", "model", type=click.Choice(["both", "static", "dynamic"]), default="both",
               show_default=True, help="Which model to compare.")

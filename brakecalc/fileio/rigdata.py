@@ -37,7 +37,8 @@ from brakecalc.fileio.excel import (
 )
 from brakecalc.units import convert, parse_unit
 
-__all__ = ["RigData", "read_rig_data", "ACCEPTED_SUFFIXES", "HEADER_SEARCH_ROWS"]
+__all__ = ["RigData", "read_rig_data", "config_from_metadata", "ACCEPTED_SUFFIXES",
+           "HEADER_SEARCH_ROWS"]
 
 ACCEPTED_SUFFIXES = (".xlsx", ".csv", ".txt")
 """File types read_rig_data accepts."""
@@ -185,6 +186,59 @@ def read_rig_data(path, sheet=None, max_file_bytes=50 * MB, max_rows=EXCEL_MAX_R
     if overrides:
         meta["mapping_overrides"] = dict(overrides)
     return RigData(data=data, meta=meta)
+
+
+def config_from_metadata(rig, explicit=None):
+    """The configuration to model a record in, and a note saying where it came from.
+
+    The record's metadata key ``rig_configuration`` names the configuration it was measured
+    in (``no_booster``; case, spaces and hyphens do not matter: "No booster"). It is the
+    default; a configuration asked for explicitly wins, with a note when the metadata says
+    another.
+
+    Parameters
+    ----------
+    rig : RigData
+        The record (``rig.meta["metadata"]`` holds its metadata sheet)
+    explicit : str, optional
+        The configuration the user asked for (``--config``); None: the record's, else ``full``
+
+    Returns
+    -------
+    config : str
+        Configuration name (an explicit one as given, checked by whoever runs it)
+    note : str or None
+        In words: the configuration taken from the metadata, a metadata value that is no
+        configuration name, or an explicit configuration that contradicts the metadata.
+
+    Examples
+    --------
+    >>> rig = RigData(pd.DataFrame(), {"metadata": {"rig_configuration": "no_booster"}})
+    >>> config_from_metadata(rig)
+    ('no_booster', "configuration 'no_booster' from the record's metadata (rig_configuration)")
+    >>> config_from_metadata(rig, "full")[1]
+    "configuration 'full' as asked, but the record's metadata says rig_configuration 'no_booster'"
+    >>> config_from_metadata(RigData(pd.DataFrame(), {}))
+    ('full', None)
+    """
+    from brakecalc.dynamic.configs import CONFIGS
+
+    value = (getattr(rig, "meta", None) or {}).get("metadata", {}).get("rig_configuration")
+    text = "" if value is None else str(value).strip()
+    recorded = re.sub(r"[\s\-]+", "_", text.lower()) if text else None
+    if recorded is not None and recorded not in CONFIGS:
+        if explicit is not None:
+            return explicit, None
+        return "full", (f"the record's rig_configuration {text!r} is not a configuration name "
+                        f"({', '.join(CONFIGS)}); modelled as 'full'")
+    if explicit is None:
+        if recorded is None:
+            return "full", None
+        return recorded, f"configuration {recorded!r} from the record's metadata (rig_configuration)"
+    if recorded is not None and recorded != explicit:
+        return explicit, (f"configuration {explicit!r} as asked, but the record's metadata says "
+                          f"rig_configuration {recorded!r}")
+    return explicit, None
 
 
 def _sha256(path):

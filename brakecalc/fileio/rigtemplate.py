@@ -39,9 +39,13 @@ __all__ = [
 DEFAULT_TEMPLATE_PATH = Path("templates") / "rig_data_template.xlsx"
 
 METADATA_KEYS: tuple[tuple[str, str], ...] = (
-    ("rig_configuration", "Which rig set-up was measured, e.g. 'pedal + booster + master cylinder, "
-                          "calipers fitted' (name it as in the parameter workbook's rig presets)"),
-    ("vacuum_bar", "Booster vacuum, as depression below atmospheric pressure [bar]; 0 for no vacuum"),
+    ("rig_configuration", "Which set-up was measured, by its configuration name: mc_only, mc_front, "
+                          "mc_rear, mc_front_rear, no_booster, full, booster_failed or "
+                          "circuit_failed; brakecalc compare (and the app's configuration "
+                          "choice) takes it as the default, --config overrides it"),
+    ("vacuum_bar", "Booster vacuum, as depression below atmospheric pressure [bar]; 0 for no "
+                   "vacuum. A value other than the parameter set's booster.vacuum is noted in "
+                   "the comparison (the parameter set is not changed)"),
     ("fluid_temperature_C", "Brake fluid temperature during the test [°C]"),
     ("date", "Date of the test, e.g. 2026-03-14"),
     ("operator", "Who ran the test"),
