@@ -47,6 +47,18 @@ def _fmt(value, unit="", digits=1):
     return "not reached" if value is None else f"{value:.{digits}f} {unit}".rstrip()
 
 
+def _not_applicable_lines(result) -> list[str]:
+    """'not applicable here' with the effects of the set that the configuration lacks a part
+    for, grouped by that part."""
+    by_part: dict[str, list[str]] = {}
+    for effect, part in result.effects_not_applicable.items():
+        by_part.setdefault(part, []).append(effect)
+    text = "; ".join(f"{', '.join(ids)} (no {part} in {result.config})"
+                     for part, ids in by_part.items())
+    return textwrap.wrap(text, 100, initial_indent="  not applicable here        ",
+                         subsequent_indent=" " * 29) if text else []
+
+
 def simulate_text(result) -> str:
     """The readable summary ``brakecalc simulate`` prints."""
     s, solver = result.summary(), result.solver
@@ -57,6 +69,7 @@ def simulate_text(result) -> str:
         f"brakecalc dynamic simulation: configuration {result.config}",
         f"  drive                      {result.drive.description}",
         f"  effects in the model       {', '.join(result.effects) or 'none'}",
+        *_not_applicable_lines(result),
         "",
         f"  peak pressure              {_fmt(s['peak_pressure_bar'], 'bar')} (secondary "
         f"{_fmt(s['peak_pressure_secondary_bar'], 'bar')})",

@@ -41,6 +41,16 @@ class Config:
     #: 1 rear"): the front goes on the primary circuit, the rear on the secondary
     one_per_circuit: bool = False
 
+    @property
+    def parts(self) -> frozenset[str]:
+        """The parts an effect may need (:data:`EFFECT_PARTS`) that this configuration has."""
+        parts = {"master cylinder"}
+        if self.front_wheels + self.rear_wheels > 0:
+            parts.add("calipers")
+        if self.booster == "assisting":
+            parts.add("booster assist")
+        return frozenset(parts)
+
     def wheel_counts(self, split: str) -> tuple[tuple[int, int], tuple[int, int]]:
         """Calipers ``((primary_front, primary_rear), (secondary_front, secondary_rear))``."""
         if self.one_per_circuit:
@@ -51,6 +61,20 @@ class Config:
         prim = (min(self.front_wheels, 1), min(self.rear_wheels, 1))
         sec = (self.front_wheels - prim[0], self.rear_wheels - prim[1])
         return prim, sec
+
+
+#: The part of the system each catalogue effect acts through, where not every configuration
+#: has it (the rest act in the master cylinder, which all have). The lines' compliance is that
+#: of the hoses, pipes, calipers and pads: with the outlets closed at the master cylinder
+#: (``mc_only``) none of it is connected. A failed booster has no depression, so nothing
+#: assists, jumps in, saturates or re-opens.
+EFFECT_PARTS: dict[str, str] = {
+    "pad_clearance": "calipers",
+    "line_compliance": "calipers",
+    "booster_jump_in": "booster assist",
+    "booster_knee": "booster assist",
+    "booster_hysteresis": "booster assist",
+}
 
 
 CONFIGS: dict[str, Config] = {c.name: c for c in (
@@ -71,6 +95,21 @@ CONFIGS: dict[str, Config] = {c.name: c for c in (
     Config("circuit_failed", "Full system with booster, secondary circuit leaking",
            2, 2, "assisting", "secondary", "UN R13-H failure of one circuit"),
 )}
+
+
+def not_applicable(config: str | Config, effects) -> dict[str, str]:
+    """Effects among ``effects`` that ``config`` has no part for: id → the missing part.
+
+    Such an effect is in the parameter set but changes nothing in that configuration.
+
+    Examples
+    --------
+    >>> not_applicable("no_booster", ["dead_travel", "booster_knee"])
+    {'booster_knee': 'booster assist'}
+    """
+    parts = get_config(config).parts
+    return {e: EFFECT_PARTS[e] for e in effects
+            if e in EFFECT_PARTS and EFFECT_PARTS[e] not in parts}
 
 
 def get_config(name: str | Config) -> Config:

@@ -22,7 +22,7 @@ from scipy.integrate import solve_ivp
 from brakecalc.dynamic import _kernels as K
 from brakecalc.dynamic.inputs import Drive
 from brakecalc.dynamic.model import Model, build_model
-from brakecalc.dynamic.solver import DynamicResult, SolverInfo, _frame, _rest_state
+from brakecalc.dynamic.solver import DynamicResult, SolverInfo, _frame, _rest_state, _result
 from brakecalc.errors import ParameterError, SolverError
 
 
@@ -203,5 +203,4 @@ def simulate_reference(params, config="no_booster", drive: Drive | None = None,
     frame = _frame(model, states, T, drive.at(T), drive.kind)
     info = SolverInfo(f"solve_ivp_{method}_friction_events", wall, n_events, system.n_rhs,
                       0.0, K.HAVE_NUMBA)
-    return DynamicResult(frame, info, model.config.name, model.effects, drive,
-                         list(model.notes))
+    return _result(frame, info, model, drive, list(model.notes))

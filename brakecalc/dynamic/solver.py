@@ -64,7 +64,7 @@ import pandas as pd
 
 from brakecalc import static
 from brakecalc.dynamic import _kernels as K
-from brakecalc.dynamic.configs import Config, get_config
+from brakecalc.dynamic.configs import Config, get_config, not_applicable
 from brakecalc.dynamic.inputs import MAX_PEDAL_FORCE_N, MAX_STEPS, Drive
 from brakecalc.dynamic.model import Model, build_model
 from brakecalc.errors import ParameterError, SolverError
@@ -129,7 +129,13 @@ class SolverInfo:
 
 @dataclass
 class DynamicResult:
-    """A simulated pedal apply: channels against time, key figures, solver information."""
+    """A simulated pedal apply: channels against time, key figures, solver information.
+
+    ``effects`` are the effects in the model that act in this configuration; those in the
+    parameter set that the configuration has no part for (the booster's without a booster,
+    the lines' and pads' with the outlets closed) are in ``effects_not_applicable`` instead,
+    with the missing part.
+    """
 
     frame: pd.DataFrame
     solver: SolverInfo
@@ -139,6 +145,8 @@ class DynamicResult:
     notes: list[str] = field(default_factory=list)
     #: the channels at the integration's own resolution, for the key figures (None: the frame)
     summary_frame: pd.DataFrame | None = field(default=None, repr=False)
+    #: effect id → the part the configuration lacks for it
+    effects_not_applicable: dict[str, str] = field(default_factory=dict)
 
     def to_frame(self) -> pd.DataFrame:
         """The channels (canonical names first), one row per output sample."""
@@ -153,11 +161,21 @@ class DynamicResult:
     def to_dict(self) -> dict:
         """JSON-ready: configuration, effects, summary, solver block."""
         return {"config": self.config, "effects": list(self.effects),
+                "effects_not_applicable": list(self.effects_not_applicable),
                 "drive": self.drive.description, "summary": self.summary(),
                 "solver": self.solver.to_dict(), "notes": self.notes}
 
 
 # ---- running ------------------------------------------------------------------------------
+
+def _result(frame: pd.DataFrame, info: SolverInfo, model: Model, drive: Drive,
+            notes: list[str], summary_frame: pd.DataFrame | None = None) -> DynamicResult:
+    """The result object, with the model's effects split into acting and not applicable."""
+    missing = not_applicable(model.config, model.effects)
+    return DynamicResult(frame, info, model.config.name,
+                         tuple(e for e in model.effects if e not in missing), drive, notes,
+                         summary_frame=summary_frame, effects_not_applicable=missing)
+
 
 def _targets(drive: Drive, times: np.ndarray) -> tuple[int, np.ndarray]:
     mode = 0 if drive.kind == "force" else 1
@@ -429,8 +447,7 @@ def simulate(params: BrakeSystem | Model, config: str | Config | None = "full",
                       int(states[:, K.S_NIT].sum()), h, K.HAVE_NUMBA)
     del states
     frame = _sample(full, np.arange(n_out) / rate_hz)
-    return DynamicResult(frame, info, model.config.name, model.effects, drive, notes,
-                         summary_frame=_summary_columns(full, frame))
+    return _result(frame, info, model, drive, notes, _summary_columns(full, frame))
 
 
 def _time_grid(duration: float, h: float) -> np.ndarray:
@@ -516,8 +533,7 @@ def quasi_static(params: BrakeSystem | Model, config: str | Config | None = "ful
             frame[c] = np.rint(frame[c]).astype(int)
     info = SolverInfo("quasi_static_return_mapping", wall, len(times) - 1,
                       int(states[:, K.S_NIT].sum()), 0.0, K.HAVE_NUMBA)
-    return DynamicResult(frame, info, model.config.name, model.effects, drive, notes,
-                         summary_frame=_summary_columns(points, frame))
+    return _result(frame, info, model, drive, notes, _summary_columns(points, frame))
 
 
 # ---- key figures --------------------------------------------------------------------------

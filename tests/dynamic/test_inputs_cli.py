@@ -127,3 +127,20 @@ def test_cli_effects_lists_the_catalogue(capsys):
     assert main(["effects"]) == 0
     text = capsys.readouterr().out
     assert "booster_hysteresis" in text and "acts on" in text
+
+
+def test_readme_simulate_json_table_matches_the_output(params):
+    from pathlib import Path
+
+    from brakecalc.dynamic import quasi_static
+
+    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
+    table = readme.split("### `brakecalc simulate --json`")[1].split("\n\n`--out")[0]
+    keys = {row.split("|")[1].strip() for row in table.splitlines() if row.startswith("| `")}
+    drive = force_ramp(100.0, 400.0, 0.1)
+    doc = simulate(params, "no_booster", drive, rate_hz=100.0).to_dict()
+    for key in doc:
+        assert any(f"`{key}" in k for k in keys), key
+    method_row = next(row for row in table.splitlines() if row.startswith("| `solver.method`"))
+    assert f"`{doc['solver']['method']}`" in method_row
+    assert f"`{quasi_static(params, 'full', drive).solver.method}`" in method_row
