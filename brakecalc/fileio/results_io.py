@@ -36,23 +36,62 @@ def flatten(summary: dict, prefix: str = "") -> list[tuple[str, Any]]:
     return items
 
 
-# Longest first: "_N_per_bar" must win over "_bar".
-SUFFIX_UNITS: tuple[tuple[str, str], ...] = (
-    ("_N_per_bar", "N/bar"), ("_mm3_per_bar", "mm³/bar"), ("_mps2", "m/s²"), ("_bar", "bar"),
-    ("_mm2", "mm²"), ("_mm", "mm"), ("_cm3", "cm³"), ("_N", "N"), ("_s", "s"),
-    ("_percent", "%"), ("_J", "J"), ("_Hz", "Hz"),
-)
+#: Unit tokens of the canonical key names, and how the summary sheet writes them.
+UNIT_TOKENS: dict[str, str] = {
+    "N": "N", "bar": "bar", "mm": "mm", "mm2": "mm²", "mm3": "mm³", "cm3": "cm³", "m": "m",
+    "mps2": "m/s²", "s": "s", "J": "J", "Hz": "Hz", "percent": "%", "kg": "kg", "Pa": "Pa",
+}
+
+
+def _skip_condition(tokens: list[str], i: int) -> int:
+    """Index after an ``at_<value>[_<unit>]`` condition starting at ``tokens[i] == "at"``."""
+    i += 1
+    while i < len(tokens) and tokens[i].isdigit():
+        i += 1
+    # the condition's unit: a unit token (at_10_bar) or one glued to the number (at_500N, 0_9g)
+    if i < len(tokens) and (tokens[i] in UNIT_TOKENS or tokens[i][:1].isdigit()):
+        i += 1
+    return i
 
 
 def unit_of(key: str) -> str:
-    """The unit a canonical key carries in its suffix.
+    """The unit of the quantity a canonical key names: the unit tokens right after its name.
+
+    Keys are ``<quantity>_<unit>[_at_<value>_<unit>]`` (``pedal_force_N_at_0_9g``,
+    ``travel_mm_at_10_bar``) or ``<quantity>_at_<value>_<unit>_<unit>``
+    (``travel_at_10_bar_mm``); a unit may be a quotient (``N_per_bar`` → N/bar) or a product
+    (``bar_N`` → bar·N). A condition ``at_...`` names where the quantity is taken, never its
+    unit. Only the last dotted part of a nested key counts.
 
     Examples
     --------
-    >>> unit_of("knee_point.pressure_bar"), unit_of("brake_gain_front_N_per_bar"), unit_of("mode")
-    ('bar', 'N/bar', '-')
+    >>> [unit_of(k) for k in ("knee_point.pressure_bar", "brake_gain_front_N_per_bar", "mode")]
+    ['bar', 'N/bar', '-']
+    >>> [unit_of(k) for k in ("travel_mm_at_10_bar", "hysteresis_area_bar_N",
+    ...                       "pedal_force_N_at_0_9g", "deceleration_mps2_at_500N")]
+    ['mm', 'bar·N', 'N', 'm/s²']
     """
-    return next((unit for suffix, unit in SUFFIX_UNITS if key.endswith(suffix)), "-")
+    tokens = key.rsplit(".", 1)[-1].split("_")
+    i = 0
+    while i < len(tokens):
+        if tokens[i] == "at":
+            i = _skip_condition(tokens, i)
+            continue
+        if tokens[i] in UNIT_TOKENS:
+            unit = UNIT_TOKENS[tokens[i]]
+            i += 1
+            while i < len(tokens):
+                if tokens[i] == "per" and i + 1 < len(tokens) and tokens[i + 1] in UNIT_TOKENS:
+                    unit += "/" + UNIT_TOKENS[tokens[i + 1]]
+                    i += 2
+                elif tokens[i] in UNIT_TOKENS:
+                    unit += "·" + UNIT_TOKENS[tokens[i]]
+                    i += 1
+                else:
+                    break
+            return unit
+        i += 1
+    return "-"
 
 
 def _write_frame(ws, frame: pd.DataFrame) -> None:
