@@ -271,6 +271,31 @@ def test_a_metadata_vacuum_other_than_the_parameters_is_noted_not_applied(tmp_pa
             "models the booster without depression") in failed.notes
 
 
+def _column_ends(line):
+    """Indices just past each run of non-blank text, allowing single spaces inside a cell."""
+    import re
+
+    return [m.end() for m in re.finditer(r"\S+(?: \S+)*", line)]
+
+
+def test_cli_compare_text_tables_are_aligned_and_a_csv_has_no_sheet(tmp_path, capsys):
+    record = _record_with_metadata(tmp_path, "rig.csv")
+    assert main(["compare", "--data", str(record), "--model", "static"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0] == "brakecalc comparison: rig.csv (CSV, 1100 rows)"
+    header = next(i for i, line in enumerate(lines) if line.lstrip().startswith("channel"))
+    table = lines[header:lines.index("", header)]
+    ends = _column_ends(table[0])
+    assert len(ends) == 8  # channel and the seven regions
+    for row in table[1:]:
+        assert _column_ends(row)[1:] == ends[1:], row  # numbers end under their header
+    features = lines[lines.index("Features") + 1:]
+    ends = _column_ends(features[0])
+    assert len(ends) == 3
+    for row in features[1:]:
+        assert _column_ends(row)[1:] == ends[1:], row
+
+
 def test_sample_data_round_trips_through_the_template_writer(tmp_path):
     rig = read_rig_data(SAMPLE_RIG_DATA)
     copy = write_rig_data(rig.data, tmp_path / "copy.csv", meta=rig.meta["metadata"])

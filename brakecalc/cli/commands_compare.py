@@ -23,11 +23,33 @@ def _num(value, digits=2):
     return f"{value:.{digits}f}"
 
 
+def _table(header, rows) -> list[str]:
+    """Lines of a text table: the first column left-aligned, the others right-aligned, each as
+    wide as its widest cell."""
+    widths = [max(len(str(row[i])) for row in [header, *rows]) for i in range(len(header))]
+
+    def line(cells):
+        first, *rest = (str(c) for c in cells)
+        return "  " + first.ljust(widths[0]) + "".join(
+            "   " + cell.rjust(width) for cell, width in zip(rest, widths[1:]))
+
+    return [line(header), *(line(row) for row in rows)]
+
+
+def _source_text(meta, n_rows) -> str:
+    """'sheet 'data', 1100 rows' for a workbook, 'CSV, 1100 rows' for a text file."""
+    if meta.get("sheet") is not None:
+        return f"sheet {meta['sheet']!r}, {n_rows} rows"
+    if meta.get("file_type") == "csv":
+        return f"CSV, {n_rows} rows"
+    return f"{n_rows} rows"
+
+
 def comparison_text(result) -> str:
     """The readable report ``brakecalc compare`` prints."""
     meta = result.provenance
     lines = [f"brakecalc comparison: {Path(str(meta.get('file', 'record'))).name}"
-             f" (sheet {meta.get('sheet')!r}, {len(result.measured)} rows)",
+             f" ({_source_text(meta, len(result.measured))})",
              f"configuration {result.config!r}, aligned on {result.align_on}"]
     for model, channel in result.driven_by.items():
         lines.append(f"  {model} model driven by the measured {channel}")
@@ -37,21 +59,20 @@ def comparison_text(result) -> str:
     for model in result.models:
         lines += ["", f"{model} model: RMS error / largest error by region"]
         part = frame[frame["model"] == model]
-        header = f"  {'channel':<24}" + "".join(f"{r:>19}" for r in REGION_ORDER)
-        lines.append(header)
-        for channel, rows in part.groupby("channel", sort=False):
-            by_region = {r.region: r for r in rows.itertuples()}
-            cells = []
+        rows = []
+        for channel, group in part.groupby("channel", sort=False):
+            by_region = {r.region: r for r in group.itertuples()}
+            cells = [f"{channel} [{group['unit'].iloc[0]}]"]
             for region in REGION_ORDER:
                 r = by_region.get(region)
-                cells.append(f"{_num(r.rmse) + ' / ' + _num(r.max_error):>19}" if r is not None
-                             and r.n else f"{'—':>19}")
-            lines.append(f"  {channel + ' [' + rows['unit'].iloc[0] + ']':<24}" + "".join(cells))
-    lines += ["", "Features" + "".join(f"{s:>12}" for s in result.features)]
-    for row in result.features_frame().itertuples():
-        values = [getattr(row, s) for s in result.features]
-        lines.append(f"  {row.feature + ' [' + row.unit + ']':<40}"
-                     + "".join(f"{_num(v):>12}" for v in values))
+                cells.append(f"{_num(r.rmse)} / {_num(r.max_error)}" if r is not None and r.n
+                             else "—")
+            rows.append(cells)
+        lines += _table(["channel", *REGION_ORDER], rows)
+    features = result.features_frame()
+    rows = [[f"{row.feature} [{row.unit}]", *(_num(getattr(row, s)) for s in result.features)]
+            for row in features.itertuples()]
+    lines += ["", "Features"] + _table(["feature", *result.features], rows)
     return "\n".join(lines)
 
 
