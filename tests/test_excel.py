@@ -250,6 +250,31 @@ def test_atomic_write_failure_keeps_old_file(tmp_path):
     assert [p.name for p in tmp_path.iterdir()] == ["out.xlsx"]
 
 
+def test_atomic_write_error_names_the_target_not_the_temporary_file(tmp_path):
+    path = tmp_path / "out.xlsx"
+    path.write_bytes(b"old")
+
+    class DiskFull:
+        def save(self, filename):
+            with open(filename, "wb") as fh:
+                fh.write(b"partial")
+            raise OSError(28, "No space left on device", filename)
+
+    with pytest.raises(InputFileError) as info:
+        atomic_save_workbook(DiskFull(), path)
+    assert str(info.value) == f"cannot write {str(path)!r}: No space left on device"
+    assert path.read_bytes() == b"old"
+    assert [p.name for p in tmp_path.iterdir()] == ["out.xlsx"]
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc/self"), reason="needs Linux /proc")
+def test_atomic_write_into_a_folder_that_takes_no_files():
+    # /proc exists but no file can be made in it: the temporary file fails first
+    with pytest.raises(InputFileError) as info:
+        atomic_save_workbook(openpyxl.Workbook(), "/proc/x.xlsx")
+    assert str(info.value) == "cannot write '/proc/x.xlsx': No such file or directory"
+
+
 def test_atomic_write_missing_folder(tmp_path):
     with pytest.raises(InputFileError, match="does not exist"):
         atomic_write_text(tmp_path / "no" / "out.csv", "x")

@@ -423,7 +423,10 @@ def _atomic_target(path, refuse_overwrite_of):
     directory = path.parent if str(path.parent) else Path(".")
     if not directory.is_dir():
         raise InputFileError(f"cannot write {str(path)!r}: the folder {str(directory)!r} does not exist")
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=directory)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=directory)
+    except OSError as exc:
+        raise _cannot_write(path, exc) from None
     os.close(fd)
     try:
         yield tmp
@@ -431,10 +434,18 @@ def _atomic_target(path, refuse_overwrite_of):
         os.umask(umask)
         os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; give the usual permissions
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as exc:
         with contextlib.suppress(OSError):
             os.unlink(tmp)
+        if isinstance(exc, OSError):
+            # the temporary file is ours, not the user's: name the file they asked for
+            raise _cannot_write(path, exc) from None
         raise
+
+
+def _cannot_write(path, exc):
+    """'cannot write /proc/x.xlsx: No such file or directory' for an OSError while writing."""
+    return InputFileError(f"cannot write {str(path)!r}: {exc.strerror or exc}")
 
 
 def atomic_save_workbook(wb, path, refuse_overwrite_of=None):
@@ -457,7 +468,9 @@ def atomic_save_workbook(wb, path, refuse_overwrite_of=None):
     Raises
     ------
     InputFileError
-        `path` is one of `refuse_overwrite_of`, or its folder does not exist.
+        `path` is one of `refuse_overwrite_of`, its folder does not exist, or it cannot be
+        written ("cannot write '/proc/x.xlsx': No such file or directory": the message names
+        `path`, never the temporary file).
     """
     with _atomic_target(path, refuse_overwrite_of) as tmp:
         wb.save(tmp)
