@@ -157,3 +157,48 @@ def test_parameter_rows_cover_every_field():
     rows = parameter_rows(default())
     paths = {f"{r[0]}.{r[1]}" for r in rows[2:]}
     assert paths == set(field_specs())
+
+
+def test_results_json_is_a_parameter_file(tmp_path, capsys):
+    from brakecalc.cli import main
+
+    params = default().with_values({"master_cylinder.bore": 22.22, "name": "my car"})
+    given = write_params(params, tmp_path / "p.json")
+    assert main(["calc", "--params", str(given), "--out", str(tmp_path / "results.json")]) == 0
+    assert read_params(tmp_path / "results.json") == params
+    # and calc --params results.json reproduces results.json
+    assert main(["calc", "--params", str(tmp_path / "results.json"),
+                 "--out", str(tmp_path / "again.json")]) == 0
+    capsys.readouterr()
+    assert json.loads((tmp_path / "again.json").read_text()) == json.loads(
+        (tmp_path / "results.json").read_text())
+
+
+def test_simulation_json_is_a_parameter_file(tmp_path, capsys):
+    from brakecalc.cli import main
+
+    params = default().with_values({"booster.boost_ratio": 5.0})
+    given = write_params(params, tmp_path / "p.json")
+    assert main(["simulate", "--params", str(given), "--force-ramp", "150", "--rate", "500",
+                 "--hold", "0.1", "--out", str(tmp_path / "run.json")]) == 0
+    capsys.readouterr()
+    assert read_params(tmp_path / "run.json") == params
+
+
+@pytest.mark.parametrize("doc, message", [
+    ({"format": "brakecalc-parameters/9", "parameters": {}},
+     ["format 'brakecalc-parameters/9' is not supported", "'brakecalc-parameters/1'"]),
+    ({"format": "brakecalc-calc/1", "parameters": {"format": "brakecalc-parameters/9",
+                                                   "parameters": {}}},
+     ["parameters.format 'brakecalc-parameters/9' is not supported"]),
+    ({"format": "brakecalc-compare/1", "metrics": {}},
+     ["'brakecalc-compare/1' document", "not a parameter file", "brakecalc-parameters/1"]),
+    ({"format": 9, "parameters": {}}, ["'format' must be a text"]),
+])
+def test_json_format_is_checked(tmp_path, doc, message):
+    path = tmp_path / "p.json"
+    path.write_text(json.dumps(doc))
+    with pytest.raises(InputFileError) as err:
+        read_params(path)
+    for text in message:
+        assert text in str(err.value)

@@ -8,7 +8,10 @@ repeated; an unknown name is refused with the closest known names. The results w
 ``brakecalc calc`` carries the same sheet, so it can be read back as a parameter file.
 
 JSON files hold ``{"format": "brakecalc-parameters/1", "name": ..., "parameters": {group:
-{field: {"value": v, "unit": u}}}}``; a bare number stands for the field's own unit.
+{field: {"value": v, "unit": u}}}}``; a bare number stands for the field's own unit. Another
+``brakecalc-parameters/`` version is refused. A results JSON (``brakecalc calc --out
+results.json``, ``simulate --out run.json``) is read through the parameter document it carries
+as its ``parameters`` member.
 """
 
 from __future__ import annotations
@@ -29,6 +32,7 @@ from brakecalc.params import BrakeSystem, FieldSpec, build, field_specs, unknown
 SHEET = "parameters"
 HEADER = ("group", "name", "value", "unit", "allowed_min", "allowed_max", "description", "source")
 JSON_FORMAT = "brakecalc-parameters/1"
+PARAMETERS_FORMAT_PREFIX = "brakecalc-parameters/"
 SET_NAME = "name"  # the row (group left empty) that holds the parameter set's name
 
 
@@ -224,8 +228,40 @@ def read_params_workbook(path, sheet: str = SHEET) -> BrakeSystem:
     return _collect(entries, str(path))
 
 
+def _is_parameter_document(value: Any) -> bool:
+    """A parameter document carried inside another (results) document."""
+    return isinstance(value, dict) and ("format" in value or "parameters" in value)
+
+
+def _parameter_document(doc: dict, path, prefix: str = "") -> dict:
+    """The parameter document of ``doc``: itself, or the one a results document carries.
+
+    Results documents (``brakecalc calc --out results.json``, ``simulate --out run.json``)
+    carry the parameter document that made them as their ``parameters`` member.
+    """
+    fmt = doc.get("format")
+    if fmt is not None and not isinstance(fmt, str):
+        raise InputFileError(f"{path}: {prefix}'format' must be a text such as "
+                             f"{JSON_FORMAT!r}, not {fmt!r}")
+    if fmt is None or fmt.startswith(PARAMETERS_FORMAT_PREFIX):
+        if fmt is not None and fmt != JSON_FORMAT:
+            raise InputFileError(
+                f"{path}: {prefix}format {fmt!r} is not supported (written by another version "
+                f"of brakecalc?); this version reads parameter files of format {JSON_FORMAT!r}, "
+                "and results documents that carry one (brakecalc calc or simulate --out .json)")
+        if fmt is None and _is_parameter_document(doc.get("parameters")):
+            return _parameter_document(doc["parameters"], path, prefix + "parameters.")
+        return doc
+    if _is_parameter_document(doc.get("parameters")):
+        return _parameter_document(doc["parameters"], path, prefix + "parameters.")
+    raise InputFileError(
+        f"{path}: a {fmt!r} document without a parameter document in 'parameters' is not a "
+        f"parameter file; give a {JSON_FORMAT!r} file (brakecalc params --out params.json) or "
+        "the results of brakecalc calc --out results.json")
+
+
 def read_params_json(path) -> BrakeSystem:
-    """Read a parameter JSON file (see the module docstring for the format)."""
+    """Read a parameter JSON file, or the parameters of a results JSON (see the module doc)."""
     try:
         doc = json.loads(Path(path).read_text(encoding="utf-8"))
     except UnicodeDecodeError:
@@ -235,6 +271,7 @@ def read_params_json(path) -> BrakeSystem:
                              f"{exc.msg})") from None
     if not isinstance(doc, dict):
         raise InputFileError(f"{path}: a parameter file holds a JSON object, not a {type(doc).__name__}")
+    doc = _parameter_document(doc, path)
     groups = doc.get("parameters", {k: v for k, v in doc.items() if k not in ("format", "name")})
     if not isinstance(groups, dict):
         raise InputFileError(f"{path}: 'parameters' must be an object of groups")
