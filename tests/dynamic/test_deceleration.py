@@ -14,10 +14,14 @@ from brakecalc.static import G, StaticModel
 BAR = 1e5
 
 
-@pytest.mark.parametrize("mu", [1.0, 0.4])
+@pytest.mark.parametrize("mu, geometry", [
+    (1.0, {}), (0.4, {}),
+    # the tallest, shortest car the parameters allow: the rear wheels lift off first
+    (1.0, {"vehicle.cg_height": 1500.0, "vehicle.wheelbase": 1500.0}),
+], ids=["mu1", "mu0.4", "tall-short"])
 @pytest.mark.parametrize("config", sorted(CONFIGS))
-def test_deceleration_never_exceeds_road_adhesion(params, config, mu):
-    p = params.with_values({"vehicle.road_adhesion": mu})
+def test_deceleration_never_exceeds_road_adhesion(params, config, mu, geometry):
+    p = params.with_values({"vehicle.road_adhesion": mu, **geometry})
     frame = simulate(p, config, force_ramp(800.0, 800.0, 0.2, rest_s=0.0),
                      rate_hz=200.0).to_frame()
     assert frame["deceleration_mps2"].max() <= mu * G * (1 + 1e-9)
