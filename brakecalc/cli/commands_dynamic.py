@@ -136,7 +136,9 @@ def _config_names():
 @click.option("--sheet", "sheet", default=None, help="Sheet of the --input workbook.")
 @without_option
 @click.option("--rate-hz", "rate_hz", default=1000.0, show_default=True,
-              type=click.FloatRange(min=1, max=100000), help="Output sample rate.")
+              type=click.FloatRange(min=1, max=100000),
+              help="Output sample rate (the integration step stays 1 ms; the summary is "
+                   "computed from every step).")
 @click.option("--quasi-static", "quasi", is_flag=True,
               help="The massless, rate-independent limit (fast; no damping or filling lag).")
 @click.option("--out", "out", type=click.Path(dir_okay=False),

@@ -57,7 +57,8 @@ class _System:
                + q[K.KEND] * max(s1 - q[K.X1MAX], 0.0))  # the stops of the production kernel
         Fk2 = q[K.F2] + q[K.K2] * s2
         N1 = F_out - p1 * A - Fk1 + ks * max(-x1, 0.0)
-        N2 = p1 * A + Fk1 - p2 * A - Fk2 + ks * max(-x2, 0.0) - q[K.KEND] * max(x2 - q[K.X2MAX], 0.0)
+        N2 = (p1 * A + Fk1 - p2 * A - Fk2 + ks * max(-x2, 0.0)
+              - q[K.KEND] * max(x2 - q[K.X2MAX], 0.0))
         u = x_rel - q[K.B_FTH] / q[K.B_KPL] if booster else 0.0
         return N1, N2, u, F_in, x_rel, x_in, F_out, p1, p2
 

@@ -33,8 +33,9 @@ End stops (a design decision). The primary piston bottoms on the secondary one w
 chamber is emptied (``master_cylinder.primary_stroke``; the caged spring already keeps the
 two from parting beyond its installed length), the secondary at the end of the bore
 (``secondary_stroke``). Both are contacts of 10⁸ N/m (about 15 times a closed MC's
-hydraulic stiffness at the pushrod), so the stroke is used up where the real one is and the pressures hardly rise
-once the pistons sit on them. What happens then depends on what controls the pedal:
+hydraulic stiffness at the pushrod), so the stroke is used up where the real one is and the
+pressures hardly rise once the pistons sit on them. What happens then depends on what
+controls the pedal:
 
 * force control — the driver's force beyond that goes into the housing, which is physical:
   the run goes on and ``notes`` says when each piston bottomed (the secondary one does so

@@ -31,7 +31,8 @@ def test_a_hard_push_bottoms_both_pistons_and_the_pressure_stops_rising(params):
     p_at_contact = p[np.argmax(on_stop)]
     # from about 980 N to 2500 N of pedal force the pressure barely moves (the stop takes it)
     assert p.max() < 1.01 * p_at_contact
-    assert frame.loc[on_stop, "pedal_force_N"].max() > 2.0 * frame.loc[on_stop, "pedal_force_N"].min()
+    F_on_stop = frame.loc[on_stop, "pedal_force_N"]
+    assert F_on_stop.max() > 2.0 * F_on_stop.min()
     assert len(result.notes) == 1 and "end stop" in result.notes[0]
     assert f"{STROKE_MM:g} mm primary piston travel" in result.notes[0]
 

@@ -9,7 +9,8 @@ import pandas as pd
 import pytest
 
 from brakecalc.cli import main
-from brakecalc.dynamic import force_ramp, from_frame, from_table, quasi_static, simulate, travel_ramp
+from brakecalc.dynamic import (force_ramp, from_frame, from_table, quasi_static, simulate,
+                               travel_ramp)
 from brakecalc.dynamic.inputs import (MAX_DURATION_S, MAX_PEDAL_FORCE_N, MAX_PEDAL_TRAVEL_MM,
                                       MAX_STEPS)
 from brakecalc.errors import ParameterError
