@@ -564,6 +564,23 @@ def _describe_error(err: dict[str, Any], locations: dict[str, str]) -> str:
     return f"{problem} ({spec.description}); allowed: {spec.allowed}"
 
 
+def validate(data: dict[str, Any], locations: dict[str, str] | None = None
+             ) -> tuple[BrakeSystem | None, list[tuple[str, str]]]:
+    """Validate nested parameter data: the parameter set, or ``None`` and every problem.
+
+    Returns
+    -------
+    tuple
+        ``(BrakeSystem, [])``, or ``(None, [(path, message), ...])`` with the parameter path
+        (``group.field``, or the group for a cross-field rule) of each problem.
+    """
+    try:
+        return BrakeSystem.model_validate(data), []
+    except ValidationError as exc:
+        return None, [(".".join(str(part) for part in e.get("loc", ())),
+                       _describe_error(e, locations or {})) for e in exc.errors()]
+
+
 def build(data: dict[str, Any], where: str = "",
           locations: dict[str, str] | None = None) -> BrakeSystem:
     """Validate nested parameter data into a :class:`BrakeSystem`, or raise ParameterError.
@@ -577,15 +594,15 @@ def build(data: dict[str, Any], where: str = "",
     locations : dict, optional
         ``{"group.field": "parameters!C12"}``: the cell of each value, named in messages.
     """
-    try:
-        return BrakeSystem.model_validate(data)
-    except ValidationError as exc:
-        problems = [_describe_error(e, locations or {}) for e in exc.errors()]
+    params, found = validate(data, locations)
+    if params is None:
+        problems = [message for _, message in found]
         prefix = f"{where}: " if where else ""
         if len(problems) == 1:
             raise ParameterError(prefix + problems[0]) from None
         raise ParameterError(prefix + f"{len(problems)} parameter problems:\n  - "
-                             + "\n  - ".join(problems)) from None
+                             + "\n  - ".join(problems))
+    return params
 
 
 PRESETS: dict[str, dict[str, Any]] = {

@@ -202,3 +202,79 @@ def test_json_format_is_checked(tmp_path, doc, message):
         read_params(path)
     for text in message:
         assert text in str(err.value)
+
+
+def test_unsaved_formula_is_named_as_a_formula_not_empty(tmp_path, workbook):
+    # openpyxl (like any program but Excel) saves a formula without its result; read with
+    # cached values it is None, which used to be reported as "is empty"
+    path = _edit(workbook, tmp_path / "formula.xlsx", {"master_cylinder.bore": {"value": "=20+2"}})
+    with pytest.raises(ParameterError) as err:
+        read_params(path)
+    message = str(err.value)
+    assert "master_cylinder.bore" in message and "parameters!C" in message
+    assert "formula '=20+2'" in message and "write the value" in message
+    assert "empty" not in message
+    # a truly empty cell is still "empty"
+    path = _edit(workbook, tmp_path / "empty.xlsx", {"master_cylinder.bore": {"value": None}})
+    with pytest.raises(ParameterError, match="is empty"):
+        read_params(path)
+
+
+def test_misspelt_name_points_at_the_name_cell(tmp_path, workbook):
+    path = _edit(workbook, tmp_path / "bad.xlsx", {"master_cylinder.bore": {"name": "boer"}})
+    row = next(i for i, r in enumerate(openpyxl.load_workbook(path)[SHEET].values, start=1)
+               if r[1] == "boer")
+    with pytest.raises(ParameterError) as err:
+        read_params(path)
+    assert f"(at parameters!B{row})" in str(err.value)  # the name, column B, not the value C
+    # a misspelt group: its cell, column A
+    path = _edit(workbook, tmp_path / "group.xlsx", {"master_cylinder.bore": {"group": "mastr"}})
+    with pytest.raises(ParameterError) as err:
+        read_params(path)
+    assert f"(at parameters!A{row})" in str(err.value)
+
+
+def test_workbook_reports_every_bad_row(tmp_path, workbook):
+    path = _edit(workbook, tmp_path / "bad.xlsx", {
+        "booster.boost_ratio": {"value": 0.5},              # out of range
+        "master_cylinder.bore": {"value": -3},              # out of range
+        "front.pad_friction": {"value": "x"},               # not a number
+        "rear.piston_diameter": {"name": "piston_diamter"},  # misspelt
+    })
+    with pytest.raises(ParameterError) as err:
+        read_params(path)
+    message = str(err.value)
+    assert "4 parameter problems" in message
+    lines = message.splitlines()[1:]
+    # in the order of the rows
+    assert ["booster.boost_ratio" in lines[0], "master_cylinder.bore" in lines[1],
+            "front.pad_friction" in lines[2], "rear.piston_diamter" in lines[3]] == [True] * 4
+
+
+@pytest.mark.parametrize("doc, expected, unexpected", [
+    ({"parameters": {"master_cylinder": {"bore": {"valu": 20}}}},
+     ["parameters.master_cylinder.bore", "unknown key 'valu'", "expected 'value'", "'unit'",
+      '{"value": 20.64, "unit": "mm"}'], "empty"),
+    ({"parameters": {"master_cylinder": {"bore": {"unit": "mm"}}}},
+     ["parameters.master_cylinder.bore has no 'value'"], "empty"),
+    ({"parameters": {"master_cylinder": [20.64]}},
+     ["parameters.master_cylinder must be an object", "not a list", '"bore"'], "did you mean"),
+    ({"parameters": {"master_cylinder": {"bore": -3, "boer": 2}, "booster": {"boost_ratio": 0.5}}},
+     ["3 parameter problems", "master_cylinder.bore", "'master_cylinder.boer'",
+      "booster.boost_ratio"], None),
+])
+def test_json_structure_messages(tmp_path, doc, expected, unexpected):
+    path = tmp_path / "p.json"
+    path.write_text(json.dumps(doc))
+    with pytest.raises(ParameterError) as err:
+        read_params(path)
+    for text in expected:
+        assert text in str(err.value)
+    if unexpected:
+        assert unexpected not in str(err.value)
+
+
+def test_json_flat_paths_still_work(tmp_path):
+    path = tmp_path / "p.json"
+    path.write_text(json.dumps({"parameters": {"master_cylinder.bore": 22.0}}))
+    assert read_params(path).master_cylinder.bore == 22.0

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import json
 import math
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -27,7 +28,8 @@ from brakecalc import units
 from brakecalc.errors import InputFileError, ParameterError, UnitError
 from brakecalc.fileio.excel import (append_row, atomic_save_workbook, atomic_write_text,
                                     cell_ref, open_workbook_readonly, workbook_errors)
-from brakecalc.params import BrakeSystem, FieldSpec, build, field_specs, unknown_parameter_message
+from brakecalc.params import (GROUPS, BrakeSystem, FieldSpec, field_specs,
+                              unknown_parameter_message, validate)
 
 SHEET = "parameters"
 HEADER = ("group", "name", "value", "unit", "allowed_min", "allowed_max", "description", "source")
@@ -107,12 +109,21 @@ def write_params(params: BrakeSystem, path, refuse_overwrite_of=None) -> Path:
 
 # ------------------------------------------------------------------------------- reading
 
+class Formula(str):
+    """A workbook cell holding a formula whose result was never saved (its text)."""
+
+
 def coerce_value(spec: FieldSpec, value: Any, unit: Any, where: str) -> Any:
     """A raw cell or JSON value in ``unit`` → the field's type in its own unit.
 
     Raises ParameterError naming ``where`` (a cell or JSON path) for text in a numeric field,
-    an unknown unit or one of another kind.
+    an unknown unit or one of another kind, and for a formula without a saved result.
     """
+    if isinstance(value, Formula):
+        raise ParameterError(
+            f"{spec.path} at {where} holds the formula {str(value)!r}, whose result was never "
+            "saved (the file was written by a program, not saved by Excel); write the value "
+            f"itself there, or open and save the file in Excel; allowed: {spec.allowed}")
     if spec.kind == "bool":
         if isinstance(value, bool):
             return value
@@ -154,34 +165,56 @@ def coerce_value(spec: FieldSpec, value: Any, unit: Any, where: str) -> Any:
     return float(value)
 
 
-def _collect(entries: list[tuple[str, Any, Any, str]], source: str) -> BrakeSystem:
-    """Validate ``(path, value, unit, where)`` entries over the defaults."""
+@dataclass
+class Entry:
+    """One parameter as read from a file, with where its name and value are."""
+
+    path: str
+    value: Any
+    unit: Any
+    where: str  # the value's cell or JSON path
+    name_where: str = ""  # the name's cell (a misspelt name is pointed at there)
+    problem: str | None = None  # something wrong found while reading, reported as is
+
+
+def _collect(entries: list[Entry], source: str) -> BrakeSystem:
+    """Validate the entries over the defaults; every problem of every entry is reported."""
     specs = field_specs()
     data: dict[str, Any] = {}
     name = None
     seen: dict[str, str] = {}
-    problems: list[str] = []
-    for path, value, unit, where in entries:
-        if path in seen:
-            problems.append(f"{path} is given twice, at {seen[path]} and {where}; keep one")
+    order: dict[str, int] = {}
+    problems: list[tuple[int, str]] = []
+    for k, e in enumerate(entries):
+        if e.problem is not None:
+            problems.append((k, e.problem))
             continue
-        seen[path] = where
-        if path == SET_NAME:
-            name = "" if value is None else str(value)
+        if e.path in seen:
+            problems.append((k, f"{e.path} is given twice, at {seen[e.path]} and {e.where}; "
+                                "keep one"))
             continue
-        spec = specs.get(path)
+        seen[e.path], order[e.path] = e.where, k
+        if e.path == SET_NAME:
+            name = "" if e.value is None else str(e.value)
+            continue
+        spec = specs.get(e.path)
         if spec is None:
-            problems.append(f"{unknown_parameter_message(path)} (at {where})")
+            problems.append((k, f"{unknown_parameter_message(e.path)} "
+                                f"(at {e.name_where or e.where})"))
             continue
         try:
-            data.setdefault(spec.group, {})[spec.name] = coerce_value(spec, value, unit, where)
+            data.setdefault(spec.group, {})[spec.name] = coerce_value(spec, e.value, e.unit,
+                                                                      e.where)
         except ParameterError as exc:
-            problems.append(str(exc))
-    if problems:
-        raise ParameterError(_join(source, problems))
+            problems.append((k, str(exc)))
     if name:
         data["name"] = name
-    return build(data, where=source, locations=seen)
+    # the range and cross-field rules of the values that were read, reported with the rest
+    params, invalid = validate(data, locations=seen)
+    problems += [(order.get(path, len(entries)), message) for path, message in invalid]
+    if problems:
+        raise ParameterError(_join(source, [m for _, m in sorted(problems, key=lambda x: x[0])]))
+    return params
 
 
 def _join(source: str, problems: list[str]) -> str:
@@ -215,6 +248,7 @@ def read_params_workbook(path, sheet: str = SHEET) -> BrakeSystem:
     cells = [str(c).strip().lower() if c is not None else "" for c in rows[header_row]]
     col = {h: cells.index(h) for h in ("group", "name", "value", "unit") if h in cells}
     entries = []
+    empty_rows = []  # sheet rows whose value cell reads empty: perhaps an unsaved formula
     for r, row in enumerate(rows[header_row + 1:], start=header_row + 2):
         get = (lambda key: row[col[key]] if key in col and col[key] < len(row) else None)
         group, name = get("group"), get("name")
@@ -223,9 +257,40 @@ def read_params_workbook(path, sheet: str = SHEET) -> BrakeSystem:
         group_text = "" if group is None else str(group).strip()
         name_text = "" if name is None else str(name).strip()
         param_path = f"{group_text}.{name_text}" if group_text else name_text
-        entries.append((param_path, get("value"), get("unit"),
-                        cell_ref(sheet, r, col["value"] + 1)))
+        if get("value") is None:
+            empty_rows.append((r, len(entries)))
+        # a wrong name is pointed at where it is wrong: the group cell, else the name cell
+        name_col = col["group"] if group_text and group_text not in GROUPS else col["name"]
+        entries.append(Entry(param_path, get("value"), get("unit"),
+                             cell_ref(sheet, r, col["value"] + 1),
+                             cell_ref(sheet, r, name_col + 1)))
+    if empty_rows:
+        formulas = _unsaved_formulas(path, sheet, [r for r, _ in empty_rows], col["value"])
+        for r, k in empty_rows:
+            if r in formulas:
+                entries[k].value = Formula(formulas[r])
     return _collect(entries, str(path))
+
+
+def _unsaved_formulas(path, sheet: str, sheet_rows: list[int], column: int) -> dict[int, str]:
+    """Formulas in ``column`` (0-based) of the given rows, which read empty as values.
+
+    The workbook is read with cached values; a formula that no spreadsheet program has
+    calculated and saved has none, so its text is read here to say so instead of "empty".
+    """
+    wanted = set(sheet_rows)
+    wb = openpyxl.load_workbook(path, read_only=True, data_only=False, keep_links=False)
+    try:
+        with workbook_errors(path, "reading"):
+            found = {}
+            for r, row in enumerate(wb[sheet].iter_rows(min_row=min(wanted), max_row=max(wanted),
+                                                        values_only=True), start=min(wanted)):
+                value = row[column] if column < len(row) else None
+                if r in wanted and isinstance(value, str) and value.startswith("="):
+                    found[r] = value
+            return found
+    finally:
+        wb.close()
 
 
 def _is_parameter_document(value: Any) -> bool:
@@ -275,20 +340,56 @@ def read_params_json(path) -> BrakeSystem:
     groups = doc.get("parameters", {k: v for k, v in doc.items() if k not in ("format", "name")})
     if not isinstance(groups, dict):
         raise InputFileError(f"{path}: 'parameters' must be an object of groups")
-    entries: list[tuple[str, Any, Any, str]] = []
+    entries: list[Entry] = []
     if "name" in doc:
-        entries.append((SET_NAME, doc["name"], None, "name"))
+        entries.append(Entry(SET_NAME, doc["name"], None, "name"))
     for group, fields in groups.items():
+        group_where = f"parameters.{group}"
         if not isinstance(fields, dict):
-            entries.append((str(group), fields, None, str(group)))
+            if group in GROUPS:
+                entries.append(Entry(str(group), fields, None, group_where, problem=(
+                    f"{group_where} must be an object of the group's parameters, e.g. "
+                    f"{json.dumps(_example(group), ensure_ascii=False)}, "
+                    f"not {_json_kind(fields)}")))
+            else:  # a flat "group.field": value, or an unknown name
+                entries.append(Entry(str(group), fields, None, group_where))
             continue
         for name, item in fields.items():
             where = f"parameters.{group}.{name}"
-            if isinstance(item, dict):
-                entries.append((f"{group}.{name}", item.get("value"), item.get("unit"), where))
-            else:
-                entries.append((f"{group}.{name}", item, None, where))
+            if not isinstance(item, dict):
+                entries.append(Entry(f"{group}.{name}", item, None, where))
+                continue
+            unknown = [key for key in item if key not in ("value", "unit")]
+            if unknown or "value" not in item:
+                problem = (f"{where}: unknown key {', '.join(repr(k) for k in unknown)}"
+                           if unknown else f"{where} has no 'value'")
+                spec = field_specs().get(f"{group}.{name}")
+                example = (json.dumps({"value": default_value(spec), "unit": spec.unit},
+                                      ensure_ascii=False)
+                           if spec else '{"value": v, "unit": u}')
+                entries.append(Entry(f"{group}.{name}", None, None, where, problem=(
+                    f"{problem}; expected 'value' and, optionally, 'unit' ({example}), or a "
+                    "bare number in the parameter's own unit")))
+                continue
+            entries.append(Entry(f"{group}.{name}", item["value"], item.get("unit"), where))
     return _collect(entries, str(path))
+
+
+def default_value(spec: FieldSpec) -> Any:
+    """The default of a parameter (for examples in messages)."""
+    return BrakeSystem().get(spec.path)
+
+
+def _example(group: str) -> dict:
+    """A one-parameter example of a group in JSON: its first numeric field."""
+    spec = next((s for s in field_specs().values() if s.group == group and s.kind == "float"),
+                next(s for s in field_specs().values() if s.group == group))
+    return {spec.name: {"value": default_value(spec), "unit": spec.unit}}
+
+
+def _json_kind(value: Any) -> str:
+    return {list: "a list", str: "a text", bool: "true/false", type(None): "null"}.get(
+        type(value), "a number" if isinstance(value, (int, float)) else type(value).__name__)
 
 
 def read_params(path) -> BrakeSystem:
