@@ -102,7 +102,8 @@ CRITERIA: tuple[Criterion, ...] = (
               _rear_before_front),
     Criterion("limpert_pedal_travel", "Pedal travel at 0.9 g (or at the highest deceleration "
               "reached)", 90.0, "mm", "<=", "Limpert", "Limpert 1992, via thesis §6.2.2: "
-              "< ≈ 90 mm at 0.9-1 g, cold brakes", "guideline", _travel_at_09g_or_max),
+              "should not exceed ≈ 90 mm at 0.9-1 g, cold brakes", "guideline",
+              _travel_at_09g_or_max),
     Criterion("knee_point_pressure", "Booster knee-point line pressure", 80.0, "bar", ">=",
               "thesis", "Ho 2009 §6.2: a passenger car needs ≥ 80 bar at the knee", "guideline",
               lambda r: _summary(r, "normal", "knee_point")["pressure_bar"]),

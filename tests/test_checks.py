@@ -2,6 +2,8 @@
 
 import json
 import math
+import re
+from pathlib import Path
 
 import pytest
 
@@ -39,3 +41,22 @@ def test_thesis_car_adhesion_check_is_finite_and_passes():
 def test_every_criterion_has_a_comparison_and_a_document():
     for c in CRITERIA:
         assert c.comparison in (">=", "<=") and c.document and c.source and c.status
+
+
+def test_readme_checks_table_agrees_with_the_criteria():
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
+    table = readme.split("### The checks", 1)[1].split("\n\n", 2)[1]
+    rows = {m.group(1): m.group(2) for m in re.finditer(r"^\| `(\w+)` \| (.+?) \|", table,
+                                                        re.MULTILINE)}
+    assert set(rows) == {c.id for c in CRITERIA}
+    sign = {">=": "≥", "<=": "≤"}
+    for c in CRITERIA:
+        assert sign[c.comparison] in rows[c.id], c.id
+        assert "<" not in rows[c.id] and ">" not in rows[c.id], c.id  # no strict comparisons
+        assert f"{c.limit:g}" in rows[c.id].replace(" ", ""), c.id
+
+
+def test_limpert_guideline_is_not_exceed_90_mm():
+    # thesis §6.2.2: "pedal travel should not exceed approximately 90 mm" — 90 mm passes
+    c = next(c for c in CRITERIA if c.id == "limpert_pedal_travel")
+    assert (c.limit, c.comparison) == (90.0, "<=") and "not exceed" in c.source

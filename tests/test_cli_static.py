@@ -27,6 +27,25 @@ def test_calc_prints_key_figures_and_checks(capsys):
     assert "Volume budget" in out
 
 
+def test_calc_text_prints_checks_and_budget_sensibly(capsys):
+    _, out, _ = run(capsys, "calc")
+    lines = out.splitlines()
+    adhesion = next(line for line in lines if "Rear axle must not need" in line)
+    # a ratio: no '-' unit after the value or the limit
+    assert adhesion.rstrip().endswith("-0.15 (limit ≤ 0; UN R13-H, regulation (verify))")
+    limpert = next(line for line in lines if "Pedal travel at 0.9 g" in line)
+    assert "(limit ≤ 90 mm; Limpert" in limpert
+    # normal operation: no row for the free stroke of a failed circuit's piston
+    assert "failed circuit" not in out
+    # the pushrod-side strokes have no volume
+    plunger = next(line for line in lines if "booster input-rod stroke" in line)
+    assert "cm³" not in plunger and "10.4 mm pedal" in plunger
+    # JSON keeps every row
+    _, doc, _ = run(capsys, "calc", "--json")
+    rows = {r["loss"]: r for r in json.loads(doc)["volume_budget"]}
+    assert rows["failed_chamber"]["volume_cm3"] == 0.0
+
+
 def test_calc_json_schema_and_done_when_numbers(capsys):
     code, out, _ = run(capsys, "calc", "--json")
     assert code == 0

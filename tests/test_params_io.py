@@ -278,3 +278,22 @@ def test_json_flat_paths_still_work(tmp_path):
     path = tmp_path / "p.json"
     path.write_text(json.dumps({"parameters": {"master_cylinder.bore": 22.0}}))
     assert read_params(path).master_cylinder.bore == 22.0
+
+
+def test_set_name_row_is_the_row_after_the_header_as_the_readme_says(tmp_path, workbook):
+    from pathlib import Path
+
+    rows = list(openpyxl.load_workbook(workbook)[SHEET].values)
+    assert rows[0][:3] == ("group", "name", "value") and rows[1][:3] == (None, "name", default().name)
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
+    assert "the row after the header (group empty, name\n`name`) holds the set's name" in readme
+    # files with the name row elsewhere (or none) are read as before
+    wb = openpyxl.Workbook()
+    ws = wb.active
+    ws.title = SHEET
+    ws.append(["group", "name", "value", "unit"])
+    ws.append(["booster", "boost_ratio", 4.0, "-"])
+    ws.append([None, "name", "last row", "-"])
+    wb.save(tmp_path / "old.xlsx")
+    params = read_params(tmp_path / "old.xlsx")
+    assert params.name == "last row" and params.booster.boost_ratio == 4.0

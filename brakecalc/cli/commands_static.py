@@ -15,6 +15,11 @@ from brakecalc.fileio.results_io import write_tables
 from brakecalc.params import default
 from brakecalc.static import STROKES
 
+#: how the text output writes a check's comparison
+COMPARISON_SIGNS = {">=": "≥", "<=": "≤"}
+#: budget rows that only a degraded mode fills: left out of the text while they are empty
+DEGRADED_ONLY = ("failed_chamber",)
+
 PARAMS_TEMPLATE = "parameters_template.xlsx"
 RIG_TEMPLATE = "rig_data_template.xlsx"
 
@@ -52,6 +57,8 @@ def summary_text(result: CalcResult) -> str:
         f"Volume budget at {s['volume_budget_pressure_bar']:.1f} bar",
     ]
     for row in result.normal.volume_budget.itertuples():
+        if row.loss in DEGRADED_ONLY and row.volume_cm3 == 0.0:
+            continue  # a row of a degraded mode only, empty in normal operation
         # the pushrod-side strokes take travel, not fluid
         volume = f"{'—':>6}    " if row.loss in STROKES else f"{row.volume_cm3:6.3f} cm³"
         lines.append(f"  {row.description:<38} {volume}  "
@@ -61,8 +68,10 @@ def summary_text(result: CalcResult) -> str:
         verdict = {True: "PASS", False: "FAIL", None: "n/a "}[row.passed]
         value = ("—" if row.value is None or math.isnan(row.value)
                  else "unbounded" if math.isinf(row.value) else f"{row.value:.2f}")
-        lines.append(f"  {verdict}  {row.description}: {value} {row.unit} "
-                     f"(limit {row.comparison} {row.limit:g} {row.unit}; {row.document}, {row.status})")
+        unit = "" if row.unit == "-" else f" {row.unit}"  # a ratio has no unit to print
+        lines.append(f"  {verdict}  {row.description}: {value}{unit} "
+                     f"(limit {COMPARISON_SIGNS[row.comparison]} {row.limit:g}{unit}; "
+                     f"{row.document}, {row.status})")
     return "\n".join(lines)
 
 
