@@ -626,7 +626,8 @@ def pressure_for_braking_force(F_target, gain_front, p_th_front, cap_front, gain
     F_t, G_f, p_f, C_f, G_r, p_r, C_r = np.broadcast_arrays(*(
         np.asarray(x, dtype=float) for x in (F_target, gain_front, p_th_front, cap_front,
                                              gain_rear, p_th_rear, cap_rear)))
-    C_f, C_r = np.where(G_f > 0, np.maximum(C_f, 0.0), 0.0), np.where(G_r > 0, np.maximum(C_r, 0.0), 0.0)
+    C_f = np.where(G_f > 0, np.maximum(C_f, 0.0), 0.0)
+    C_r = np.where(G_r > 0, np.maximum(C_r, 0.0), 0.0)
     with np.errstate(divide="ignore", invalid="ignore"):
         p_cap_f = np.where(G_f > 0, p_f + C_f / G_f, p_f)
         p_cap_r = np.where(G_r > 0, p_r + C_r / G_r, p_r)

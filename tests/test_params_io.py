@@ -284,7 +284,8 @@ def test_set_name_row_is_the_row_after_the_header_as_the_readme_says(tmp_path, w
     from pathlib import Path
 
     rows = list(openpyxl.load_workbook(workbook)[SHEET].values)
-    assert rows[0][:3] == ("group", "name", "value") and rows[1][:3] == (None, "name", default().name)
+    assert rows[0][:3] == ("group", "name", "value")
+    assert rows[1][:3] == (None, "name", default().name)
     readme = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
     assert "the row after the header (group empty, name\n`name`) holds the set's name" in readme
     # files with the name row elsewhere (or none) are read as before

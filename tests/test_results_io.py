@@ -1,4 +1,4 @@
-"""Tests of brakecalc.fileio.results_io: the summary sheet's units, for every key the tool writes."""
+"""Tests of brakecalc.fileio.results_io: the summary sheet's units, for every key written."""
 
 import openpyxl
 import pytest
