@@ -113,8 +113,9 @@ def _config_names():
 
 @click.command("simulate")
 @params_option
-@click.option("--config", "config", default="full", show_default=True,
-              type=click.Choice(_config_names()), help="Rig or car configuration.")
+@click.option("--config", "config", default=None, type=click.Choice(_config_names()),
+              help="Rig or car configuration (default: with --input the record's "
+                   "rig_configuration from its metadata sheet, else full).")
 @click.option("--force-ramp", "force_ramp",
               type=click.FloatRange(min=0, min_open=True, max=MAX_PEDAL_FORCE_N),
               metavar="PEAK_N", help="Pedal force ramp to PEAK_N newton (default 150 N; at most "
@@ -154,10 +155,18 @@ def simulate(params_file, config, force_ramp, rate, travel_ramp, speed, hold, in
 
     params = load_params(params_file, without)
     drive, rig = _drive(force_ramp, rate, travel_ramp, speed, hold, input_file, sheet)
+    record_notes = []
+    if rig is not None:
+        from brakecalc.compare import record_conditions
+
+        config, record_notes = record_conditions(rig, params, config)
+        record_notes = [*record_notes, *(f"import: {n}" for n in rig.notes)]
+    config = config or "full"
     if quasi:
         result = quasi_static(params, config, drive, rate_hz=rate_hz)
     else:
         result = run(params, config, drive, rate_hz=rate_hz)
+    result.notes[:0] = record_notes
     if out:
         refuse = [p for p in (params_file, input_file) if p]
         write_simulation(result, params, out, refuse_overwrite_of=refuse or None)

@@ -12,6 +12,7 @@ from brakecalc.dynamic import (CONFIGS, COLUMNS, force_ramp, from_frame, from_ta
 from brakecalc.errors import ParameterError
 from brakecalc.fileio.rigdata import read_rig_data
 from brakecalc.fileio.rigtemplate import write_rig_data
+from brakecalc.params import default
 
 
 def test_force_ramp_shape():
@@ -144,3 +145,26 @@ def test_readme_simulate_json_table_matches_the_output(params):
     method_row = next(row for row in table.splitlines() if row.startswith("| `solver.method`"))
     assert f"`{doc['solver']['method']}`" in method_row
     assert f"`{quasi_static(params, 'full', drive).solver.method}`" in method_row
+
+
+def test_cli_simulate_input_takes_the_configuration_from_the_record_metadata(tmp_path, capsys):
+    drive = travel_ramp(30.0, 50.0, 0.2)
+    simulate_frame = simulate(default(), "no_booster", drive, rate_hz=200.0).to_frame()
+    canonical = simulate_frame[["time_s", "pedal_force_N", "pedal_travel_mm",
+                                "pressure_primary_bar"]]
+    rig_file = write_rig_data(canonical, tmp_path / "rig.xlsx",
+                              meta={"rig_configuration": "no_booster"})
+    capsys.readouterr()
+    assert main(["simulate", "--input", str(rig_file), "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["config"] == "no_booster"
+    assert ("configuration 'no_booster' from the record's metadata (rig_configuration)"
+            in doc["notes"])
+    # an explicit --config wins, with a note on the metadata it contradicts
+    assert main(["simulate", "--input", str(rig_file), "--config", "full", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["config"] == "full"
+    assert any("metadata says rig_configuration 'no_booster'" in n for n in doc["notes"])
+    # without --input the default stays the full car
+    assert main(["simulate", "--force-ramp", "100", "--hold", "0", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["config"] == "full"
