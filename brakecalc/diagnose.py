@@ -5,13 +5,6 @@ the rig record's own input (its pedal travel when it has one, else its force) on
 time base, measures the residual by channel and region, and then searches the effect catalogue
 (:data:`brakecalc.effects.CATALOGUE`) for what is missing:
 
-The model is driven with the record's input **de-noised** (:func:`denoise_input`): held
-exactly still where the record holds, monotone between reversals the noise cannot explain.
-A massless model with stick-slip seal friction and a booster valve responds to the sign of the
-input's motion, so raw sensor noise on a held pedal is, to it, a pedal that keeps moving: with
-55 N of seal friction hidden, the true parameters scored 1.36 on the record driven by the raw
-travel (hold region 2.06) and 1.03 driven by the de-noised one.
-
 1. **greedy forward selection**: each catalogue effect not yet in the model is added in turn
    and its parameters fitted (together with the effects the diagnosis added before) by
    multi-start bounded :func:`scipy.optimize.least_squares`. Threshold-type parameters have
@@ -40,8 +33,8 @@ travel (hold region 2.06) and 1.03 driven by the de-noised one.
    flagged, and such a best candidate is named alone only when it is clearly dominant over
    every significant candidate without a parameter at a bound (its BIC decrease larger by
    :data:`SIGNIFICANCE` and by :data:`DOMINANCE` of itself, :func:`_dominates`); otherwise
-   those are its alternatives. After each addition a **backward pass** drops earlier additions that are
-   no longer significant;
+   those are its alternatives. After each addition a **backward pass** drops earlier
+   additions that are no longer significant;
 5. the search stops when nothing improves significantly, when the residual is at the noise
    level (score ≤ :data:`AT_NOISE`), or after ``max_steps`` additions;
 6. **not identifiable**: every effect not found whose mark at its catalogue size (the fit's
@@ -49,6 +42,13 @@ travel (hold region 2.06) and 1.03 driven by the de-noised one.
    against the record's noise is listed, and the verdict says so: no fit could have added it,
    so its absence says nothing about the car (:func:`effect_visibility` computes the same mark
    for a planned test).
+
+Input: the model is driven with the record's input **de-noised** (:func:`denoise_input`): held
+exactly still where the record holds, monotone between reversals the noise cannot explain.
+A massless model with stick-slip seal friction and a booster valve responds to the sign of the
+input's motion, so raw sensor noise on a held pedal is, to it, a pedal that keeps moving: with
+55 N of seal friction hidden, the true parameters scored 1.36 on the record driven by the raw
+travel (hold region 2.06) and 1.03 driven by the de-noised one.
 
 Speed: effects are fitted with the quasi-static (massless) path of the model on a few hundred
 points along the drive, corrected by the difference between the full simulation and the
@@ -60,9 +60,11 @@ the residual is computed both ways, and a candidate for which they differ by mor
 :data:`SURROGATE_TOLERANCE` of the full change is fitted with the full simulation (viscous
 damping, which the massless path cannot see, always is). Measured on the robot records: volume
 effects, line compliance and booster hysteresis 0.03-0.24; seal friction 1.0-1.4 (the full
-model relaxes in a hold, the massless path cannot), booster jump-in 5-15 (the massless path
-puts the jump at the start of the assist). A record of 2000 samples with the whole catalogue
-takes a few thousand model evaluations.
+model relaxes in a hold, the massless path cannot), booster jump-in 5-15 (on a travel ramp
+the massless path of the thesis car builds pressure from about 11 mm of pedal travel, the full
+model from about 16.5 mm, and a 20 bar jump-in moves the first by up to 2.7 bar, the second
+by 0.1 bar). A record of 2000 samples with the whole catalogue takes a few thousand model
+evaluations.
 
 JSON contract (``brakecalc diagnose --json``, ``DiagnosisResult.to_dict()``)
 ----------------------------------------------------------------------------
@@ -320,11 +322,13 @@ def denoise_input(t: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, float]:
     the input's motion, not only to its size: sensor noise of 0.05 mm on a held pedal travel
     is, to the model, a pedal that keeps moving back and forth, so the piston ratchets and the
     force never relaxes as it does on the rig (seal friction 55 N, robot drive: the model at
-    the true parameters scores 1.36 driven by the noisy travel and 1.02 by this one). So:
+    the true parameters scores 1.36 driven by the noisy travel and 1.03 by this one). So:
 
     * a run of at least :data:`HOLD_MIN_S` in which the input's running mean (over
-      :data:`HOLD_WINDOW_S`) stays within a band of ``2 HOLD_BAND σ/√w`` is a hold, and the
-      drive is held at its median there;
+      :data:`HOLD_WINDOW_S`) stays within a band of ``2 HOLD_BAND σ/√w`` and shows no
+      significant trend is a hold, extended to the neighbouring samples within
+      ``HOLD_BAND σ`` of its level (so that it starts where the pedal stopped), and the drive
+      is held at its median there;
     * a reversal smaller than :data:`REVERSAL` σ is noise, not motion: between the resolved
       turning points the drive is the isotonic (monotone least-squares) fit of the input.
 
@@ -722,7 +726,8 @@ class _Search:
         start = dict(start)
         for attempt in range(4):
             trial = self.evaluate((*current.effects, candidate), {**current.values, **start})
-            mark = float(np.sum((trial.residual - current.residual) ** 2)) if trial.ok else math.nan
+            mark = (float(np.sum((trial.residual - current.residual) ** 2)) if trial.ok
+                    else math.nan)
             if attempt == 0:
                 self.visibility.setdefault(candidate, mark)
             if not trial.ok or mark >= LIVE_CHI2:

@@ -74,6 +74,20 @@ def robot_drive(peak_mm: float = 70.0, speeds=(50.0, 100.0), hold_s: float = 0.8
     return inputs.from_table(np.array(t), np.array(s), "travel", "robot travel ramps")
 
 
+#: Peak pedal travel of the robot drive for a hidden effect, where not 70 mm. Line compliance
+#: is out of the starting model in both cases, so the lines and calipers are rigid: to follow
+#: 70 mm of travel that model needs 2615 N (277 bar) of pedal force, more than the 2500 N a
+#: travel drive may ask of the dynamic model; with the knee hidden the truth itself is rigid
+#: and saturated (2364 N at 68 mm). At 65 mm: 2196 N (line-compliance start) and 2115 N (knee
+#: truth). (The line-compliance truth, 0.04 cm³/bar, needs 256 N at 70 mm.)
+PEAK_MM = {"line_compliance": 65.0, "booster_knee": 65.0}
+
+
+def case_drive(effect: str):
+    """The robot drive for the record in which ``effect`` is hidden."""
+    return robot_drive(peak_mm=PEAK_MM.get(effect, 70.0))
+
+
 def hidden_truth(effects: tuple[str, ...] = (), scale: float = 1.0,
                  off: tuple[str, ...] = ()) -> BrakeSystem:
     """The default car with the given effects at ``scale`` × their realistic size and

@@ -19,8 +19,8 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).parent))
 
-from diagnose_cases import (LOOK_ALIKES, NOISE, REALISTIC, hidden_truth, rig,  # noqa: E402
-                            rig_frame, robot_drive, start_params)
+from diagnose_cases import (LOOK_ALIKES, NOISE, REALISTIC, case_drive,  # noqa: E402
+                            hidden_truth, rig, rig_frame, robot_drive, start_params)
 
 from brakecalc import diagnose as D  # noqa: E402
 from brakecalc.errors import BrakecalcError, ParameterError  # noqa: E402
@@ -40,7 +40,7 @@ def _hidden(effect, scale=1.0, seed=1):
     if key not in _CACHE:
         off = LOOK_ALIKES[effect]
         truth = hidden_truth((effect,), off=off, scale=scale)
-        result = D.diagnose(rig(truth, seed=seed), start_params(off))
+        result = D.diagnose(rig(truth, seed=seed, drive=case_drive(effect)), start_params(off))
         _CACHE[key] = (result, truth)
     return _CACHE[key]
 
