@@ -139,6 +139,9 @@ def app(ctx, port):
     if port is not None:
         command += ["--server.port", str(port)]
     command += list(ctx.args)
+    if not any(a.startswith("--browser.gatherUsageStats") for a in ctx.args):
+        # an engineering tool sends nothing home unless the user asks it to
+        command += ["--browser.gatherUsageStats", "false"]
     server = subprocess.Popen(command)
 
     def stop(signum, _frame):  # a terminated `brakecalc app` takes its server with it
