@@ -54,7 +54,7 @@ def diagnosis_text(result) -> str:
         lines.append(f"  backward pass: removed {r['effect']} after step {r['after_step']} "
                      f"(ΔBIC {r['delta_bic']:.1f})")
     for u in result.not_identifiable:
-        size = ", ".join(f"{path} = {_num(v['value'], 3)} {v['unit']}"
+        size = ", ".join(f"{path} = {v['value']:.3g} {v['unit']}"
                          for path, v in u["parameters"].items())
         lines.append(f"  not identifiable from this record: {u['effect']} ({size} leaves χ² "
                      f"{_num(u['visibility'], 2)} against the noise, {u['needed']:.0f} needed)")
