@@ -325,3 +325,19 @@ def test_cli_diagnose_json_and_report(tmp_path):
     with redirect_stdout(io.StringIO()), redirect_stderr(stderr := io.StringIO()):
         code = main(["diagnose", "--data", str(data), "--without", "nonsense"])
     assert code == 2 and "unknown effect" in stderr.getvalue()
+
+
+def test_cli_diagnose_takes_the_configuration_from_the_record_metadata(tmp_path, capsys):
+    from brakecalc.cli import main
+    from brakecalc.fileio.rigtemplate import write_rig_data
+
+    frame = rig_frame(start_params(()), config="no_booster",
+                      drive=robot_drive(peak_mm=40.0, speeds=(50.0,)))
+    data = write_rig_data(frame, tmp_path / "rig.xlsx", meta={"rig_configuration": "no_booster"})
+    assert main(["diagnose", "--data", str(data), "--max-steps", "0", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["config"] == "no_booster"
+    assert ("configuration 'no_booster' from the record's metadata (rig_configuration)"
+            in doc["notes"])
+    assert main(["diagnose", "--data", str(data), "--max-steps", "0"]) == 0
+    assert "note: configuration 'no_booster' from the record's metadata" in capsys.readouterr().out

@@ -58,6 +58,7 @@ def diagnosis_text(result) -> str:
                          for path, v in u["parameters"].items())
         lines.append(f"  not identifiable from this record: {u['effect']} ({size} leaves χ² "
                      f"{_num(u['visibility'], 2)} against the noise, {u['needed']:.0f} needed)")
+    lines += [f"  note: {note}" for note in result.notes]
     lines += ["", _error_line("final", result.final_error), "", f"Verdict: {result.verdict}",
               f"({result.n_evaluations} model evaluations, {result.wall_time_s:.1f} s)"]
     return "\n".join(lines)
@@ -68,8 +69,9 @@ def diagnosis_text(result) -> str:
               help="Rig record (.xlsx, .csv or .txt; see `brakecalc template`).")
 @click.option("--sheet", default=None, help="Sheet of the workbook to read.")
 @params_option
-@click.option("--config", "config", default="full", show_default=True,
-              help="Rig or car configuration the record was measured in.")
+@click.option("--config", "config", default=None,
+              help="Rig or car configuration the record was measured in (default: the "
+                   "record's rig_configuration from its metadata sheet, else full).")
 @without_option
 @click.option("--max-steps", "max_steps", type=click.IntRange(0, 10), default=4,
               show_default=True, help="Most effects to add.")
@@ -94,7 +96,11 @@ def diagnose(data_file, sheet, params_file, config, without, max_steps, out, as_
         if info["stage"] in ("fit", "backward", "start"):
             click.echo(info["message"], err=True)
 
+    from brakecalc.compare import record_conditions
+
+    config, record_notes = record_conditions(rig, params, config)
     result = run_diagnose(rig, params, config=config, max_steps=max_steps, progress=progress)
+    result.notes[:0] = [*record_notes, *(f"import: {n}" for n in rig.notes)]
     if out:
         write_report(result, out, refuse_overwrite_of=[p for p in (data_file, params_file) if p])
     if as_json:

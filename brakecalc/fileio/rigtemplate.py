@@ -41,8 +41,9 @@ DEFAULT_TEMPLATE_PATH = Path("templates") / "rig_data_template.xlsx"
 METADATA_KEYS: tuple[tuple[str, str], ...] = (
     ("rig_configuration", "Which set-up was measured, by its configuration name: mc_only, mc_front, "
                           "mc_rear, mc_front_rear, no_booster, full, booster_failed or "
-                          "circuit_failed; brakecalc compare (and the app's configuration "
-                          "choice) takes it as the default, --config overrides it"),
+                          "circuit_failed; brakecalc compare, diagnose and simulate --input "
+                          "(and the app's configuration choice) take it as the default, "
+                          "--config overrides it"),
     ("vacuum_bar", "Booster vacuum, as depression below atmospheric pressure [bar]; 0 for no "
                    "vacuum. A value other than the parameter set's booster.vacuum is noted in "
                    "the comparison (the parameter set is not changed)"),
