@@ -1371,7 +1371,9 @@ def _finding(res: DiagnosisResult) -> str:
     tail = f" Note: {', '.join(bound)} ended at a fit bound (a look-alike may be absorbing " \
            "something else)." if bound else ""
     rest = (" The rest is at noise." if s1 <= AT_NOISE else
-            f" A residual above noise remains (score {s1:.2f}).")
+            f" The rest is close to the noise (score {s1:.2f})." if s1 <= NEAR_NOISE else
+            f" A residual above noise remains (score {s1:.2f}): look at the base parameters "
+            "or at an effect outside the catalogue.")
     return (f"Missing {'effect' if len(kept) == 1 else 'effects'}: " + "; ".join(parts)
             + f" (score {s0:.2f} → {s1:.2f}).{rest}{tail}")
 

@@ -341,3 +341,16 @@ def test_cli_diagnose_takes_the_configuration_from_the_record_metadata(tmp_path,
             in doc["notes"])
     assert main(["diagnose", "--data", str(data), "--max-steps", "0"]) == 0
     assert "note: configuration 'no_booster' from the record's metadata" in capsys.readouterr().out
+
+
+def test_verdict_words_the_rest_by_its_distance_from_the_noise():
+    import copy
+
+    cached, _ = _hidden("pad_clearance")
+    assert cached.found
+    for score, words in ((1.0, "The rest is at noise."),
+                         (1.3, "The rest is close to the noise (score 1.30)."),
+                         (4.0, "A residual above noise remains (score 4.00)")):
+        result = copy.copy(cached)  # the cached result stays as the search left it
+        result.final_error = {**cached.final_error, "score": score}
+        assert words in D._finding(result), (score, D._finding(result))
