@@ -106,7 +106,9 @@ class Pedal(Group):
                                   "the rig (Fig 6.4) and cannot be what was measured")
     return_spring_preload: float = P(0.0, "N", 0, 200, "Pedal return spring preload, at the pad",
                                      "assumed: not given in the thesis")
-    mass: float = P(0.5, "kg", 0.01, 5, "Pedal and pushrod mass referred to the pushrod",
+    mass: float = P(0.5, "kg", 0.01, 5, "Pedal and pushrod mass referred to the pushrod; for "
+                    "reference only: the dynamic model is massless (its modes lie far above a "
+                    "pedal apply)",
                     "assumed: typical pressed-steel pedal")
     pushrod_stiffness: float = P(2e6, "N/m", 1e4, 1e8,
                                  "Stiffness of pedal lever, pivot and pushrod, at the pushrod: "
@@ -163,11 +165,16 @@ class Booster(Group):
     air_valve_clearance: float = P(5.0, "mm", 0, 20, "Air valve travel from closed to open: "
                                    "the plunger's travel beyond its lap point to its stop on "
                                    "the valve body", f"{THESIS}, Table 5.3")
-    reaction_disc_diameter: float = P(27.0, "mm", 5, 80, "Rubber reaction disc diameter",
+    reaction_disc_diameter: float = P(27.0, "mm", 5, 80, "Rubber reaction disc diameter; for reference only: the "
+                                      "models take booster.boost_ratio and jump_in_pressure "
+                                      "directly (the ideal ratio 27²/10² = 7.3 is not the "
+                                      "measured 6.4)",
                                       f"{THESIS}, Table 5.3")
-    plunger_diameter: float = P(10.0, "mm", 2, 40, "Valve plunger diameter at the reaction disc",
+    plunger_diameter: float = P(10.0, "mm", 2, 40, "Valve plunger diameter at the reaction disc; for reference "
+                                "only (see reaction_disc_diameter)",
                                 f"{THESIS}, Table 5.3")
-    reaction_disc_stiffness: float = P(2000.0, "N/m", 0, 1e7, "Reaction disc rubber stiffness",
+    reaction_disc_stiffness: float = P(2000.0, "N/m", 0, 1e7, "Reaction disc rubber stiffness; for reference only: the "
+                                       "disc's give is in booster.plunger_stiffness",
                                        f"{THESIS}, Table 5.3")
     plunger_stiffness: float = P(16000.0, "N/m", 1000, 1e6,
                                  "Stiffness of the plunger besides the air-valve spring (vacuum "
@@ -204,7 +211,9 @@ class Booster(Group):
 
 class MasterCylinder(Group):
     type: Literal["centre_valve", "standard_tandem"] = Field(
-        "centre_valve", description="Tandem master cylinder type: centre_valve or standard_tandem",
+        "centre_valve", description="Tandem master cylinder type: centre_valve or standard_tandem; the models "
+                    "express the difference through master_cylinder.dead_stroke (the stroke "
+                    "before the centre valve or the compensation port closes)",
         json_schema_extra={"unit": "-", "source": f"{THESIS}, section 4.5 (the full-system rig "
                                                   "used a centre-valve MC)"})
     bore: float = P(20.64, "mm", 10, 40, "Master cylinder bore (13/16 in)", f"{THESIS}, section 3.3.5")
@@ -293,11 +302,14 @@ def _brake(axle: str, piston: float, mu: float, radius: float, threshold: float,
         seal_volume_rate: float = P(0.0316, "mm³/bar", 0, 10,
                                     "Caliper seal deformation volume rate, per piston",
                                     f"{THESIS}, Table C1")
-        seal_stiction: float = P(13.0, "N", 0, 500, "Caliper piston seal stiction force",
+        seal_stiction: float = P(13.0, "N", 0, 500, "Caliper piston seal stiction force; for reference only: "
+                                 "the models put the seal friction hysteresis in the MC seals",
                                  f"{THESIS}, Table 5.2")
-        seal_coulomb: float = P(12.0, "N", 0, 500, "Caliper piston seal Coulomb force",
+        seal_coulomb: float = P(12.0, "N", 0, 500, "Caliper piston seal Coulomb force; for reference only "
+                                "(see seal_stiction)",
                                 f"{THESIS}, Table 5.2")
-        piston_mass: float = P(0.3, "kg", 0.01, 5, "Caliper piston mass", f"{THESIS}, Table 5.2")
+        piston_mass: float = P(0.3, "kg", 0.01, 5, "Caliper piston mass; for reference only: the dynamic "
+                              "model is massless", f"{THESIS}, Table 5.2")
 
         @model_validator(mode="after")
         def _coulomb_below_stiction(self) -> "Brake":
