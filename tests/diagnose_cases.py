@@ -24,10 +24,10 @@ NOISE = {"pedal_travel_mm": 0.05, "pedal_force_N": 1.0, "pressure_primary_bar": 
 #: Effects that leave similar marks on a record: removed together so that the diagnosis must
 #: choose among them
 LOOK_ALIKES = {
-    # The dynamic model (96e5d3a) does not converge on noisy robot records with the dead stroke
-    # out together with air or seal deformation, or with dead stroke and clearance out together
-    # with either: the low-pressure groups below are the largest that simulate.
-    "dead_travel": ("dead_travel", "pad_clearance"),
+    # the low-pressure look-alikes: travel taken at (almost) no pressure. (Until 6c551c4 the
+    # dynamic model did not converge with the dead stroke out together with air or clearance:
+    # a piston resting on the port edge; tests/dynamic/test_robustness.py covers it now.)
+    "dead_travel": ("dead_travel", "pad_clearance", "residual_air"),
     "pad_clearance": ("pad_clearance", "residual_air", "seal_deformation"),
     "residual_air": ("residual_air", "seal_deformation", "pad_clearance"),
     "seal_deformation": ("seal_deformation", "residual_air", "pad_clearance"),
@@ -56,7 +56,9 @@ REALISTIC = {
                                 # 15 bar, 0.0 at 5-12 bar, where the booster's own output at
                                 # its threshold force is above the jump-in: invisible
     "booster_knee": 0.6,        # bar depression
-    "booster_hysteresis": 3.0,  # mm vacuum-valve clearance
+    "booster_hysteresis": 1.5,  # mm vacuum-valve clearance: half the thesis's 3 mm, so that
+                                # the hidden size is none of the fit's starting points
+                                # (3, 0.9 and 9 mm)
 }
 
 

@@ -24,7 +24,7 @@ from diagnose_cases import (LOOK_ALIKES, NOISE, REALISTIC, case_drive,  # noqa: 
 
 from brakecalc import diagnose as D  # noqa: E402
 from brakecalc.errors import BrakecalcError, ParameterError  # noqa: E402
-from brakecalc.fileio.rigdata import read_rig_data  # noqa: E402
+from brakecalc.fileio.rigdata import RigData, read_rig_data  # noqa: E402
 
 _CACHE: dict = {}
 
@@ -354,3 +354,27 @@ def test_verdict_words_the_rest_by_its_distance_from_the_noise():
         result = copy.copy(cached)  # the cached result stays as the search left it
         result.final_error = {**cached.final_error, "score": score}
         assert words in D._finding(result), (score, D._finding(result))
+
+
+def test_every_catalogue_effect_has_a_hidden_effect_case():
+    from brakecalc.effects import CATALOGUE
+
+    assert set(REALISTIC) == set(CATALOGUE) == set(LOOK_ALIKES)
+    assert IDENTIFIABLE == list(REALISTIC)
+
+
+def test_a_force_driven_record_is_diagnosed_by_its_force():
+    # a rig that applies the pedal force and measures no travel: the model is driven by the
+    # force, and the booster's saturation (the knee) shows in pressure against force
+    from brakecalc.dynamic import force_ramp
+
+    off = LOOK_ALIKES["booster_knee"]
+    truth = hidden_truth(("booster_knee",), off=off)
+    frame = rig_frame(truth, drive=force_ramp(300.0, 300.0, 0.8, rest_s=0.3)).drop(
+        columns=["pedal_travel_mm"])
+    record = RigData(data=frame, meta={"file": None, "sheet": "synthetic", "n_rows": len(frame)})
+    result = D.diagnose(record, start_params(off))
+    assert result.input_channel == "pedal_force_N"
+    assert result.steps and "booster_knee" in {result.steps[0].effect,
+                                               *result.steps[0].alternatives}, result.verdict
+    assert result.final_error["score"] < 0.3 * result.initial_error["score"]
