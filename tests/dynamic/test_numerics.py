@@ -29,9 +29,17 @@ def unrestricted(params):
 def test_production_agrees_with_event_based_reference_within_0_1_bar(unrestricted, config, drive):
     ref = simulate_reference(unrestricted, config, drive).to_frame()
     prod = simulate(unrestricted, config, drive).to_frame()
+    # both circuits within 0.1 bar wherever there is pressure (above 1 bar); measured: primary
+    # ≤ 0.093 bar, secondary ≤ 0.032 bar on these cases
     for col in ("pressure_primary_bar", "pressure_secondary_bar"):
-        tol = 0.1 if col == "pressure_primary_bar" else 0.25
-        assert np.max(np.abs(ref[col] - prod[col])) < tol, col
+        loaded = (ref[col] > 1.0).to_numpy()
+        assert np.max(np.abs(ref[col] - prod[col]).to_numpy()[loaded]) < 0.1, col
+    # during the take-up (0.23-0.33 s of the robot case) the secondary chamber's port closes
+    # while its seal breaks away: the event-located reference and the 1 ms return mapping put
+    # that kink up to 0.5 mm of secondary-piston stroke apart, 0.23 bar below 1 bar; the
+    # primary is within 0.1 bar throughout
+    assert np.max(np.abs(ref["pressure_primary_bar"] - prod["pressure_primary_bar"])) < 0.1
+    assert np.max(np.abs(ref["pressure_secondary_bar"] - prod["pressure_secondary_bar"])) < 0.25
     assert np.max(np.abs(ref["pedal_travel_mm"] - prod["pedal_travel_mm"])) < 0.2
 
 
