@@ -152,18 +152,23 @@ def booster_output_force(F_in, B, F_threshold=0.0, F_jump=0.0, F_max=np.inf, F_r
     .. math::
         F_{out} = \begin{cases}
             0 & F_{in} < F_{th} \\
-            \max\left(0,\ \min\left(\max(F_{jump},\, B F_{in} - F_{ret}),\;
+            \max\left(0,\ \min\left(\max(F_{jump},\, B F_{in}),\;
                     F_{in} + F_{max} - F_{ret}\right)\right) & F_{in} \ge F_{th}
         \end{cases}
 
     Below the threshold the valve springs take the input and nothing reaches the master
     cylinder; at the threshold the output jumps to ``F_jump`` (the jump-in), then follows the
-    boost ratio (Eq. 3.15) less the diaphragm return-spring preload ``F_ret``, which the
-    thesis's spreadsheet leaves out ([1]_ section 3.3.2) but which its rig shows: 20 bar at
-    50 N and 70 bar at 150 N pedal force lie on a line of slope B that does not pass through
-    zero. Once the assist reaches ``F_max`` (the knee) the output rises only by the input
-    force. With the booster failed (B = 1, no assist) the input must still compress the
-    return spring.
+    boost ratio (Eq. 3.15): the control valve laps when the reaction disc returns
+    :math:`F_{out}/B` to the plunger, so the assist pressure rises until it has balanced the
+    diaphragm return spring ``F_ret`` as well, and the spring does not show in the output.
+    Once the assist is saturated (the knee, ``F_max``) the output rises only by the input force
+    and the return spring is felt; with the booster failed (B = 1, ``F_max`` = 0) the input
+    must compress it. This is the dynamic model's booster in its quasi-static limit
+    (``brakecalc.dynamic._kernels.lapped_output_force`` and the saturated branch
+    ``F_in + Δp_max A_d − F_ret(x)``). The offset of the rig's line (20 bar at 50 N and
+    70 bar at 150 N pedal force, slope B, not through zero, [1]_ section 4.5.4) comes from
+    the master-cylinder and pedal return springs (:func:`spring_force`,
+    :meth:`StaticModel.pedal_force_for`).
 
     Parameters
     ----------
@@ -190,11 +195,10 @@ def booster_output_force(F_in, B, F_threshold=0.0, F_jump=0.0, F_max=np.inf, F_r
     >>> booster_output_force([50.0, 100.0, 1000.0], 6.0, 70.0, 500.0, 3300.0).tolist()
     [0.0, 600.0, 4300.0]
     >>> booster_output_force([100.0, 1000.0], 6.0, 70.0, 500.0, 3300.0, 200.0).tolist()
-    [500.0, 4100.0]
+    [600.0, 4100.0]
     """
     F_in = np.asarray(F_in, dtype=float)
-    boosted = np.minimum(np.maximum(F_jump, np.multiply(B, F_in) - F_return),
-                         F_in + F_max - F_return)
+    boosted = np.minimum(np.maximum(F_jump, np.multiply(B, F_in)), F_in + F_max - F_return)
     return np.where(F_in < F_threshold, 0.0, np.maximum(boosted, 0.0))
 
 
@@ -228,21 +232,25 @@ def booster_input_force(F_out, B, F_threshold=0.0, F_jump=0.0, F_max=np.inf, F_r
     >>> booster_input_force([300.0, 600.0, 4300.0], 6.0, 70.0, 500.0, 3300.0).tolist()
     [70.0, 100.0, 1000.0]
     >>> booster_input_force([500.0, 4100.0], 6.0, 70.0, 400.0, 3300.0, 200.0).tolist()
-    [116.66666666666667, 1000.0]
+    [83.33333333333333, 1000.0]
     """
     F_out = np.asarray(F_out, dtype=float)
-    below_knee = np.divide(F_out + F_return, B)
+    below_knee = np.divide(F_out, B)
     above_knee = F_out + F_return - F_max
-    F_in = np.where(np.multiply(B, below_knee) <= below_knee + F_max, below_knee, above_knee)
+    F_in = np.where(F_out <= below_knee + F_max - F_return, below_knee, above_knee)
     F_in = np.where(F_out <= F_jump, F_threshold, np.maximum(F_in, F_threshold))
     return np.where(F_out <= 0.0, 0.0, F_in)
 
 
-def knee_point(F_max, B, A_mc, eta=1.0, F_return=0.0):
+def knee_point(F_max, B, A_mc, eta=1.0, F_return=0.0, F_spring=0.0):
     r"""Input force and line pressure at the booster knee point.
 
-    .. math:: F_{in,knee} = \frac{F_{max}}{B - 1}, \qquad
-              p_{knee} = \eta \frac{B F_{in,knee} - F_{ret}}{A_{mc}}
+    .. math:: F_{in,knee} = \frac{F_{max} - F_{ret}}{B - 1}, \qquad
+              p_{knee} = \frac{\eta B F_{in,knee} - F_k}{A_{mc}}
+
+    The knee is where the lapped output :math:`B F_{in}` meets the saturated one
+    :math:`F_{in} + F_{max} - F_{ret}` (:func:`booster_output_force`); the pressure follows
+    from :func:`line_pressure` with the master-cylinder spring force :math:`F_k` there.
 
     Parameters
     ----------
@@ -255,7 +263,9 @@ def knee_point(F_max, B, A_mc, eta=1.0, F_return=0.0):
     eta : float or array
         Mechanical efficiency [-]
     F_return : float or array
-        Diaphragm return-spring preload [N]
+        Diaphragm return-spring force at the knee [N]
+    F_spring : float or array
+        Master-cylinder spring force at the knee, :func:`spring_force` [N]
 
     Returns
     -------
@@ -269,14 +279,20 @@ def knee_point(F_max, B, A_mc, eta=1.0, F_return=0.0):
     (660, 118.4)
     """
     with np.errstate(divide="ignore"):
-        F_knee = np.divide(F_max, np.subtract(B, 1.0))
-    return F_knee, eta * (np.multiply(B, F_knee) - F_return) / A_mc
+        F_knee = np.divide(np.subtract(F_max, F_return), np.subtract(B, 1.0))
+    return F_knee, line_pressure(np.multiply(B, F_knee), A_mc, eta, F_spring)
 
 
-def line_pressure(F_out, A_mc, eta=1.0):
-    r"""Master-cylinder line pressure, Eqs. 3.18 (with booster) and 3.19 (without) of [1]_.
+def line_pressure(F_out, A_mc, eta=1.0, F_spring=0.0):
+    r"""Master-cylinder line pressure, Eqs. 3.18 (with booster) and 3.19 (without) of [1]_,
+    with the master-cylinder spring of Eq. 3.1.
 
-    .. math:: p_{line} = \eta \, F_{out} / A_{mc}
+    .. math:: p_{line} = \frac{\eta \, F_{out} - F_k}{A_{mc}}
+
+    The force balance of the piston the pushrod drives: the pushrod force, less the losses
+    of the mechanical efficiency, holds the chamber pressure and the piston's return spring
+    :math:`F_k` (:func:`spring_force`). The thesis's spreadsheet leaves the spring out
+    (:math:`F_k = 0`, Eqs. 3.18/3.19 as printed); its dynamic model has it (Eq. 3.1).
 
     Parameters
     ----------
@@ -287,18 +303,51 @@ def line_pressure(F_out, A_mc, eta=1.0):
         Master cylinder piston area [m²]
     eta : float or array
         Mechanical efficiency [-]
+    F_spring : float or array
+        Force of the master-cylinder spring on that piston, :func:`spring_force` [N]
 
     Returns
     -------
     float or array
-        Line pressure (gauge) [Pa]
+        Line pressure (gauge) [Pa]; negative where the force does not overcome the spring
 
     Examples
     --------
     >>> round(float(line_pressure(1000.0, math.pi / 4 * 0.02064**2)) / 1e5, 2)
     29.89
+    >>> round(float(line_pressure(1000.0, math.pi / 4 * 0.02064**2, 1.0, 70.0)) / 1e5, 2)
+    27.8
     """
-    return np.multiply(eta, F_out) / A_mc
+    return (np.multiply(eta, F_out) - F_spring) / A_mc
+
+
+def spring_force(F_0, k, x):
+    r"""Force of a preloaded linear spring, Eq. 3.1 of [1]_ (the master-cylinder springs).
+
+    .. math:: F_k = F_0 + k \max(x, 0)
+
+    The same law serves the pedal and diaphragm return springs.
+
+    Parameters
+    ----------
+    F_0 : float or array
+        Installed preload [N]
+    k : float or array
+        Spring rate [N/m]
+    x : float or array
+        Compression from the installed length [m]
+
+    Returns
+    -------
+    float or array
+        Spring force [N]
+
+    Examples
+    --------
+    >>> round(float(spring_force(70.0, 2400.0, 8.7e-3)), 2)  # primary spring, 8.7 mm
+    90.88
+    """
+    return np.add(F_0, np.multiply(k, np.maximum(x, 0.0)))
 
 
 def piston_area(d):
@@ -1079,6 +1128,8 @@ def pedal_deflection(F_in, k_pr):
 # The orchestrator
 # --------------------------------------------------------------------------------------------
 
+#: Halvings of the bracket in which :meth:`StaticModel.pressure` inverts the pedal force.
+PRESSURE_BISECTIONS = 48
 #: Strokes at the pushrod that take pedal travel but no fluid (:meth:`StaticModel.strokes`).
 STROKES: tuple[str, ...] = ("pedal_deflection", "booster_plunger")
 #: Rows of the volume budget: the two strokes at the pushrod (no volume, travel only), then the
@@ -1188,7 +1239,34 @@ class StaticResult:
 
 
 class StaticModel:
-    """The closed-form model of one parameter set: small object over the pure functions."""
+    r"""The closed-form model of one parameter set: small object over the pure functions.
+
+    The force chain, pedal to line pressure, with every spring the pistons and rods compress
+    (the quasi-static limit of the dynamic model, ``brakecalc.dynamic._kernels._residual``):
+
+    .. math::
+        F_{in} = L_p \left(F_{app} - F_{ps}(S_p)\right), \qquad
+        p A_{mc} = \eta F_{out}(F_{in}) - F_{k}(s_k)
+
+    with the pedal return spring :math:`F_{ps}` at the pedal travel :math:`S_p` (Eq. 3.28),
+    the booster output :func:`booster_output_force` (the diaphragm return spring at the MC
+    stroke where it is felt) and the MC spring :math:`F_k` (Eq. 3.1, :func:`spring_force`).
+    The spring strokes come from the volume losses: the MC stroke is
+    :math:`x_{mc} = \sum V(p) / A_{mc}` (dead stroke and failed circuit's free stroke
+    included, as in :meth:`travel`), so every term is a closed form in the pressure and
+    :meth:`pedal_force_for` is explicit; :meth:`pressure` inverts it (it rises with p).
+
+    Tandem MC: the pushrod drives the primary piston, :math:`F_{out} = p_1 A + F_{k1}`, and
+    the floating piston :math:`p_1 A + F_{k1} = p_2 A + F_{k2}`. The model has one pressure;
+    it reports the pressure of the chamber the pushrod drives: the primary :math:`p_1`, with
+    the primary spring at :math:`s_1 = x_{mc}/2` (both chambers take about half the stroke:
+    the dynamic model gives 3.80 of 7.72 mm at 10 bar). The secondary chamber is
+    :math:`(F_{k1} - F_{k2})/A_{mc}` ≈ 1.1 bar higher (default springs), which the volume
+    losses and the brake forces leave out. With the primary circuit failed the primary piston
+    bears on the floating one and the pushrod holds :math:`p_2 A + F_{k2}`, the secondary
+    spring at the stroke beyond the free stroke; with the secondary failed the floating piston
+    bottoms and the primary spring takes all the stroke beyond the free one.
+    """
 
     def __init__(self, params: BrakeSystem, mode: str = "normal"):
         if mode not in MODES:
@@ -1225,14 +1303,66 @@ class StaticModel:
             brake_torque(1.0, 0.0, piston_area(r.piston_diameter), r.pistons_per_caliper,
                          r.pad_friction, r.effective_radius)) / R
         self.W = si.vehicle.front_axle_load + si.vehicle.rear_axle_load
+        # the springs of the force chain (see the class docstring)
+        self.F_ps0, self.k_ps = si.pedal.return_spring_preload, si.pedal.return_spring_rate
+        self.k_return = b.return_spring_rate
+        if mode == "primary_failed":  # the primary piston on the floating one: secondary spring
+            self.F_k0, self.k_k, self.spring_share = (mc.secondary_spring_preload,
+                                                      mc.secondary_spring_rate, 1.0)
+        else:
+            self.F_k0, self.k_k = mc.primary_spring_preload, mc.primary_spring_rate
+            self.spring_share = 1.0 if mode == "secondary_failed" else 0.5
+
+    # the springs at line pressure p [Pa]
+    def mc_stroke(self, p):
+        """Stroke of the pushrod-driven (primary) piston [m] at line pressure [Pa]: the volume
+        losses over the MC area, dead stroke and a failed circuit's free stroke included."""
+        return sum(self.losses(p).values()) / self.A_mc
+
+    def mc_spring_force(self, p):
+        """Force of the MC spring the pushrod holds [N] at line pressure [Pa] (Eq. 3.1): the
+        primary spring at half the MC stroke, or with a circuit failed the working circuit's
+        spring at the stroke beyond the failed piston's free travel."""
+        x = self.mc_stroke(p) - self.free_stroke
+        return spring_force(self.F_k0, self.k_k, self.spring_share * x)
+
+    def return_spring_force(self, p):
+        """Diaphragm return-spring force [N] at line pressure [Pa]: preload and rate at the MC
+        stroke (the output rod moves with the primary piston)."""
+        return spring_force(self.F_return, self.k_return, self.mc_stroke(p))
+
+    def output_force_for(self, p):
+        """Force on the MC pushrod (booster output) [N] that holds line pressure [Pa] against
+        the MC spring: :func:`line_pressure` solved for the force."""
+        p = np.asarray(p, dtype=float)
+        return (p * self.A_mc + self.mc_spring_force(p)) / self.eta
+
+    def pushrod_force_for(self, p):
+        """Pushrod (booster input) force [N] that gives line pressure [Pa]."""
+        return booster_input_force(self.output_force_for(p), self.B, self.F_th, self.F_jump,
+                                   self.F_max, self.return_spring_force(p))
 
     # forward: pedal force → everything
     def pressure(self, F_pedal):
-        """Line pressure [Pa] at pedal force [N]."""
-        F_in = pushrod_force(F_pedal, self.L_p)
-        F_out = booster_output_force(F_in, self.B, self.F_th, self.F_jump, self.F_max,
-                                     self.F_return)
-        return line_pressure(F_out, self.A_mc, self.eta)
+        r"""Line pressure [Pa] at pedal force [N]: :meth:`pedal_force_for` inverted.
+
+        The pedal force does not fall with the pressure (it is flat over the jump-in where
+        the pedal return spring is 0), so the pressure is the largest one whose pedal force
+        does not exceed ``F_pedal``, found by bisection, elementwise (vectorised), between 0
+        and the spring-free pressure :math:`\eta \max(F_{jump}, B L_p F_{app}) / A_{mc}`,
+        an upper bound (the output is at most that, :func:`booster_output_force`);
+        ``PRESSURE_BISECTIONS`` halvings leave ≈ 1e-14 of it. Below the force that starts the
+        pressure (springs, threshold) it is 0.
+        """
+        F = np.asarray(F_pedal, dtype=float)
+        lo = np.zeros_like(F)
+        F_out_max = np.maximum(self.F_jump, max(self.B, 1.0) * self.L_p * np.maximum(F, 0.0))
+        hi = 1.01 * self.eta * F_out_max / self.A_mc + 1e3
+        for _ in range(PRESSURE_BISECTIONS):
+            mid = 0.5 * (lo + hi)
+            below = self.pedal_force_for(mid) <= F
+            lo, hi = np.where(below, mid, lo), np.where(below, hi, mid)
+        return np.where(self.pedal_force_for(lo) <= F, lo, 0.0)[()]
 
     def brake_forces(self, p):
         """Front and rear axle braking forces [N] at line pressure [Pa]."""
@@ -1268,9 +1398,9 @@ class StaticModel:
         input through the plunger to its stop)."""
         p = np.asarray(p, dtype=float)
         b = self.si.booster
-        F_in = self.pedal_force_for(p) * self.L_p
-        G = plunger_spring_force(p * self.A_mc / self.eta, b.threshold_force, b.boost_ratio,
-                                 self.F_ji_rubber, self.F_max, self.F_return)
+        F_in = self.pushrod_force_for(p)
+        G = plunger_spring_force(self.output_force_for(p), b.threshold_force, b.boost_ratio,
+                                 self.F_ji_rubber, self.F_max, self.return_spring_force(p))
         return {
             "pedal_deflection": pedal_deflection(F_in, self.si.pedal.pushrod_stiffness),
             "booster_plunger": plunger_stroke(G, self.k_plunger, b.air_valve_clearance,
@@ -1311,21 +1441,49 @@ class StaticModel:
         return np.where(p_low <= p2, p_low, p_high)
 
     def pedal_force_for(self, p):
-        """Pedal force [N] that gives line pressure [Pa]."""
-        F_out = np.asarray(p, dtype=float) * self.A_mc / self.eta
-        F_in = booster_input_force(F_out, self.B, self.F_th, self.F_jump, self.F_max,
-                                   self.F_return)
-        return F_in / self.L_p
+        """Pedal force [N] that gives line pressure [Pa]: the pushrod force over the pedal
+        ratio (Eq. 3.13) plus the pedal return spring at the pedal travel (:meth:`travel`).
+
+        At p = 0 it is the force at which the pressure starts to rise: the limit p → 0+, the
+        pedal having taken the dead stroke and the plunger's lap stroke.
+        """
+        p = np.asarray(p, dtype=float)
+        S_p = self.travel(np.maximum(p, 1.0))  # 1 Pa: the limit p → 0+
+        return self.pushrod_force_for(p) / self.L_p + spring_force(self.F_ps0, self.k_ps, S_p)
+
+    def boost_start_pedal_force(self) -> float:
+        """Pedal force [N] at which the booster starts: the threshold force at the pushrod
+        and the pedal return spring at the travel to the lap point (plunger stroke
+        ``F_th / k_pl`` and the pedal deflection; the master cylinder has not moved)."""
+        b = self.si.booster
+        s_lap = (plunger_stroke(self.F_th, self.k_plunger, b.air_valve_clearance, self.F_th)
+                 + pedal_deflection(self.F_th, self.si.pedal.pushrod_stiffness))
+        return float(self.F_th / self.L_p + spring_force(self.F_ps0, self.k_ps,
+                                                         self.L_p * s_lap))
+
+    def jump_in_pressure(self) -> float:
+        """Line pressure [Pa] the jump-in reaches: the output ``F_jump`` less the MC spring."""
+        p = 0.0
+        for _ in range(8):  # contraction: the spring changes by k dx/dp ≪ A_mc per pascal
+            p = max(float(line_pressure(self.F_jump, self.A_mc, self.eta,
+                                        self.mc_spring_force(p))), 0.0)
+        return p
 
     def knee(self) -> dict:
         """Knee point: pushrod and pedal force [N], pressure [bar], deceleration [m/s²]."""
         if not self.boosted or not math.isfinite(self.F_max) or self.B <= 1.0:
             return {"pushrod_force_N": None, "pedal_force_N": None, "pressure_bar": None,
                     "deceleration_mps2": None}
-        F_in, p = knee_point(self.F_max, self.B, self.A_mc, self.eta, self.F_return)
+        # the return and MC springs at the knee depend on its pressure: fixed point (each
+        # changes by k dx/dp, a few N/bar, against A_mc = 33 N/bar)
+        p = 0.0
+        for _ in range(12):
+            F_in, p = knee_point(self.F_max, self.B, self.A_mc, self.eta,
+                                 self.return_spring_force(p), self.mc_spring_force(p))
+            p = max(float(p), 0.0)
         F_in = max(float(F_in), self.F_th)
-        p = float(self.pressure(F_in / self.L_p))
-        return {"pushrod_force_N": F_in, "pedal_force_N": F_in / self.L_p,
+        F_pedal = float(self.pedal_force_for(p))
+        return {"pushrod_force_N": F_in, "pedal_force_N": F_pedal,
                 "pressure_bar": p / BAR, "deceleration_mps2": float(self.deceleration(p))}
 
 
@@ -1410,8 +1568,8 @@ def static_characteristics(params: BrakeSystem, mode: str = "normal", n_points: 
         "boost_ratio": model.B,
         "master_cylinder_area_mm2": model.A_mc * 1e6,
         "max_assist_force_N": model.F_max if math.isfinite(model.F_max) else None,
-        "boost_start_pedal_force_N": model.F_th / model.L_p if model.boosted else None,
-        "jump_in_pressure_bar": model.F_jump * model.eta / model.A_mc / BAR,
+        "boost_start_pedal_force_N": model.boost_start_pedal_force() if model.boosted else None,
+        "jump_in_pressure_bar": model.jump_in_pressure() / BAR,
         "knee_point": knee,
         "brake_gain_front_N_per_bar": model.gain_front * BAR,
         "brake_gain_rear_N_per_bar": model.gain_rear * BAR,

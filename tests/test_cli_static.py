@@ -31,8 +31,9 @@ def test_calc_text_prints_checks_and_budget_sensibly(capsys):
     _, out, _ = run(capsys, "calc")
     lines = out.splitlines()
     adhesion = next(line for line in lines if "Rear axle must not need" in line)
-    # a ratio: no '-' unit after the value or the limit
-    assert adhesion.rstrip().endswith("-0.15 (limit ≤ 0; UN R13-H, regulation (verify))")
+    # a ratio: no '-' unit after the value or the limit (the value, the largest excess on the
+    # curve's points with z in 0.15-0.80, is at its lowest such point)
+    assert adhesion.rstrip().endswith("-0.13 (limit ≤ 0; UN R13-H, regulation (verify))")
     limpert = next(line for line in lines if "Pedal travel at 0.9 g" in line)
     assert "(limit ≤ 90 mm; Limpert" in limpert
     # normal operation: no row for the free stroke of a failed circuit's piston

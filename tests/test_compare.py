@@ -16,6 +16,7 @@ from brakecalc.errors import InputFileError, ParameterError
 from brakecalc.fileio.rigdata import RigData, read_rig_data
 from brakecalc.fileio.rigtemplate import write_rig_data
 from brakecalc.params import default
+from brakecalc.static import StaticModel
 
 
 def ramp_record(n=301, peak=250.0):
@@ -161,12 +162,21 @@ def test_features_of_the_default_static_curve():
     frame = predict_static(ramp_record(n=2001, peak=300.0), default())
     f = extract_features(frame, "pedal_force_N", default())
     s = default()
-    # threshold: 70 N pushrod / pedal ratio 2.602 = 26.9 N; jump-in 15 bar; boost ratio 6.4
-    assert f["threshold_force_N"] == pytest.approx(70.0 / s.pedal.effective_ratio, abs=0.2)
-    assert f["jump_in_pressure_bar"] == pytest.approx(15.0, abs=0.01)
-    assert f["boost_ratio"] == pytest.approx(6.4, rel=1e-3)
-    # knee: F_in = 3289/5.4 = 609 N, (6.4 · 609 − 200) N / 334.6 mm² = 110.5 bar (calc summary)
-    assert f["knee_pressure_bar"] == pytest.approx(110.5, abs=3)
+    # threshold (1 bar reached): 70 N pushrod / pedal ratio 2.602 = 26.9 N, plus the pedal
+    # return spring 222 N/m over the 24.45 mm of travel taken by then (plunger to lap, dead
+    # stroke, pad clearance, seals' first bar): 32.3 N (StaticModel.pedal_force_for(1 bar))
+    assert f["threshold_force_N"] == pytest.approx(
+        float(StaticModel(s).pedal_force_for(1e5)), abs=0.2)
+    assert f["threshold_force_N"] == pytest.approx(32.33, abs=0.2)
+    # jump-in: 15 bar of output force less the primary spring, 12.62 bar (calc summary)
+    assert f["jump_in_pressure_bar"] == pytest.approx(12.62, abs=0.01)
+    # the boost ratio read off the slope (20-60 bar) is 6.4 less what the pedal return spring
+    # takes: dF/dp = 33.4587/(6.4 · 2.60234) + 0.222 N/mm · 0.516 mm/bar + the primary
+    # spring's 0.014 = 2.0089 + 0.1146 + 0.0143 = 2.1378 N/bar → 6.4 · 2.0089/2.1378 = 6.014
+    assert f["boost_ratio"] == pytest.approx(6.015, rel=1e-3)
+    # knee: 103.2 bar in the calc summary (F_in = (3289 − F_ret)/5.4, the MC spring off the
+    # output); the feature is where the curve falls below the boost line
+    assert f["knee_pressure_bar"] == pytest.approx(103.2, abs=3)
     assert f["hysteresis_pressure_travel_bar_mm"] == pytest.approx(0.0, abs=1e-6)  # no memory
     assert f["pedal_force_at_0_3g_N"] is not None and f["pedal_force_at_0_5g_N"] is not None
 

@@ -300,17 +300,26 @@ def test_static_contact_stiffness_is_the_dynamic_models():
 
 
 def test_booster_failed_travel_by_hand():
-    # booster failed at 10 bar: F_out = 10e5 · 334.587e-6 = 334.587 N, F_in = 534.587 N
-    #   plunger on its stop: 9 mm + (534.587 − 157.5)/1e6 = 9.3771 mm
-    #   pedal deflection 534.587/2e6 = 0.2673 mm
+    # booster failed at 10 bar: MC stroke Σ V / A_mc = 7.5813 mm, so
+    #   primary spring (Eq. 3.1) at half of it: 70 + 2400 · 3.7906e-3 = 79.098 N
+    #   F_out = 10e5 · 334.587e-6 + 79.098 = 413.685 N
+    #   return spring at the MC stroke: 200 + 3456 · 7.5813e-3 = 226.201 N
+    #   F_in = 413.685 + 226.201 = 639.886 N
+    #   plunger on its stop: 9 mm + (639.886 − 157.5)/1e6 = 9.4824 mm
+    #   pedal deflection 639.886/2e6 = 0.31994 mm
     m = StaticModel(default(), "booster_failed")
+    assert float(m.mc_stroke(10e5)) == pytest.approx(7.5813e-3, rel=1e-4)
+    assert float(m.mc_spring_force(10e5)) == pytest.approx(79.098, abs=1e-3)
+    assert float(m.return_spring_force(10e5)) == pytest.approx(226.201, abs=1e-3)
+    assert float(m.pushrod_force_for(10e5)) == pytest.approx(639.886, abs=1e-3)
     strokes = {k: float(v) for k, v in m.strokes(10e5).items()}
-    assert strokes["booster_plunger"] == pytest.approx(9.3771e-3, rel=1e-5)
-    assert strokes["pedal_deflection"] == pytest.approx(0.26729e-3, rel=1e-4)
-    # against normal operation (plunger at lap, 4 mm; F_in = F_th = 70 N below the jump-in):
-    # 2.60234 · (9.3771 − 4.0 + 0.2673 − 0.035) mm = 2.60234 · 5.6094 = 14.60 mm more pedal
+    assert strokes["booster_plunger"] == pytest.approx(9.4824e-3, rel=1e-5)
+    assert strokes["pedal_deflection"] == pytest.approx(0.31994e-3, rel=1e-4)
+    # against normal operation (plunger at lap, 4 mm; F_out = 413.685 N is below the jump-in
+    # 501.88 N, so F_in = F_th = 70 N, 0.035 mm):
+    # 2.60234 · (9.4824 − 4.0 + 0.31994 − 0.035) mm = 2.60234 · 5.7673 = 15.01 mm more pedal
     normal = StaticModel(default())
-    assert float(m.travel(10e5) - normal.travel(10e5)) * 1e3 == pytest.approx(14.60, abs=0.01)
+    assert float(m.travel(10e5) - normal.travel(10e5)) * 1e3 == pytest.approx(15.01, abs=0.01)
 
 
 
@@ -352,13 +361,37 @@ def test_volume_losses_thesis_car_by_hand():
 # The thesis's sound numbers and the issue-2 "done when"
 # ------------------------------------------------------------------------------------------
 
+#: the thesis's spreadsheet force chain: no spring between pedal force and line pressure
+SPRINGLESS = {"booster.return_spring_preload": 0.0, "booster.return_spring_rate": 0.0,
+              "master_cylinder.primary_spring_preload": 0.0,
+              "master_cylinder.primary_spring_rate": 0.0, "pedal.return_spring_rate": 0.0}
+
+
+def test_default_knee_point_by_hand(normal):
+    # the knee: B F_in = F_in + F_max − F_ret(x_mc), the MC spring F_k1 at half the stroke
+    # (fixed point of the static model, at 103.24 bar: MC stroke 25.83 mm):
+    #   F_ret = 200 + 3456 · 25.83e-3 = 289.25 N → F_in = (3288.94 − 289.25)/5.4 = 555.50 N
+    #   F_k1 = 70 + 2400 · 12.91e-3 = 100.99 N → p = (6.4 · 555.50 − 100.99)/334.587 mm²
+    #   = 3454.20/334.587 = 103.24 bar
+    # (without the springs 609.06 N and 110.52 bar); checked against the two balances:
+    knee = normal.summary["knee_point"]
+    m = StaticModel(default())
+    p = knee["pressure_bar"] * BAR
+    F_in = float((m.F_max - m.return_spring_force(p)) / (m.B - 1))
+    assert knee["pushrod_force_N"] == pytest.approx(F_in, rel=1e-6)
+    assert p == pytest.approx((m.B * F_in - float(m.mc_spring_force(p))) / m.A_mc, rel=1e-6)
+    assert knee["pressure_bar"] == pytest.approx(103.24, abs=0.01)  # 110.52 without springs
+    assert knee["pedal_force_N"] == pytest.approx(230.85, abs=0.01)
+
+
 @pytest.mark.parametrize("B, p_knee_bar, F_knee_N", [(4.0, 130.0, 1100.0), (6.0, 120.0, 650.0)])
 def test_fig_6_1_knee_points_from_3_3_kN(B, p_knee_bar, F_knee_N):
     # F_max = 3289 N (0.7 bar on 0.92 of Ø255 mm). B = 4: 3289/3 = 1096 N, 4·1096/334.587 mm²
     # = 131.1 bar; B = 6: 3289/5 = 658 N, 117.96 bar (Fig 6.1: ≈ 1100 N/130 bar, ≈ 650 N/120 bar)
-    # Fig 6.1 is the thesis's spreadsheet, which leaves the return spring out (section 3.3.2):
+    # Fig 6.1 is the thesis's spreadsheet, which leaves the springs out (section 3.3.2): the
+    # diaphragm return spring, the MC primary spring (Eq. 3.1) and the pedal return spring;
     # reproduce it under that assumption.
-    spreadsheet = {"booster.boost_ratio": B, "booster.return_spring_preload": 0.0}
+    spreadsheet = {"booster.boost_ratio": B, **SPRINGLESS}
     knee = static_characteristics(default().with_values(spreadsheet)).summary["knee_point"]
     assert knee["pushrod_force_N"] == pytest.approx(F_knee_N, rel=0.10)
     assert knee["pressure_bar"] == pytest.approx(p_knee_bar, rel=0.10)
@@ -406,26 +439,41 @@ def test_done_when_issue_2(normal):
 
 
 def test_pedal_force_at_0_9_g_by_hand(normal):
-    # 56.374 bar · 334.587 mm² = 1886.2 N on the MC piston; below the knee
-    # F_in = (1886.2 + 200 N return-spring preload)/6.4 = 325.97 N; pedal 325.97/2.60234 = 125.26 N
-    assert normal.summary["pedal_force_N_at_0_9g"] == pytest.approx(125.26, abs=0.02)
+    # 56.374 bar · 334.587 mm² = 1886.2 N on the MC piston, plus the primary spring (Eq. 3.1)
+    # at half the 16.666 mm MC stroke: 70 + 2400 · 8.333e-3 = 90.0 N → F_out = 1976.2 N;
+    # below the knee the assist balances the return spring: F_in = 1976.2/6.4 = 308.78 N;
+    # pedal 308.78/2.60234 = 118.66 N + pedal return spring 222 N/m · 54.18 mm = 12.03 N
+    # = 130.68 N (125.26 N before the springs were counted: F_in = (1886.2 + 200)/6.4)
+    assert normal.summary["pedal_force_N_at_0_9g"] == pytest.approx(130.68, abs=0.02)
 
 
 def test_boost_start_and_jump_in(normal):
-    # threshold 70 N pushrod / 2.60234 = 26.90 N at the pedal (thesis: 25-30 N)
-    assert normal.summary["boost_start_pedal_force_N"] == pytest.approx(26.90, abs=0.01)
+    # threshold 70 N pushrod / 2.60234 = 26.90 N, plus the pedal return spring over the travel
+    # to the lap point, 222 N/m · 2.60234 · (4.000 mm plunger + 0.035 mm deflection) = 2.33 N:
+    # 29.23 N at the pedal (thesis: 25-30 N)
+    assert normal.summary["boost_start_pedal_force_N"] == pytest.approx(29.23, abs=0.01)
     m = StaticModel(default())
-    assert float(m.pressure(26.0)) == 0.0
-    # at 27 N the output jumps to the 15 bar jump-in (6.4 · 27 · 2.60234 − 200 = 249.7 N < 501.9 N)
-    assert float(m.pressure(27.0)) / BAR == pytest.approx(15.0)
-    # the jump-in is a line pressure: with η = 0.8 it is still 15 bar at 27 N
-    # (0.8 · 249.7 N / 334.587 mm² = 5.97 bar < 15 bar), and at 100 N
-    # 0.8 · (6.4 · 260.234 − 200) N / 334.587 mm² = 0.8 · 1465.5 / 334.587 = 35.04 bar
+    # the pressure rises once the pedal has also taken the dead stroke (travel 15.70 mm, the
+    # return spring 3.49 N more): from 30.39 N
+    F_0 = float(m.pedal_force_for(0.0))
+    assert F_0 == pytest.approx(30.39, abs=0.01)
+    assert float(m.pressure(F_0 - 0.01)) == 0.0
+    # the jump-in output 15 bar · 334.587 mm² = 501.88 N less the primary spring at half the
+    # 8.098 mm MC stroke there, 70 + 2400 · 4.049e-3 = 79.72 N: (501.88 − 79.72)/334.587 mm²
+    # = 12.62 bar, reached at 33.91 N (the pedal return spring over the pad clearance etc.)
+    assert normal.summary["jump_in_pressure_bar"] == pytest.approx(12.617, abs=1e-3)
+    assert float(m.pedal_force_for(12.617 * BAR)) == pytest.approx(33.91, abs=0.01)
+    assert float(m.pressure(33.91)) / BAR == pytest.approx(12.617, abs=0.01)
+    # the jump-in is a line pressure: with η = 0.8 the output is 15 bar · A_mc / 0.8, so
+    # η F_jump is the same and so is the jump-in pressure; at 100 N (33.54 bar: MC stroke
+    # 12.20 mm, travel 42.46 mm) F_in = (100 − 222 · 42.46e-3) · 2.60234 = 235.70 N,
+    # F_out = 6.4 · 235.70 = 1508.49 N, p = (0.8 · 1508.49 − (70 + 2400 · 6.10e-3)) / 334.587 mm²
+    # = (1206.79 − 84.64)/334.587 = 33.54 bar
     m = StaticModel(default().with_values({"master_cylinder.efficiency": 0.8}))
-    assert float(m.pressure(27.0)) / BAR == pytest.approx(15.0)
-    assert float(m.pressure(100.0)) / BAR == pytest.approx(35.04, abs=0.01)
+    assert float(m.pressure(100.0)) / BAR == pytest.approx(33.54, abs=0.01)
     assert static_characteristics(default().with_values(
-        {"master_cylinder.efficiency": 0.8})).summary["jump_in_pressure_bar"] == pytest.approx(15.0)
+        {"master_cylinder.efficiency": 0.8})).summary["jump_in_pressure_bar"] == pytest.approx(
+        12.617, abs=1e-3)
 
 
 def test_curve_columns_and_ranges():
@@ -437,9 +485,11 @@ def test_curve_columns_and_ranges():
     assert len(c) == 11
     assert c["pedal_force_N"].iloc[-1] == 200.0
     assert_allclose(c["pushrod_force_N"], c["pedal_force_N"] * L_P, rtol=1e-5)
-    # (6.4 · 200 N · 2.60234 − 200) / 334.587e-6 = 3131.0 N / 334.587 mm² = 93.58 bar
-    # (below the 110.5 bar knee)
-    assert c["pressure_bar"].iloc[-1] == pytest.approx(93.58, abs=0.01)
+    # at 88.80 bar (below the 103.2 bar knee): travel 70.90 mm, MC stroke 23.00 mm, so
+    # F_in = (200 − 222 · 70.90e-3) · 2.60234 = 479.51 N, F_out = 6.4 · 479.51 = 3068.85 N,
+    # p = (3068.85 − (70 + 2400 · 11.50e-3)) N / 334.587 mm² = 2971.25/334.587 = 88.80 bar
+    # (93.58 bar before the springs: (6.4 · 200 · 2.60234 − 200)/334.587 mm²)
+    assert c["pressure_bar"].iloc[-1] == pytest.approx(88.80, abs=0.01)
 
 
 def test_unknown_mode_is_refused():
@@ -454,17 +504,23 @@ def test_unknown_mode_is_refused():
 def test_booster_failed_has_no_assist():
     r = static_characteristics(default(), mode="booster_failed")
     m = StaticModel(default(), "booster_failed")
-    # p = (L_p·F_app − F_ret)/A_mc: the input still compresses the 200 N return spring
-    # (500 N · 2.60234 − 200) = 1101.17 N / 334.587 mm² = 32.91 bar
-    assert float(m.pressure(500.0)) / BAR == pytest.approx(32.91, abs=0.01)
+    # p = (L_p·(F_app − F_ps) − F_ret − F_k1)/A_mc: the input still compresses the return
+    # spring; at 500 N (28.28 bar): travel 56.80 mm, MC stroke 11.17 mm, so
+    # F_in = (500 − 222 · 56.80e-3) · 2.60234 = 1268.36 N, F_ret = 200 + 3456 · 11.17e-3
+    # = 238.61 N, F_k1 = 70 + 2400 · 5.586e-3 = 83.41 N:
+    # (1268.36 − 238.61 − 83.41) N / 334.587 mm² = 946.34/334.587 = 28.28 bar
+    # (32.91 bar before the springs: (500 · 2.60234 − 200)/334.587 mm²)
+    assert float(m.pressure(500.0)) / BAR == pytest.approx(28.28, abs=0.01)
     c = r.curve
-    assert_allclose(c["pressure_bar"], np.maximum(c["pushrod_force_N"] - 200.0, 0) / A_MC / BAR,
-                    rtol=1e-5)
+    on = c["pressure_bar"] > 0
+    assert_allclose(m.pedal_force_for(c["pressure_bar"][on].to_numpy() * BAR),
+                    c["pedal_force_N"][on], rtol=1e-9)
     assert r.summary["knee_point"]["pressure_bar"] is None
     assert r.summary["jump_in_pressure_bar"] == 0.0
-    # 0.9 g still needs 56.37 bar, now (56.374e5 · 334.587e-6 + 200) / 2.60234 = 801.7 N
+    # 0.9 g still needs 56.37 bar, now (1886.2 N + F_k1 90.00 N + F_ret 257.60 N)/2.60234
+    # + 222 N/m · 74.48 mm = 858.39 + 16.53 = 874.92 N (801.7 N before the springs)
     assert r.summary["pressure_bar_at_0_9g"] == pytest.approx(56.37, abs=0.02)
-    assert r.summary["pedal_force_N_at_0_9g"] == pytest.approx(801.7, abs=0.2)
+    assert r.summary["pedal_force_N_at_0_9g"] == pytest.approx(874.92, abs=0.2)
 
 
 # Adhesion ceilings of the failed modes on μ = 1, h/L = 0.45/2.754 = 0.163399, W = 16 780 N:
@@ -487,8 +543,11 @@ def test_diagonal_split_one_circuit_halves_each_axle(mode):
     p = float(m.pressure_for(0.3 * G))
     assert p / BAR == pytest.approx(37.90, abs=0.02)
     assert float(m.deceleration(p)) == pytest.approx(0.3 * G, rel=1e-9)
-    # the pressure per pedal force is unchanged (same bore, booster still works)
-    assert float(m.pressure(100.0)) == pytest.approx(float(StaticModel(default()).pressure(100.0)))
+    # same bore, booster still works: the force that holds a pressure is the same but for the
+    # springs, which the failed piston's free stroke (18 mm, 46.8 mm of pedal travel, 10.4 N
+    # of pedal return spring) compresses further: less pressure at the same pedal force
+    p_normal = float(StaticModel(default()).pressure(100.0))
+    assert 0.85 * p_normal < float(m.pressure(100.0)) < p_normal
 
 
 @pytest.mark.parametrize("mode, front, rear, p_09, z_max", [
@@ -680,25 +739,26 @@ def test_volume_budget_rows_sum_to_total_and_travel(normal):
     #   volumes   ΣV/A_mc = 5576.1 mm³ / 334.587 mm² = 16.666 mm of MC stroke
     #   plunger   at lap the valve springs hold the threshold force: 70 N / (1500 + 16 000) N/m
     #             = 4.000 mm
-    #   pedal     F_in = (56.3745 bar · 334.587 mm² + 200 N)/6.4 = (1886.2 + 200)/6.4 = 325.97 N,
-    #             / 2e6 N/m = 0.163 mm
-    #   travel    2.60234 · (16.666 + 4.000 + 0.163) = 2.60234 · 20.829 mm = 54.20 mm
+    #   pedal     F_in = (56.3745 bar · 334.587 mm² + F_k1)/6.4, the primary spring at half
+    #             the MC stroke 70 + 2400 · 8.333e-3 = 90.00 N: (1886.2 + 90.0)/6.4
+    #             = 308.78 N, / 2e6 N/m = 0.154 mm
+    #   travel    2.60234 · (16.666 + 4.000 + 0.154) = 2.60234 · 20.820 mm = 54.18 mm
     # (43.37 mm before the two strokes were counted)
     assert s["volume_budget_pressure_bar"] == pytest.approx(s["pressure_bar_at_0_9g"])
     assert b["pedal_travel_mm"].sum() == pytest.approx(s["pedal_travel_mm_at_0_9g"], rel=1e-12)
     assert s["total_volume_cm3"] == pytest.approx(5.5761, abs=2e-4)
-    assert s["pedal_travel_mm_at_0_9g"] == pytest.approx(54.20, abs=0.01)
+    assert s["pedal_travel_mm_at_0_9g"] == pytest.approx(54.18, abs=0.01)
     rows = b.set_index("loss")
     assert rows.loc["booster_plunger", "pedal_travel_mm"] == pytest.approx(L_P * 4.0, rel=1e-5)
     assert rows.loc["pedal_deflection", "pedal_travel_mm"] == pytest.approx(
-        L_P * 0.16299, rel=1e-4)
+        L_P * 0.15439, rel=1e-4)
     # the strokes take travel, not fluid: their volume and MC stroke are 0
     assert (rows.loc[list(static.STROKES), ["volume_cm3", "mc_stroke_mm"]] == 0).all().all()
     volumes = rows.drop(index=list(static.STROKES))
     assert_allclose(volumes["pedal_travel_mm"], volumes["mc_stroke_mm"] * L_P, rtol=1e-5)
     assert_allclose(volumes["mc_stroke_mm"], volumes["volume_cm3"] * 1e3 / 334.587, rtol=1e-5)
-    # the share is of the pedal travel: 10.409 mm of 54.203 mm = 19.20 %
-    assert rows.loc["booster_plunger", "share_percent"] == pytest.approx(19.20, abs=0.01)
+    # the share is of the pedal travel: 10.409 mm of 54.181 mm = 19.21 %
+    assert rows.loc["booster_plunger", "share_percent"] == pytest.approx(19.21, abs=0.01)
 
 
 def test_volume_budget_at_a_given_pressure():
@@ -726,8 +786,14 @@ def test_removing_an_effect_removes_exactly_its_budget_rows(normal, effect, rows
     # the budget pressure (0.9 g) does not depend on the losses, so the travels compare
     assert reduced.summary["pressure_bar_at_0_9g"] == pytest.approx(
         normal.summary["pressure_bar_at_0_9g"])
+    # the travel falls by its rows, and by the small change of the pedal deflection: the
+    # primary spring, which the pushrod holds, is compressed by half the MC stroke
+    deflection = (b.loc["pedal_deflection", "pedal_travel_mm"]
+                  - reduced.volume_budget.set_index("loss").loc["pedal_deflection",
+                                                                "pedal_travel_mm"])
+    assert 0 <= deflection < 1e-3 * taken
     assert normal.summary["pedal_travel_mm_at_0_9g"] - reduced.summary[
-        "pedal_travel_mm_at_0_9g"] == pytest.approx(taken, rel=1e-9)
+        "pedal_travel_mm_at_0_9g"] == pytest.approx(taken + deflection, rel=1e-9)
     rb = reduced.volume_budget.set_index("loss")
     assert (rb.loc[rows, "volume_cm3"] == 0).all()
     others = [k for k in LOSS_NAMES if k not in rows]
@@ -743,16 +809,22 @@ def test_dynamic_only_effects_leave_the_static_curve_alone(normal, effect):
 
 def test_without_booster_knee_the_assist_never_saturates():
     m = StaticModel(without(default(), "booster_knee"))
-    # 1000 N at the pedal: (6.4 · 2602.34 − 200) N / 334.587 mm² = 491.80 bar, no knee
-    assert float(m.pressure(1000.0)) / BAR == pytest.approx(491.80, abs=0.01)
+    # 1000 N at the pedal (463.08 bar, no knee): travel 263.81 mm, MC stroke 96.15 mm, so
+    # F_in = (1000 − 222 · 263.81e-3) · 2.60234 = 2449.93 N, F_out = 6.4 · 2449.93
+    # = 15 679.57 N, p = (15 679.57 − (70 + 2400 · 48.07e-3)) N / 334.587 mm² = 463.08 bar
+    # (491.80 bar before the springs: (6.4 · 2602.34 − 200)/334.587 mm²)
+    assert float(m.pressure(1000.0)) / BAR == pytest.approx(463.08, abs=0.01)
     assert m.knee()["pressure_bar"] is None
 
 
 def test_without_jump_in_the_boost_starts_at_b_times_threshold():
     m = StaticModel(without(default(), "booster_jump_in"))
-    # at 27 N: 6.4 · 27 · 2.60234 − 200 = 249.68 N / 334.587 mm² = 7.46 bar (not the 15 bar
-    # jump-in)
-    assert float(m.pressure(27.0)) / BAR == pytest.approx(7.46, abs=0.01)
+    # at 35 N (11.61 bar, not the 12.6 bar jump-in; travel 31.06 mm, MC stroke 7.90 mm):
+    # F_in = (35 − 222 · 31.06e-3) · 2.60234 = 73.14 N, just above the 70 N threshold,
+    # p = (6.4 · 73.14 − (70 + 2400 · 3.95e-3)) N / 334.587 mm² = (468.07 − 79.48)/334.587
+    # = 11.61 bar
+    assert float(m.pressure(35.0)) / BAR == pytest.approx(11.61, abs=0.01)
+    assert m.jump_in_pressure() == 0.0
 
 
 # ------------------------------------------------------------------------------------------
@@ -773,10 +845,11 @@ designs = st.fixed_dictionaries({
 @SETTINGS
 @given(values=designs, u=st.floats(0.0, 1.0), v=st.floats(0.0, 1.0))
 def test_pressure_linear_between_jump_in_and_knee(values, u, v):
-    m = StaticModel(default().with_values(values))
+    # the spreadsheet's chain (no springs): p linear in F between the jump-in and the knee
+    m = StaticModel(default().with_values({**values, **SPRINGLESS}))
     # pedal force where B·F_in takes over; one part in 1e12 inside, since (F_th/L_p)·L_p can
     # round one ulp below F_th, where the booster has not started
-    F_start = max(m.F_th, (m.F_jump + m.F_return) / m.B) / m.L_p * (1 + 1e-12)
+    F_start = max(m.F_th, m.F_jump / m.B) / m.L_p * (1 + 1e-9)
     F_knee = m.F_max / (m.B - 1) / m.L_p
     if F_knee <= F_start * 1.001:
         return  # jump-in above the knee: no linear range to test
@@ -886,11 +959,16 @@ def test_pedal_force_for_inverts_pressure(values, a):
     # the pressure the brakes demand for a (before the road's adhesion limit)
     assert sum(m.brake_forces(p)) * G / m.W == pytest.approx(a, rel=1e-9)
     F = float(m.pedal_force_for(p))
-    # the lowest boosted pressure: the output at the threshold, max(F_jump, B·F_th)·η/A_mc
-    p_jump = max(m.F_jump, m.B * m.F_th - m.F_return) * m.eta / m.A_mc
+    # with the pedal return spring the pedal force rises with every pressure (the travel
+    # does), so the inverse is exact everywhere, the jump-in included
+    assert float(m.pressure(F)) == pytest.approx(p, rel=1e-9)
+    # without springs pressures up to the jump-in are all reached at the threshold force
+    m = StaticModel(default().with_values({**values, **SPRINGLESS}))
+    F = float(m.pedal_force_for(p))
+    p_jump = max(m.F_jump, m.B * m.F_th) * m.eta / m.A_mc
     if p > p_jump * (1 + 1e-9):
         assert float(m.pressure(F)) == pytest.approx(p, rel=1e-9)
-    else:  # pressures up to the jump-in are all reached at the threshold force
+    else:
         assert F == pytest.approx(m.F_th / m.L_p)
 
 

@@ -2,22 +2,21 @@
 
 With seal friction, viscous damping and the booster's valve hysteresis taken out and the pedal
 applied slowly (or quasi-statically), every piston is in equilibrium, so the dynamic model must
-reduce to the static (Limpert) equations of :mod:`brakecalc.static`:
+reduce to the static (Limpert) equations of :mod:`brakecalc.static`, compared directly with
+its public API:
 
-* force chain: ``P1 A_mc = F_out - F_k1`` (Eq. 3.1 of the thesis: the primary spring), where
-  ``F_out`` is static.booster_output_force of the pushrod force with the return spring
-  balanced by the assist (``F_return = 0``; the dynamic valve laps on the reaction-disc
-  ratio), and the pushrod force carries the pedal return spring;
+* pressure against pedal force: ``brakecalc.static.StaticModel.pressure`` itself, whose force
+  chain carries the springs the dynamic pistons and rods compress (the MC primary spring of
+  Eq. 3.1 at half the MC stroke, the pedal return spring at the pedal travel, the diaphragm
+  return spring where the assist cannot balance it);
 * travel against pressure: ``brakecalc.static.StaticModel.travel`` itself, which counts the
   volume losses, the booster's input-rod (plunger) stroke and the pedal deflection.
 
-What the static model leaves out, and so bounds the agreement (2 % above 15 bar, below the
-knee): it has one pressure for both circuits, while the tandem MC's spring preloads hold the
-secondary chamber ≈ 1.1 bar above the primary ((F_k1 − F_k2)/A_mc; 0.27-0.30 mm of pedal travel
-at the primary pressure), and its pushrod force lacks the MC spring force (≈ 100 N, 0.13 mm of
-pedal deflection). Near and above the knee the two force chains differ (the dynamic output also
-carries the primary spring and the booster return-spring rate, so its knee comes ≈ 4 bar
-earlier), and below 15 bar the dynamic jump-in is spread over a contact band.
+What the static model leaves out, and so bounds the agreement: it has one pressure for both
+circuits (it reports the primary chamber's, which the pushrod drives; the tandem MC's spring
+preloads hold the secondary chamber ≈ 1.1 bar above it, (F_k1 − F_k2)/A_mc; 0.27-0.30 mm of
+pedal travel at the primary pressure), and below ≈ 15 bar the dynamic jump-in is spread over
+a contact band of the reaction disc's rubber.
 """
 
 import numpy as np
@@ -25,7 +24,7 @@ import pytest
 
 from brakecalc import static
 from brakecalc.dynamic import force_ramp, quasi_static, simulate
-from brakecalc.effects import resolve, without
+from brakecalc.effects import without
 
 from dynamic_helpers import apply_branch
 
@@ -38,34 +37,50 @@ NO_BOOSTER = {"booster.boost_ratio": 1.0, "booster.threshold_force": 0.0,
               "booster.jump_in_pressure": 0.0, "booster.return_spring_preload": 0.0}
 
 
-def _static_pressure_bar(si, F_in, booster):
-    A = float(static.piston_area(si.master_cylinder.bore))
-    if not booster:
-        F_out = F_in
-    else:
-        b = si.booster
-        F_out = static.booster_output_force(
-            F_in, b.boost_ratio, b.threshold_force, b.jump_in_pressure * A, b.max_assist_force)
-    return static.line_pressure(F_out, A) / 1e5
+@pytest.mark.parametrize("config,peak,static_values,p_low_bar", [
+    # no booster: from 5 bar (the pads are on the discs and the seals' first-bar volume is
+    # taken) to 800 N pedal force, 59 bar
+    ("no_booster", 800.0, NO_BOOSTER, 5.0),
+    # full: from 15 bar, above the jump-in (12.6 bar static; the dynamic reaction disc
+    # reaches it over a contact band, so the two differ in pedal force there), to 10 bar
+    # below the knee (103 bar static): at the knee the dynamic assist saturates over the
+    # apply chamber's filling, the static one at a point
+    ("full", 220.0, {}, 15.0),
+])
+def test_slow_apply_pressure_agrees_with_static_within_2_percent(params, config, peak,
+                                                                 static_values, p_low_bar):
+    # the reviewer's run: brakecalc simulate --quasi-static --without seal_friction,
+    # viscous_damping,booster_hysteresis --force-ramp PEAK --rate 50 --config CONFIG; the
+    # static model: brakecalc static, booster hysteresis off (it has no friction or damping)
+    p = without(params, HYSTERESIS_FREE)
+    frame = apply_branch(quasi_static(p, config, force_ramp(peak, 50.0, 0.0),
+                                      rate_hz=100.0).to_frame())
+    model = static.StaticModel(p.with_values(static_values))
+    knee_bar = model.knee()["pressure_bar"] or np.inf
+    f = frame[(frame["pressure_primary_bar"] > p_low_bar)
+              & (frame["pressure_primary_bar"] < knee_bar - 10.0)]
+    assert len(f) > 20
+    p_static_bar = model.pressure(f["pedal_force_N"].to_numpy()) / 1e5
+    np.testing.assert_allclose(f["pressure_primary_bar"], p_static_bar, rtol=0.02)
 
 
-@pytest.mark.parametrize("config,peak,booster", [("no_booster", 800.0, False),
-                                                  ("full", 150.0, True)])
-def test_slow_apply_pressure_agrees_with_static_within_2_percent(params, config, peak, booster):
-    p = without(params, FRICTIONLESS)
-    si = resolve(p)
-    A = float(static.piston_area(si.master_cylinder.bore))
-    # slow: 20 s to the peak
-    frame = apply_branch(simulate(p, config, force_ramp(peak, peak / 20.0, 0.0)).to_frame())
-    ok = frame["pressure_primary_bar"] > 15.0  # above the jump-in and the clearance take-up
-    assert ok.sum() > 100
-    f = frame[ok]
-    mc = si.master_cylinder
-    s1 = f["primary_piston_travel_mm"] - f["secondary_piston_travel_mm"]
-    F_k1 = mc.primary_spring_preload + mc.primary_spring_rate * s1 * 1e-3
-    p_static = _static_pressure_bar(si, f["pushrod_force_N"].to_numpy(), booster)
-    p_expected = p_static - F_k1.to_numpy() / A / 1e5
-    np.testing.assert_allclose(f["pressure_primary_bar"], p_expected, rtol=0.02)
+def test_slow_apply_pressure_by_hand(params):
+    # no booster, 480 N at the pedal. Dynamic quasi-static: 34.21 bar primary, 33.97 mm pedal
+    # travel, primary piston 12.44 mm (its spring 6.17 mm of it). Static at its 34.22 bar:
+    #   pedal travel 33.69 mm → pedal return spring 222 N/m · 33.69 mm = 7.48 N
+    #   → pushrod (480 − 7.48) · 2.60234 = 1229.66 N;
+    #   MC stroke 12.33 mm → primary spring 70 N + 2400 N/m · 12.33/2 mm = 84.80 N;
+    #   p = (1229.66 − 84.80) N / 334.587 mm² = 34.22 bar
+    # (the spreadsheet's 480 · 2.60234 / 334.587 mm² = 37.33 bar is 9 % high)
+    p = without(params, HYSTERESIS_FREE)
+    model = static.StaticModel(p.with_values(NO_BOOSTER))
+    p_bar = float(model.pressure(480.0)) / 1e5
+    assert p_bar == pytest.approx(34.22, abs=0.01)
+    frame = apply_branch(quasi_static(p, "no_booster", force_ramp(800.0, 50.0, 0.0),
+                                      rate_hz=100.0).to_frame())
+    dynamic_bar = float(np.interp(480.0, frame["pedal_force_N"], frame["pressure_primary_bar"]))
+    assert dynamic_bar == pytest.approx(34.21, abs=0.05)
+    assert p_bar == pytest.approx(dynamic_bar, rel=0.005)
 
 
 @pytest.mark.parametrize("config,mode,peak,static_values", [
@@ -96,11 +111,12 @@ def test_quasi_static_travel_is_the_static_travel_within_2_percent(
 def test_quasi_static_travel_at_50_bar_by_hand(params):
     # The reviewer's numbers at 50 bar, full system: the dynamic model 51.2 mm, the static
     # model 40.1 mm before the pushrod-side strokes. Static now: 40.13 mm of volumes
-    # + L_p · 4.000 mm plunger at lap (10.41 mm) + L_p · F_in/k_pr with
-    # F_in = (50e5 · 334.587e-6 + 200)/6.4 = 292.65 N → 0.1463 mm (0.38 mm) = 50.92 mm.
+    # + L_p · 4.000 mm plunger at lap (10.41 mm) + L_p · F_in/k_pr with the primary spring at
+    # half the 15.42 mm MC stroke, 70 + 2400 · 7.710e-3 = 88.50 N, so
+    # F_in = (50e5 · 334.587e-6 + 88.50)/6.4 = 275.22 N → 0.1376 mm (0.36 mm) = 50.89 mm.
     p = without(params, HYSTERESIS_FREE)
     model = static.StaticModel(p)
-    assert float(model.travel(50e5)) * 1e3 == pytest.approx(50.92, abs=0.01)
+    assert float(model.travel(50e5)) * 1e3 == pytest.approx(50.89, abs=0.01)
     frame = apply_branch(quasi_static(p, "full", force_ramp(200.0, 50.0, 0.0),
                                       rate_hz=100.0).to_frame())
     dynamic_mm = float(np.interp(50.0, frame["pressure_primary_bar"], frame["pedal_travel_mm"]))
