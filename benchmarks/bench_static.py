@@ -46,6 +46,7 @@ from brakecalc.static import (
     plunger_stroke,
     proportional_loss,
     seal_deformation_loss,
+    spring_force,
     static_characteristics,
 )
 
@@ -84,20 +85,7 @@ def at_0_9_g(d: dict, si) -> tuple:
     # 0.9 g: braking force 0.9·W, above both thresholds
     F_brake = 0.9 * (v.front_axle_load + v.rear_axle_load)
     p = (F_brake + G_f * f.threshold_pressure + G_r * r.threshold_pressure) / (G_f + G_r)
-    # booster and pedal
-    B, eta, L_p = d["booster.boost_ratio"], mc.efficiency, d["pedal.ratio"]
-    F_out = p * A_mc / eta
-    F_ji = b.jump_in_pressure * A_mc / eta
-    F_in = booster_input_force(F_out, B, b.threshold_force, F_ji, b.max_assist_force,
-                               b.return_spring_preload)
-    F_pedal = F_in / L_p
-    # strokes at the pushrod: pedal deflection and the booster's input rod (plunger)
-    G = plunger_spring_force(F_out, b.threshold_force, B, F_ji, b.max_assist_force,
-                             b.return_spring_preload)
-    s_rod = (pedal_deflection(F_in, si.pedal.pushrod_stiffness)
-             + plunger_stroke(G, b.air_valve_spring_rate + b.plunger_stiffness,
-                              b.air_valve_clearance, b.threshold_force))
-    # volume losses [m³] and pedal travel
+    # volume losses [m³]: the MC stroke, which the springs of the force chain follow
     K_pipe = pipe_loss_coefficient(lines.pipe_outer_diameter - 2 * lines.pipe_wall,
                                    lines.pipe_wall, lines.pipe_modulus)
     V = (mc.dead_stroke * A_mc
@@ -114,7 +102,25 @@ def at_0_9_g(d: dict, si) -> tuple:
          + pad_compression_loss(A_f, n_f, d["front.pad_compressibility"], p)
          + pad_compression_loss(A_r, n_r, d["rear.pad_compressibility"], p)
          + fluid_compression_loss(fluid.volume, fluid.bulk_modulus, p))
-    return p, F_pedal, pedal_travel(V, A_mc, s_rod, L_p)
+    x_mc = V / A_mc
+    # booster and pedal (StaticModel's force chain): the MC primary spring at half the MC
+    # stroke (Eq. 3.1) on the output, the diaphragm return spring at the MC stroke
+    B, eta, L_p = d["booster.boost_ratio"], mc.efficiency, d["pedal.ratio"]
+    F_out = (p * A_mc + spring_force(mc.primary_spring_preload, mc.primary_spring_rate,
+                                     0.5 * x_mc)) / eta
+    F_ji = b.jump_in_pressure * A_mc / eta
+    F_ret = spring_force(b.return_spring_preload, b.return_spring_rate, x_mc)
+    F_in = booster_input_force(F_out, B, b.threshold_force, F_ji, b.max_assist_force, F_ret)
+    # strokes at the pushrod: pedal deflection and the booster's input rod (plunger)
+    G = plunger_spring_force(F_out, b.threshold_force, B, F_ji, b.max_assist_force, F_ret)
+    s_rod = (pedal_deflection(F_in, si.pedal.pushrod_stiffness)
+             + plunger_stroke(G, b.air_valve_spring_rate + b.plunger_stiffness,
+                              b.air_valve_clearance, b.threshold_force))
+    S_p = pedal_travel(V, A_mc, s_rod, L_p)
+    # the pedal force: the pushrod's over the ratio, and the pedal return spring at the travel
+    F_pedal = F_in / L_p + spring_force(si.pedal.return_spring_preload,
+                                        si.pedal.return_spring_rate, S_p)
+    return p, F_pedal, S_p
 
 
 def check_against_orchestrator(si) -> None:
