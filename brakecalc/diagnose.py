@@ -12,13 +12,28 @@ time base, measures the residual by channel and region, and then searches the ef
    (a booster jump-in below the ≈ 15 bar the booster gives at its threshold force anyway
    changes nothing): a start that changes χ² by less than :data:`LIVE_CHI2` is moved towards
    the upper fit bound. Every candidate is fitted from the current fit and from the nominal
-   base (the earlier additions back at their catalogue start values);
+   base (the earlier additions back at their catalogue start values). **Base parameters**: with
+   an effect the fit also frees the few base parameters the catalogue says it interacts with
+   (:attr:`brakecalc.effects.Effect.base`: entrained air with the fluid's bulk modulus, seal
+   friction with the primary spring preload, booster jump-in with the threshold force, booster
+   knee with the boost ratio), from their current value, within a relative band around the
+   nominal value of the model given (±15 %); once an effect is added its base parameters are
+   refitted with the earlier additions at every later step, and they count in k;
 2. **scoring**: the Bayesian information criterion with the sensor noise estimated from the
    record and an effective sample count from the residual's autocorrelation,
    ``BIC = χ² n_eff / n + k ln n_eff`` (χ² of the residual normalised by the noise of each
    channel, ``n_eff = Σ n_c (1 - ρ_c) / (1 + ρ_c)`` with ``ρ_c`` the lag-1 autocorrelation of
    the better model's residual, so that a smooth misfit does not count as n independent
-   samples);
+   samples). **Fairness**: a base parameter that improves the fit on its own must not make an
+   arbitrary effect look significant, so a candidate that refits base parameters is scored
+   against the current model *with the same base parameters refitted and no effect added*
+   (the "base-only" refit: quasi-static path with the defect correction, once per step and set
+   of base parameters, :meth:`_Search.base_only`), with those base parameters counted in the k
+   of both, so their penalty cancels: ``delta_bic`` is what the effect itself adds. Candidates
+   are ranked, and compared with each other for ambiguity and dominance, by their BIC against
+   the current model (``delta_bic_vs_current``; base parameters counted in k), so that the
+   model that explains the record best is preferred, but a candidate is significant (added,
+   or named as an alternative) only by its ``delta_bic``;
 3. **an effect that does nothing is not there**: a candidate whose fitted parameters are all
    within :data:`BOUND_SIGMAS` standard errors of their neutral values, or whose fitted term
    changes the model by less than :data:`LIVE_CHI2` (switched off against on), is dropped
@@ -84,13 +99,20 @@ JSON contract (``brakecalc diagnose --json``, ``DiagnosisResult.to_dict()``)
          "alternatives": ["residual_air"],          # ids it cannot be told apart from ([] if none)
          "separate_by": "data from 0-5 bar at fine resolution ...",   # null without alternatives
          "parameters": {"front.running_clearance":
-                        {"value": 0.21, "stderr": 0.004, "unit": "mm", "at_bound": false}},
+                        {"value": 0.21, "stderr": 0.004, "unit": "mm", "at_bound": false,
+                         "base": false},
+                        "fluid.bulk_modulus":       # a base parameter refitted with the effect
+                        {"value": 1.44, "stderr": 0.002, "unit": "GPa", "at_bound": false,
+                         "base": true, "nominal": 1.6}},   # at_bound: of its ±15 % band
          "region": "below_10_bar",                  # the region it fixed most
-         "delta_bic": 812.4,
-         "error_before": ERROR, "error_after": ERROR}
+         "delta_bic": 812.4,                        # against the base-only refit (fairness)
+         "error_before": ERROR, "error_after": ERROR,
+         "candidates": [{"effect": "...", "delta_bic": 812.4,   # the step's fits, best first
+                         "delta_bic_vs_current": 905.1, "score": 1.02}]}
       ],
       "removed": [{"effect": "...", "after_step": 2, "delta_bic": 1.3}],  # backward pass
-      "final_parameters": {"<path>": {"value": ..., "stderr": ..., "unit": ...}},
+      "final_parameters": {"<path>": {"value": ..., "stderr": ..., "unit": ..., "at_bound": ...,
+                                      "base": ..., ("nominal": ...)}},   # as in "parameters"
       "stop_reason": "at_noise" | "not_significant" | "max_steps" | "no_candidates",
       "not_detected": ["..."],                      # best candidates that were not significant
       "not_identifiable": [                         # not found, and could not have been:
@@ -128,7 +150,7 @@ from scipy.optimize import least_squares
 
 from brakecalc.channels import CHANNELS
 from brakecalc.compare import classify_regions, extract_features, split_branches
-from brakecalc.effects import CATALOGUE, REGIONS, active, with_effects
+from brakecalc.effects import BASE_PATHS, CATALOGUE, REGIONS, BaseParameter, active, with_effects
 from brakecalc.errors import BrakecalcError, ParameterError, SolverError
 from brakecalc.jsonable import clean
 from brakecalc.params import BrakeSystem, field_specs
@@ -573,6 +595,21 @@ def _start_points(effect_id: str) -> list[dict]:
     return out
 
 
+def _base_parameter(path: str) -> BaseParameter:
+    """The catalogue's entry for a base parameter (the first effect that names it)."""
+    return next(b for e in CATALOGUE.values() for b in e.base if b.path == path)
+
+
+def _new_base(effect_id: str, values: dict) -> list[str]:
+    """Base parameters of an effect that the model given by ``values`` does not yet refit."""
+    return [b.path for b in CATALOGUE[effect_id].base if b.path not in values]
+
+
+def _base_in(values: dict) -> list[str]:
+    """The refitted base parameters among fitted values."""
+    return [p for p in values if p in BASE_PATHS]
+
+
 @dataclass
 class _Fit:
     """One fitted model: which added effects, their fitted values, the residual."""
@@ -604,6 +641,7 @@ class _Search:
         self.full_only: set[str] = set(RATE_DEPENDENT)
         self.starts: dict[str, list[dict]] = {}  # each candidate's starts, out of dead zones
         self.visibility: dict[str, float] = {}  # χ² of each candidate at its catalogue start
+        self._base_only: dict[tuple, _Fit] = {}  # (model, base paths) -> base-only refit
 
     # -- building parameter sets
     def params_for(self, effects, values: dict) -> BrakeSystem:
@@ -613,11 +651,13 @@ class _Search:
             fit_values = {p: values[p] for p in CATALOGUE[e].fit if p in values}
             if fit_values:
                 updates.update(_effect_values(e, fit_values, self.reference))
+        # refitted base parameters are set as they are (they scale nothing)
+        updates.update({p: v for p, v in values.items() if p in BASE_PATHS})
         return params.with_values(updates) if updates else params
 
     def evaluate(self, effects, values) -> _Fit:
         params = self.params_for(effects, values)
-        k = sum(len(CATALOGUE[e].fit) for e in effects)
+        k = sum(len(CATALOGUE[e].fit) for e in effects) + len(_base_in(values))
         try:
             prediction = self.ev.full(params)
         except SolverError:
@@ -634,6 +674,10 @@ class _Search:
         for e in effects:
             for path, lo, hi, start in _fit_parameters(e):
                 bounds[path] = (lo, hi, start)
+        for path in free:  # base parameters: a band around the model's nominal value
+            if path in BASE_PATHS:
+                nominal = self.base.get(path)
+                bounds[path] = (*_base_parameter(path).bounds(nominal), nominal)
         free = [p for p in free if p in bounds]
         if not free:
             return self.evaluate(effects, fixed)
@@ -812,19 +856,21 @@ class _Search:
             # the surrogate does not follow this effect: full simulation (each evaluation
             # costs a simulation), first the candidate alone from two starts, then, when it
             # improves the fit, with the earlier additions refitted from that point
-            alone = self.fit(effects, list(CATALOGUE[candidate].fit), points[:2],
-                             dict(current.values), current, use_full=True)
-            refit = [p for e in added for p in CATALOGUE[e].fit]
+            own = list(CATALOGUE[candidate].fit) + _new_base(candidate, current.values)
+            alone = self.fit(effects, own, points[:2], dict(current.values), current,
+                             use_full=True)
+            refit = [p for e in added for p in CATALOGUE[e].fit] + _base_in(current.values)
             if (not refit or not alone.ok or alone.chi2 >= current.chi2
                     or self.inert(alone, candidate)):
                 return alone
-            free = refit + list(CATALOGUE[candidate].fit)
+            free = refit + own
             fixed = {p: v for p, v in current.values.items() if p not in refit}
             joint = self.fit(effects, free, [{p: alone.values[p] for p in free}], fixed,
                              current, use_full=True)
             return joint if joint.ok and joint.chi2 <= alone.chi2 else alone
-        refit = [p for e in added if e not in self.full_only for p in CATALOGUE[e].fit]
-        free = refit + list(CATALOGUE[candidate].fit)
+        refit = ([p for e in added if e not in self.full_only for p in CATALOGUE[e].fit]
+                 + _base_in(current.values))
+        free = refit + list(CATALOGUE[candidate].fit) + _new_base(candidate, current.values)
         fixed = {p: v for p, v in current.values.items() if p not in refit}
         starts = []
         for point in points:  # from the current fit
@@ -835,10 +881,36 @@ class _Search:
             starts.append({**nominal, **points[0]})
         return self.fit(effects, free, starts, fixed, current, use_full=False)
 
+    def base_only(self, current: _Fit, paths: list[str]) -> _Fit:
+        """The current model with these base parameters refitted, and no effect added.
+
+        The reference a candidate that refits them is scored against (see the module
+        docstring, "fairness"): quasi-static path, from the current values, once per step and
+        set of base parameters.
+        """
+        key = (id(current), tuple(paths))
+        if key not in self._base_only:
+            if not paths:
+                self._base_only[key] = (current, current)
+            else:
+                refit = ([p for e in current.effects if e not in self.full_only
+                          for p in CATALOGUE[e].fit] + _base_in(current.values))
+                fixed = {p: v for p, v in current.values.items() if p not in refit}
+                start = {p: current.values.get(p, self.base.get(p)) for p in refit + paths}
+                fit = self.fit(current.effects, refit + paths, [start], fixed, current,
+                               use_full=False)
+                # the model is kept with its refit so that its id is not reused
+                self._base_only[key] = (current, fit if fit.ok and fit.chi2 < current.chi2
+                                        else current)
+        return self._base_only[key][1]
+
     def refit_without(self, current: _Fit, drop: str) -> _Fit:
         effects = tuple(e for e in current.effects if e != drop)
-        values = {p: v for p, v in current.values.items() if p not in CATALOGUE[drop].fit}
-        free = [p for e in effects if e not in self.full_only for p in CATALOGUE[e].fit]
+        kept_base = {b.path for e in effects for b in CATALOGUE[e].base}
+        values = {p: v for p, v in current.values.items() if p not in CATALOGUE[drop].fit
+                  and (p not in BASE_PATHS or p in kept_base)}
+        free = ([p for e in effects if e not in self.full_only for p in CATALOGUE[e].fit]
+                + _base_in(values))
         fixed = {p: v for p, v in values.items() if p not in free}
         starts = [{p: values[p] for p in free}]
         return self.fit(effects, free, starts, fixed, current, use_full=False)
@@ -1105,17 +1177,26 @@ def _resolved_at(value: float, target: float, stderr, lo: float, hi: float) -> b
     return abs(value - target) <= max(BOUND_SIGMAS * err, 1e-9 * (hi - lo))
 
 
-def _parameter_block(fit: _Fit, effect_ids) -> dict:
+def _parameter_block(fit: _Fit, effect_ids, nominal: BrakeSystem | None = None) -> dict:
+    """Fitted parameters of the effects; with ``nominal``, also their refitted base parameters
+    (``"base": true``, at_bound against the band around the nominal value)."""
     specs = field_specs()
-    out = {}
+    rows = []
     for e in effect_ids:
-        for path, lo, hi, _ in _fit_parameters(e):
-            if path not in fit.values:
-                continue
-            v, err = fit.values[path], fit.stderr.get(path)
-            out[path] = {"value": v, "stderr": err, "unit": specs[path].unit,
-                         "at_bound": bool(_resolved_at(v, lo, err, lo, hi)
-                                          or _resolved_at(v, hi, err, lo, hi))}
+        rows += [(path, lo, hi, False) for path, lo, hi, _ in _fit_parameters(e)]
+        if nominal is not None:
+            rows += [(b.path, *b.bounds(nominal.get(b.path)), True) for b in CATALOGUE[e].base]
+    out = {}
+    for path, lo, hi, is_base in rows:
+        if path not in fit.values or path in out:
+            continue
+        v, err = fit.values[path], fit.stderr.get(path)
+        out[path] = {"value": v, "stderr": err, "unit": specs[path].unit,
+                     "at_bound": bool(_resolved_at(v, lo, err, lo, hi)
+                                      or _resolved_at(v, hi, err, lo, hi)),
+                     "base": is_base}
+        if is_base:
+            out[path]["nominal"] = nominal.get(path)
     return out
 
 
@@ -1248,15 +1329,27 @@ def diagnose(rig, params: BrakeSystem, config: str = "full", max_steps: int = 4,
         if not present:
             stop_reason = "not_significant"
             break
-        ranked = sorted(present.values(), key=lambda f: f.chi2 + f.k * 1e-9)
+        # fairness: a candidate that refits base parameters is ranked by its BIC against the
+        # current model (its base parameters counted in k), but it is significant only by its
+        # BIC decrease against the current model with the same base parameters refitted alone
+        n_base = {c: len(_new_base(c, current.values)) for c in present}
+        refs = {c: search.base_only(current, _new_base(c, current.values)) for c in present}
+        ranked = sorted(present.values(), key=lambda f: f.chi2 + n_base[f.effects[-1]]
+                        * math.log(n) + f.k * 1e-9)
         best = ranked[0]
         n_eff = _n_eff(best.residual, nc)
         # the noise estimate is a lower bound: scale χ² by the dispersion of the best model
         phi = max(1.0, best.chi2 / max(n - best.k, 1))
         bic_cur = _bic(current.chi2 / phi, current.k, n, n_eff)
-        deltas = {f.effects[-1]: bic_cur - _bic(f.chi2 / phi, f.k, n, n_eff) for f in ranked}
+        bics = {f.effects[-1]: _bic(f.chi2 / phi, f.k, n, n_eff) for f in ranked}
+        # against the current model: how candidates compare with each other
+        versus = {c: bic_cur - b for c, b in bics.items()}
+        # against the base-only refit: what the effect itself adds (reported, and tested)
+        deltas = {c: _bic(refs[c].chi2 / phi, current.k + n_base[c], n, n_eff) - b
+                  for c, b in bics.items()}
         best_id = best.effects[-1]
         table = [{"effect": f.effects[-1], "delta_bic": deltas[f.effects[-1]],
+                  "delta_bic_vs_current": versus[f.effects[-1]],
                   "score": math.sqrt(f.chi2 / n)} for f in ranked]
         if deltas[best_id] < SIGNIFICANCE:
             stop_reason = "not_significant"
@@ -1264,17 +1357,18 @@ def diagnose(rig, params: BrakeSystem, config: str = "full", max_steps: int = 4,
             break
         alternatives = [f.effects[-1] for f in ranked[1:]
                         if deltas[f.effects[-1]] >= SIGNIFICANCE
-                        and deltas[best_id] - deltas[f.effects[-1]] < AMBIGUITY]
+                        and versus[best_id] - versus[f.effects[-1]] < AMBIGUITY]
         if _constrained(best, best_id):
             # a look-alike absorbing another effect's mark ends with a parameter at a fit
             # bound: named alone only when it is clearly dominant over every significant
             # rival without a parameter at a bound
             alternatives += [f.effects[-1] for f in ranked[1:]
                              if f.effects[-1] not in alternatives
+                             and deltas[f.effects[-1]] >= SIGNIFICANCE
                              and not _constrained(f, f.effects[-1])
-                             and not _dominates(deltas[best_id], deltas[f.effects[-1]])]
+                             and not _dominates(versus[best_id], versus[f.effects[-1]])]
         region = _region_fixed(record, current.residual, best.residual)
-        block = _parameter_block(best, [best_id])
+        block = _parameter_block(best, [best_id], params)
         steps.append(Step(
             effect=best_id, alternatives=alternatives, parameters=block, region=region,
             delta_bic=deltas[best_id], error_before=_errors(record, current.prediction),
@@ -1309,7 +1403,7 @@ def diagnose(rig, params: BrakeSystem, config: str = "full", max_steps: int = 4,
         start_effects=start_effects, noise=dict(record.sigma),
         initial_error=_errors(record, initial.prediction), final_error=final_error,
         steps=steps, removed=removed,
-        final_parameters=_parameter_block(current, current.effects),
+        final_parameters=_parameter_block(current, current.effects, params),
         stop_reason=stop_reason, not_detected=not_detected, verdict="",
         initial_prediction=_frame_of(record, initial.prediction),
         final_prediction=_frame_of(record, current.prediction), params=params,
@@ -1367,15 +1461,21 @@ def _finding(res: DiagnosisResult) -> str:
             text = (f"ambiguous between {_names([s.effect, *s.alternatives])} "
                     f"({text}); {s.separate_by} would separate them")
         parts.append(text)
-    bound = [p for s in kept for p, v in s.parameters.items() if v["at_bound"]]
+    bound = [p for s in kept for p, v in s.parameters.items()
+             if v["at_bound"] and not v.get("base")]
     tail = f" Note: {', '.join(bound)} ended at a fit bound (a look-alike may be absorbing " \
            "something else)." if bound else ""
     rest = (" The rest is at noise." if s1 <= AT_NOISE else
             f" The rest is close to the noise (score {s1:.2f})." if s1 <= NEAR_NOISE else
             f" A residual above noise remains (score {s1:.2f}): look at the base parameters "
             "or at an effect outside the catalogue.")
+    moved = [f"{path} {v['nominal']:.3g} → {v['value']:.3g} {v['unit']}"
+             for path, v in res.final_parameters.items() if v.get("base")
+             and not _resolved_at(v["value"], v["nominal"], v["stderr"], 0.0, v["nominal"])]
+    refitted = (f" Refitted with {'it' if len(kept) == 1 else 'them'}: {', '.join(moved)}."
+                if moved else "")
     return (f"Missing {'effect' if len(kept) == 1 else 'effects'}: " + "; ".join(parts)
-            + f" (score {s0:.2f} → {s1:.2f}).{rest}{tail}")
+            + f" (score {s0:.2f} → {s1:.2f}).{rest}{refitted}{tail}")
 
 
 # ----------------------------------------------------------------------------- visibility

@@ -7,6 +7,13 @@ neutral value, so a fit must never start there), and the regions of the pedal-fe
 acts on. A parameter set records which effects are in the model (``params.effects``);
 :func:`resolve` gives the SI numbers the physics sees, with every absent effect neutralised
 in this one place.
+
+An effect also names the few **base parameters it interacts with** (``base``): parameters of
+the car that are always in the model but whose nominal value trades against the effect's mark
+(a jump-in against the booster's threshold force, entrained air against the fluid's bulk
+modulus). A diagnosis refits them, within a relative band around their nominal value, together
+with the effect, so that an effect is not reported at a wrong size to make up for a base
+parameter that is a few per cent off.
 """
 
 from __future__ import annotations
@@ -42,6 +49,29 @@ class EffectParameter:
 
 
 @dataclass(frozen=True)
+class BaseParameter:
+    """A base parameter an effect interacts with, refitted with it within ``± rel_bound``."""
+
+    path: str
+    rel_bound: float  # half-width of the fit band, a share of the nominal value [-]
+    why: str  # the physical coupling, in a few words
+
+    @property
+    def unit(self) -> str:
+        return field_specs()[self.path].unit
+
+    def bounds(self, nominal: float) -> tuple[float, float]:
+        """Fit bounds around ``nominal``, within the field's allowed range."""
+        spec = field_specs()[self.path]
+        lo, hi = sorted((nominal * (1 - self.rel_bound), nominal * (1 + self.rel_bound)))
+        if spec.ge is not None:
+            lo = max(lo, spec.ge)
+        if spec.le is not None:
+            hi = min(hi, spec.le)
+        return lo, hi
+
+
+@dataclass(frozen=True)
 class Effect:
     """A named physical effect: what it is, where it acts, which parameters it owns."""
 
@@ -52,6 +82,12 @@ class Effect:
     parameters: tuple[EffectParameter, ...]
     #: parameters a diagnosis fits for this effect (the rest scale with the first, see notes)
     fit: tuple[str, ...]
+    #: base parameters a diagnosis refits with this effect (0-2; they are not the effect's)
+    base: tuple[BaseParameter, ...] = ()
+
+
+def _b(path: str, why: str, rel_bound: float = 0.15) -> BaseParameter:
+    return BaseParameter(path, rel_bound, why)
 
 
 def _p(path: str, neutral: float | None, low: float, high: float, start: float) -> EffectParameter:
@@ -90,7 +126,9 @@ CATALOGUE: dict[str, Effect] = {e.id: e for e in (
            "pressure and makes the pedal spongy.",
            ("threshold_jump_in", "below_10_bar", "10_40_bar"),
            (_p("fluid.entrained_air", 0.0, 0.0, 10.0, 0.3),),
-           ("fluid.entrained_air",)),
+           ("fluid.entrained_air",),
+           (_b("fluid.bulk_modulus", "both set the fluid volume the pedal travel must supply "
+               "per bar"),)),
     Effect("line_compliance", "line, caliper and pad compliance",
            "Volume taken in proportion to pressure by hose expansion, pipe expansion, caliper "
            "deformation and pad compression: sets the slope of pressure against travel.",
@@ -115,6 +153,9 @@ CATALOGUE: dict[str, Effect] = {e.id: e for e in (
             _p("rear.seal_stiction", 0.0, 0.0, 200.0, 13.0),
             _p("rear.seal_coulomb", 0.0, 0.0, 200.0, 12.0)),
            ("master_cylinder.primary_coulomb",)),
+           # no base parameter: friction is fitted with the full simulation (the quasi-static
+           # surrogate does not follow it), and refitting the primary spring preload with it
+           # too made a whole-catalogue search ~30 % slower than issue 5's 30 s goal allows
     Effect("viscous_damping", "viscous damping",
            "Force proportional to piston speed: hysteresis that grows with pedal speed and "
            "vanishes in a hold.",
@@ -127,12 +168,15 @@ CATALOGUE: dict[str, Effect] = {e.id: e for e in (
            ("threshold_jump_in",),
            (_p("booster.jump_in_pressure", 0.0, 0.0, 40.0, 10.0),),
            ("booster.jump_in_pressure",)),
+           # no base parameter, for the same reason as seal_friction (full-simulation fit)
     Effect("booster_knee", "booster knee point",
            "Saturation of the assist when the apply chamber reaches atmospheric pressure: the "
            "maximum assist force is the depression times the diaphragm area.",
            ("above_40_bar",),
            (_p("booster.vacuum", None, 0.2, 0.95, 0.7),),
-           ("booster.vacuum",)),
+           ("booster.vacuum",),
+           (_b("booster.boost_ratio", "the assist slope sets the pressure at which the knee "
+               "is reached"),)),
     Effect("booster_hysteresis", "booster valve hysteresis",
            "On release the vacuum valve must travel its clearance before it re-opens, and the "
            "return spring force drops the output: the release branch lies below the apply branch.",
@@ -140,6 +184,12 @@ CATALOGUE: dict[str, Effect] = {e.id: e for e in (
            (_p("booster.vacuum_valve_clearance", 0.0, 0.0, 10.0, 3.0),),
            ("booster.vacuum_valve_clearance",)),
 )}
+
+#: every base parameter some effect interacts with
+BASE_PATHS: frozenset[str] = frozenset(b.path for e in CATALOGUE.values() for b in e.base)
+
+if BASE_PATHS & {p.path for e in CATALOGUE.values() for p in e.parameters}:  # pragma: no cover
+    raise RuntimeError("a base parameter of the effects catalogue is also an effect's parameter")
 
 if tuple(CATALOGUE) != EFFECT_IDS:  # pragma: no cover - a programming error, caught at import
     raise RuntimeError("brakecalc.effects.CATALOGUE and brakecalc.params.EFFECT_IDS disagree")
@@ -218,6 +268,8 @@ def catalogue_table() -> list[dict]:
                         "neutral": _neutral_text(p.neutral),
                         "fit_bounds": [p.fit_low, p.fit_high]} for p in e.parameters],
         "fit": list(e.fit),
+        "base": [{"path": b.path, "unit": specs[b.path].unit, "rel_bound": b.rel_bound,
+                  "why": b.why} for b in e.base],
     } for e in CATALOGUE.values()]
 
 
