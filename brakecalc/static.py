@@ -1426,19 +1426,15 @@ class StaticModel:
 
     def pressure_for(self, a):
         """Line pressure [Pa] the brakes demand for deceleration [m/s²], before the road's
-        adhesion limit (see :meth:`pressure_to_reach`); ``nan`` if no pressure brakes at all."""
+        adhesion limit (see :meth:`pressure_to_reach`); ``nan`` if no pressure brakes at all.
+
+        :func:`pressure_for_braking_force` with each axle capped at the target force itself,
+        which no axle exceeds before the two together reach it: no cap acts."""
         f, r = self.si.front, self.si.rear
         F_needed = np.asarray(a, dtype=float) * self.W / G
-        knots = sorted([(f.threshold_pressure, self.gain_front), (r.threshold_pressure, self.gain_rear)])
-        gain_total = self.gain_front + self.gain_rear
-        if gain_total <= 0:
-            return np.full_like(F_needed, np.nan)
-        # piecewise linear: above both thresholds, F = G_tot p - sum(G_i p_i)
-        p_high = (F_needed + self.gain_front * f.threshold_pressure
-                  + self.gain_rear * r.threshold_pressure) / gain_total
-        (p1, g1), (p2, _g2) = knots
-        p_low = p1 + F_needed / g1 if g1 > 0 else np.full_like(F_needed, np.inf)
-        return np.where(p_low <= p2, p_low, p_high)
+        return pressure_for_braking_force(F_needed, self.gain_front, f.threshold_pressure,
+                                          F_needed, self.gain_rear, r.threshold_pressure,
+                                          F_needed)
 
     def pedal_force_for(self, p):
         """Pedal force [N] that gives line pressure [Pa]: the pushrod force over the pedal
