@@ -497,12 +497,16 @@ def _scalar_root(q, s, z, j, target_r, st1, st2, valve, h, mode, target, out, pw
     the chamber pressure switches between the reservoir's and that of the closed circuit. A
     monotone law with a jump is set-valued there (like an end stop), so the piston resting on
     the edge with the port throttling is the solution, not a failure; the state is left on
-    the side with the smaller residual.
+    the side with the smaller residual. With ``inner``, AT_JUMP also where the secondary
+    piston ended on such an edge at the primary's root.
     """
+    inner_code = np.ones(1, dtype=np.int64)  # the secondary's code at the last trial
+
     def res(val):
         z[j] = val
         if inner:
-            _solve_secondary(q, s, z, st1, st2, valve, h, mode, target, out, pw_buf)
+            inner_code[0] = _solve_secondary(q, s, z, st1, st2, valve, h, mode, target, out,
+                                             pw_buf)
         _residual(q, s, z, st1, st2, valve, h, mode, target, out, pw_buf)
         return out[target_r]
 
@@ -542,7 +546,8 @@ def _scalar_root(q, s, z, j, target_r, st1, st2, valve, h, mode, target, out, pw
             side = 1
     r = res(x)
     if abs(r) < JUMP_RESIDUAL or (hi - lo) > JUMP_WIDTH:
-        return 1
+        # a root of this piston; the inner one may have ended on a port edge there
+        return AT_JUMP if inner_code[0] == AT_JUMP else 1
     # the bracket has closed on a jump of the residual: stay on its smaller side
     r_lo, r_hi = res(lo), res(hi)
     res(lo if abs(r_lo) <= abs(r_hi) else hi)
@@ -570,11 +575,6 @@ def _solve_mechanics(q, s, z, st1, st2, valve, h, mode, target, out, pw_buf):
     else:
         code = _scalar_root(q, s, z, 0, 0, st1, st2, valve, h, mode, target, out, pw_buf,
                             z[0] - 1e-4, z[0] + 1e-4, True)
-        if code > 0:
-            # the inner solve may have ended on a port edge at the final primary position
-            inner = _solve_secondary(q, s, z, st1, st2, valve, h, mode, target, out, pw_buf)
-            if inner == AT_JUMP:
-                code = AT_JUMP
     _residual(q, s, z, st1, st2, valve, h, mode, target, out, pw_buf)
     return code
 
