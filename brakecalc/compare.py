@@ -51,7 +51,8 @@ from brakecalc.static import BAR, G, StaticModel, piston_area
 
 __all__ = [
     "MODELS", "ALIGN_ON", "STATIC_MODE_OF_CONFIG", "FEATURES", "SAMPLE_RIG_DATA",
-    "ComparisonResult", "compare", "record_conditions", "split_branches", "input_noise",
+    "ComparisonResult", "compare", "record_conditions", "record_context", "split_branches",
+    "input_noise",
     "classify_regions", "predict_static",
     "predict_dynamic", "dynamic_available", "simulate_drive", "align", "error_metrics", "extract_features",
     "write_report", "report_workbook", "report_bytes", "sample_rig_frame",
@@ -750,6 +751,16 @@ def extract_features(frame: pd.DataFrame, input_channel: str | None = None,
 # ----------------------------------------------------------------------------- the job
 
 
+def record_context(rig, params: BrakeSystem, config: str | None = None
+                   ) -> tuple[str, list[str]]:
+    """The configuration to model a record in, and every note a result on it carries: the
+    import's notes (``import: ...``) first, then :func:`record_conditions`'. The one place
+    compare, diagnose and ``simulate --input`` take them from."""
+    notes = [f"import: {note}" for note in (getattr(rig, "meta", None) or {}).get("notes", [])]
+    config, conditions = record_conditions(rig, params, config)
+    return config, notes + conditions
+
+
 def record_conditions(rig, params: BrakeSystem, config: str | None = None
                       ) -> tuple[str, list[str]]:
     """The configuration to model a record in, and notes on its metadata against the model.
@@ -924,9 +935,7 @@ def compare(rig, params: BrakeSystem, config: str | None = None, model: str = "b
     wanted = MODELS if model == "both" else (model,)
     predictions: dict[str, pd.DataFrame] = {}
     driven_by: dict[str, str] = {}
-    notes: list[str] = [f"import: {note}" for note in rig.meta.get("notes", [])]
-    config, conditions = record_conditions(rig, params, config)
-    notes += conditions
+    config, notes = record_context(rig, params, config)
     if "static" in wanted:
         mode = _static_mode(config)
         if mode is None:

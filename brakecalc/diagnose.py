@@ -1244,7 +1244,7 @@ def _names(ids) -> str:
 # ----------------------------------------------------------------------------- the job
 
 
-def diagnose(rig, params: BrakeSystem, config: str = "full", max_steps: int = 4,
+def diagnose(rig, params: BrakeSystem, config: str | None = None, max_steps: int = 4,
              progress: ProgressCallback | None = None,
              candidates: list[str] | None = None) -> DiagnosisResult:
     """Find which catalogue effect the model is missing to explain a rig record.
@@ -1256,8 +1256,10 @@ def diagnose(rig, params: BrakeSystem, config: str = "full", max_steps: int = 4,
         when it has one, else its pedal force
     params : BrakeSystem
         The model to start from (its ``effects`` say which effects are in it)
-    config : str
-        Configuration of the rig or car (:data:`brakecalc.dynamic.configs.CONFIGS`)
+    config : str, optional
+        Configuration of the rig or car (:data:`brakecalc.dynamic.configs.CONFIGS`); None:
+        the record's ``rig_configuration``, else ``full`` (the result's ``notes`` say which,
+        with the import's notes: :func:`brakecalc.compare.record_context`)
     max_steps : int
         Most effects to add [-]
     progress : callable, optional
@@ -1277,7 +1279,10 @@ def diagnose(rig, params: BrakeSystem, config: str = "full", max_steps: int = 4,
     """
     from brakecalc.dynamic.configs import get_config
 
+    from brakecalc.compare import record_context
+
     t_start = time.perf_counter()
+    config, notes = record_context(rig, params, config)
     config = get_config(config).name
     if not isinstance(max_steps, int) or max_steps < 0:
         raise ParameterError(f"max_steps must be a whole number ≥ 0, not {max_steps!r}")
@@ -1409,7 +1414,7 @@ def diagnose(rig, params: BrakeSystem, config: str = "full", max_steps: int = 4,
         final_prediction=_frame_of(record, current.prediction), params=params,
         final_params=current.params, provenance=dict(getattr(rig, "meta", {}) or {}),
         n_evaluations=search.ev.n_full + search.ev.n_qs,
-        wall_time_s=time.perf_counter() - t_start, not_identifiable=unresolved)
+        wall_time_s=time.perf_counter() - t_start, not_identifiable=unresolved, notes=notes)
     result.verdict = _verdict(result)
     say({"stage": "done", "step": len(steps), "candidate": None, "index": 0, "total": 0,
          "message": result.verdict})

@@ -378,3 +378,27 @@ def test_a_force_driven_record_is_diagnosed_by_its_force():
     assert result.steps and "booster_knee" in {result.steps[0].effect,
                                                *result.steps[0].alternatives}, result.verdict
     assert result.final_error["score"] < 0.3 * result.initial_error["score"]
+
+
+def test_diagnose_itself_takes_the_record_metadata_and_import_notes(tmp_path):
+    # the library call (the app's path), not only the CLI: configuration from the metadata,
+    # the import's notes in the result
+    from brakecalc.fileio.rigtemplate import write_rig_data
+
+    frame = rig_frame(start_params(()), config="no_booster",
+                      drive=robot_drive(peak_mm=40.0, speeds=(50.0,)))
+    data = write_rig_data(frame, tmp_path / "rig.xlsx", meta={"rig_configuration": "no_booster"})
+    wb = openpyxl.load_workbook(data)  # a column no channel is named by: an import note
+    ws = wb["data"]
+    header = next(r for r in range(1, 10) if ws.cell(r, 1).value is not None
+                  and "time" in str(ws.cell(r, 1).value).lower())
+    ws.cell(header, ws.max_column + 1, "Operator comment")
+    wb.save(data)
+    rig_data = read_rig_data(data)
+    assert rig_data.notes  # the unrecognised column
+    result = D.diagnose(rig_data, start_params(()), max_steps=0)
+    assert result.config == "no_booster"
+    assert ("configuration 'no_booster' from the record's metadata (rig_configuration)"
+            in result.notes)
+    assert [f"import: {n}" for n in rig_data.notes] == result.notes[:len(rig_data.notes)]
+    assert result.to_dict()["notes"] == result.notes

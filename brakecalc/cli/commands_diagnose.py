@@ -96,11 +96,7 @@ def diagnose(data_file, sheet, params_file, config, without, max_steps, out, as_
         if info["stage"] in ("fit", "backward", "start"):
             click.echo(info["message"], err=True)
 
-    from brakecalc.compare import record_conditions
-
-    config, record_notes = record_conditions(rig, params, config)
     result = run_diagnose(rig, params, config=config, max_steps=max_steps, progress=progress)
-    result.notes[:0] = [*record_notes, *(f"import: {n}" for n in rig.notes)]
     if out:
         write_report(result, out, refuse_overwrite_of=[p for p in (data_file, params_file) if p])
     if as_json:

@@ -157,10 +157,9 @@ def simulate(params_file, config, force_ramp, rate, travel_ramp, speed, hold, in
     drive, rig = _drive(force_ramp, rate, travel_ramp, speed, hold, input_file, sheet)
     record_notes = []
     if rig is not None:
-        from brakecalc.compare import record_conditions
+        from brakecalc.compare import record_context
 
-        config, record_notes = record_conditions(rig, params, config)
-        record_notes = [*record_notes, *(f"import: {n}" for n in rig.notes)]
+        config, record_notes = record_context(rig, params, config)
     config = config or "full"
     if quasi:
         result = quasi_static(params, config, drive, rate_hz=rate_hz)
