@@ -1426,15 +1426,18 @@ def _verdict(res: DiagnosisResult) -> str:
     return _finding(res) + _unresolved(res)
 
 
+def unidentifiable_text(entry: dict) -> str:
+    """One ``not_identifiable`` entry in words: the effect, the size tried, its mark."""
+    size = ", ".join(f"{path} = {v['value']:.3g} {v['unit']}"
+                     for path, v in entry["parameters"].items())
+    return (f"{entry['effect']} ({size} leaves χ² {entry['visibility']:.2g} against the noise, "
+            f"{entry['needed']:.0f} needed)")
+
+
 def _unresolved(res: DiagnosisResult) -> str:
     if not res.not_identifiable:
         return ""
-    items = []
-    for u in res.not_identifiable:
-        size = ", ".join(f"{path} = {v['value']:.3g} {v['unit']}"
-                         for path, v in u["parameters"].items())
-        items.append(f"{u['effect']} ({size} leaves χ² {u['visibility']:.2g} against the noise, "
-                     f"{u['needed']:.0f} needed)")
+    items = [unidentifiable_text(u) for u in res.not_identifiable]
     return (f" Not identifiable from this record at a typical size: {'; '.join(items)}; "
             "that the diagnosis did not add "
             + ("it" if len(items) == 1 else "them") + " says nothing about the car.")

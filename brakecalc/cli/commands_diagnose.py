@@ -26,6 +26,8 @@ def _error_line(label: str, err: dict) -> str:
 
 def diagnosis_text(result) -> str:
     """The readable report ``brakecalc diagnose`` prints."""
+    from brakecalc.diagnose import unidentifiable_text
+
     meta = result.provenance
     name = Path(str(meta.get("file"))).name if meta.get("file") else "record"
     lines = [f"brakecalc diagnosis: {name} ({len(result.record.time)} samples, driven by "
@@ -54,10 +56,7 @@ def diagnosis_text(result) -> str:
         lines.append(f"  backward pass: removed {r['effect']} after step {r['after_step']} "
                      f"(ΔBIC {r['delta_bic']:.1f})")
     for u in result.not_identifiable:
-        size = ", ".join(f"{path} = {v['value']:.3g} {v['unit']}"
-                         for path, v in u["parameters"].items())
-        lines.append(f"  not identifiable from this record: {u['effect']} ({size} leaves χ² "
-                     f"{_num(u['visibility'], 2)} against the noise, {u['needed']:.0f} needed)")
+        lines.append(f"  not identifiable from this record: {unidentifiable_text(u)}")
     lines += [f"  note: {note}" for note in result.notes]
     lines += ["", _error_line("final", result.final_error), "", f"Verdict: {result.verdict}",
               f"({result.n_evaluations} model evaluations, {result.wall_time_s:.1f} s)"]
