@@ -255,21 +255,23 @@ def workbook_errors(path, doing="reading"):
         ) from exc
 
 
-def open_workbook_readonly(path, **limits):
+def open_workbook_readonly(path, data_only: bool = True, **limits):
     """Open a workbook for reading after :func:`check_xlsx_safe`.
 
     Parameters
     ----------
     path : str or os.PathLike
         The .xlsx workbook [-]
+    data_only : bool
+        Cells give the cached formula results (default) or, False, the formulas' text [-]
     **limits
         Passed to :func:`check_xlsx_safe` (max_file_bytes, max_uncompressed_bytes, ...) [-]
 
     Returns
     -------
     openpyxl.Workbook
-        Read-only, with cached formula results (``data_only=True``). Close it with ``.close()``;
-        stream its rows inside :func:`workbook_errors`.
+        Read-only, with cached formula results unless ``data_only`` is False. Close it with
+        ``.close()``; stream its rows inside :func:`workbook_errors`.
 
     Raises
     ------
@@ -287,7 +289,8 @@ def open_workbook_readonly(path, **limits):
     check_xlsx_safe(path, **limits)
     with workbook_errors(path, "opening"):
         # what openpyxl.load_workbook does, but closing the archive when reading fails
-        reader = ExcelReader(path, read_only=True, keep_vba=False, data_only=True, keep_links=False)
+        reader = ExcelReader(path, read_only=True, keep_vba=False, data_only=data_only,
+                             keep_links=False)
         try:
             reader.read()
         except BaseException:

@@ -279,7 +279,7 @@ def _unsaved_formulas(path, sheet: str, sheet_rows: list[int], column: int) -> d
     calculated and saved has none, so its text is read here to say so instead of "empty".
     """
     wanted = set(sheet_rows)
-    wb = openpyxl.load_workbook(path, read_only=True, data_only=False, keep_links=False)
+    wb = open_workbook_readonly(path, data_only=False)
     try:
         with workbook_errors(path, "reading"):
             found = {}
