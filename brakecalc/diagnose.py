@@ -623,6 +623,8 @@ class _Fit:
     k: int
     prediction: dict
     ok: bool = True
+    #: candidate → :meth:`_Search.inert` of this fit (a full simulation each: asked once)
+    inert_of: dict = field(default_factory=dict, repr=False)
 
 
 class _Search:
@@ -817,10 +819,13 @@ class _Search:
         does not act (at its neutral value, in a dead zone, a knee above the record's
         pressures), and the fit's gain came from refitting the earlier additions.
         """
-        others = tuple(e for e in fit.effects if e != candidate)
-        off = self.evaluate(others, {p: v for p, v in fit.values.items()
-                                     if p not in CATALOGUE[candidate].fit})
-        return off.ok and float(np.sum((fit.residual - off.residual) ** 2)) < LIVE_CHI2
+        if candidate not in fit.inert_of:
+            others = tuple(e for e in fit.effects if e != candidate)
+            off = self.evaluate(others, {p: v for p, v in fit.values.items()
+                                         if p not in CATALOGUE[candidate].fit})
+            fit.inert_of[candidate] = bool(
+                off.ok and float(np.sum((fit.residual - off.residual) ** 2)) < LIVE_CHI2)
+        return fit.inert_of[candidate]
 
     def surrogate_follows(self, current: _Fit, candidate: str, trial: _Fit) -> bool:
         """Whether the quasi-static surrogate follows the full model's change for a candidate.
