@@ -56,10 +56,6 @@ class BaseParameter:
     rel_bound: float  # half-width of the fit band, a share of the nominal value [-]
     why: str  # the physical coupling, in a few words
 
-    @property
-    def unit(self) -> str:
-        return field_specs()[self.path].unit
-
     def bounds(self, nominal: float) -> tuple[float, float]:
         """Fit bounds around ``nominal``, within the field's allowed range."""
         spec = field_specs()[self.path]
