@@ -237,6 +237,7 @@ def resolve(params: BrakeSystem) -> SimpleNamespace:
     (0.0, 0.00015)
     """
     si = params.to_si()
+    specs = field_specs()
     for effect in CATALOGUE.values():
         if getattr(params.effects, effect.id):
             continue
@@ -244,7 +245,7 @@ def resolve(params: BrakeSystem) -> SimpleNamespace:
             if par.neutral is None:
                 continue
             group, name = par.path.split(".")
-            unit = field_specs()[par.path].unit
+            unit = specs[par.path].unit
             setattr(getattr(si, group), name, par.neutral * SI_FACTOR[unit])
     b = si.booster
     area = math.pi / 4 * b.diaphragm_diameter ** 2 * b.diaphragm_area_factor

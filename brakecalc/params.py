@@ -512,8 +512,7 @@ def _spec(group: str, name: str, info: Any) -> FieldSpec:
                      info.description or "", extra.get("source", ""), kind, choices)
 
 
-def field_specs() -> dict[str, FieldSpec]:
-    """Every parameter of :class:`BrakeSystem`, keyed by path ``group.field``, in order."""
+def _build_specs() -> dict[str, FieldSpec]:
     specs: dict[str, FieldSpec] = {}
     for group_name in GROUPS:
         model = BrakeSystem.model_fields[group_name].annotation
@@ -522,7 +521,15 @@ def field_specs() -> dict[str, FieldSpec]:
     return specs
 
 
-_SPECS = field_specs()
+#: built once: the schema is fixed at import, and the model evaluations of a diagnosis
+#: (thousands) read it through effects.resolve
+_SPECS = _build_specs()
+
+
+def field_specs() -> dict[str, FieldSpec]:
+    """Every parameter of :class:`BrakeSystem`, keyed by path ``group.field``, in order
+    (a copy: the specs themselves are frozen)."""
+    return dict(_SPECS)
 
 
 def _split_path(path: str) -> tuple[str, str]:
