@@ -212,6 +212,14 @@ def _integrate(model: Model, drive: Drive, times: np.ndarray, quasi: bool):
 
 
 def _frame(model: Model, states: np.ndarray, times: np.ndarray, targets, kind: str):
+    # no consolidating copy: long runs stay small
+    return pd.DataFrame(_columns(model, states, times, targets, kind), columns=list(COLUMNS),
+                        copy=False)
+
+
+def _columns(model: Model, states: np.ndarray, times: np.ndarray, targets,
+             kind: str) -> dict[str, np.ndarray]:
+    """The output channels (:data:`COLUMNS`) from the states, checked (:func:`_check`)."""
     q = model.q
     L_p = q[K.L_P]
     x_in = states[:, K.S_XIN]
@@ -233,7 +241,7 @@ def _frame(model: Model, states: np.ndarray, times: np.ndarray, targets, kind: s
     front = groups[0] if on[0] else (groups[2] if on[2] else p1)
     rear = groups[1] if on[1] else (groups[3] if on[3] else (p2 if not on[0] else p1))
     decel = _deceleration(model, pw, on)
-    frame = pd.DataFrame({
+    columns = {
         "time_s": times,
         "pedal_force_N": F_pedal,
         "pedal_travel_mm": s_pedal * 1e3,
@@ -254,9 +262,9 @@ def _frame(model: Model, states: np.ndarray, times: np.ndarray, targets, kind: s
         "pressure_secondary_rear_bar": groups[3] / BAR,
         "primary_seal_state": states[:, K.S_ST1].astype(int),
         "secondary_seal_state": states[:, K.S_ST2].astype(int),
-    }, columns=list(COLUMNS), copy=False)  # no consolidating copy: long runs stay small
-    _check(frame, model)
-    return frame
+    }
+    _check(columns, model)
+    return columns
 
 
 def _deceleration(model: Model, pw: np.ndarray, on) -> np.ndarray:
@@ -299,16 +307,16 @@ def _deceleration(model: Model, pw: np.ndarray, on) -> np.ndarray:
     return decel
 
 
-def _check(frame: pd.DataFrame, model: Model) -> None:
+def _check(columns: dict[str, np.ndarray], model: Model) -> None:
     """Refuse non-physical results instead of returning them."""
-    bad = [c for c in frame.columns if not np.all(np.isfinite(frame[c].to_numpy(float)))]
+    bad = [c for c, v in columns.items() if not np.all(np.isfinite(np.asarray(v, float)))]
     if bad:
         raise SolverError(f"the dynamic model produced non-finite values in {', '.join(bad)} "
                           f"(configuration {model.config.name!r})")
     p_atm = model.q[K.P_ATM] / BAR
     for col in ("pressure_primary_bar", "pressure_secondary_bar", "pressure_front_bar",
                 "pressure_rear_bar"):
-        low = float(frame[col].min())
+        low = float(np.min(columns[col]))
         if low < -p_atm:
             raise SolverError(f"the dynamic model produced a negative absolute pressure in {col} "
                               f"({low:.3f} bar gauge) in configuration {model.config.name!r}")
@@ -319,7 +327,7 @@ def _first(mask: np.ndarray) -> int | None:
     return int(hits[0]) if len(hits) else None
 
 
-def _end_stops(model: Model, states: np.ndarray, frame: pd.DataFrame, kind: str) -> list[str]:
+def _end_stops(model: Model, states: np.ndarray, frame, kind: str) -> list[str]:
     """Notes on the pistons reaching their end stops; refuse a travel drive beyond them.
 
     Raises
@@ -332,10 +340,10 @@ def _end_stops(model: Model, states: np.ndarray, frame: pd.DataFrame, kind: str)
     x1, x2 = states[:, K.S_X1], states[:, K.S_X2]
     into_1 = (x1 - x2) - q[K.X1MAX]  # primary piston into the secondary one [m]
     into_2 = x2 - q[K.X2MAX]  # secondary piston into the bore's end [m]
-    t = frame["time_s"].to_numpy()
-    F = frame["pedal_force_N"].to_numpy()
-    s = frame["pedal_travel_mm"].to_numpy()
-    p1 = frame["pressure_primary_bar"].to_numpy()
+    t = np.asarray(frame["time_s"])  # frame: a DataFrame or _columns' arrays
+    F = np.asarray(frame["pedal_force_N"])
+    s = np.asarray(frame["pedal_travel_mm"])
+    p1 = np.asarray(frame["pressure_primary_bar"])
     stroke_mm = (q[K.X1MAX] + q[K.X2MAX]) * 1e3
     both = np.minimum(into_1, into_2)
     i_stop = _first(both > ON_STOP)
@@ -430,18 +438,11 @@ def simulate(params: BrakeSystem | Model, config: str | Config | None = "full",
         raise ParameterError("simulate needs a drive (e.g. inputs.force_ramp(150.0))")
     if not (rate_hz > 0 and math.isfinite(rate_hz)) or rate_hz > 100_000:
         raise ParameterError(f"rate_hz must be between 0 and 100000 Hz, not {rate_hz!r}")
-    h = STEP_S if step_s is None else step_s
-    if not (0 < h <= STEP_S):
-        raise ParameterError(f"step_s must be a positive step of at most {STEP_S:g} s, "
-                             f"not {step_s!r}")
     model = _prepare(params, config, drive)
     n_out = int(math.floor(drive.duration * rate_hz + 1e-9)) + 1
     _check_size(n_out, f"the output at {rate_hz:g} Hz over {drive.duration:g} s",
                 "lower --rate-hz (rate_hz) or shorten the drive")
-    _check_size(int(drive.duration / h) + 2, f"the integration at {h * 1e3:g} ms steps over "
-                f"{drive.duration:g} s", "use a longer step or shorten the drive")
-    times = _time_grid(drive.duration, h)
-    states, targets, wall = _integrate(model, drive, times, quasi=False)
+    h, times, states, targets, wall = _run_steps(model, drive, step_s)
     full = _frame(model, states, times, targets, drive.kind)
     notes = _end_stops(model, states, full, drive.kind)
     info = SolverInfo("implicit_euler_return_mapping", wall, len(times) - 1,
@@ -449,6 +450,50 @@ def simulate(params: BrakeSystem | Model, config: str | Config | None = "full",
     del states
     frame = _sample(full, np.arange(n_out) / rate_hz)
     return _result(frame, info, model, drive, notes, _summary_columns(full, frame))
+
+
+def _run_steps(model: Model, drive: Drive, step_s: float | None):
+    """The time-stepping run of :func:`simulate`: (h, times, states, targets, wall time)."""
+    h = STEP_S if step_s is None else step_s
+    if not (0 < h <= STEP_S):
+        raise ParameterError(f"step_s must be a positive step of at most {STEP_S:g} s, "
+                             f"not {step_s!r}")
+    _check_size(int(drive.duration / h) + 2, f"the integration at {h * 1e3:g} ms steps over "
+                f"{drive.duration:g} s", "use a longer step or shorten the drive")
+    times = _time_grid(drive.duration, h)
+    return (h, times, *_integrate(model, drive, times, quasi=False))
+
+
+def _run_points(model: Model, drive: Drive, n_points: int):
+    """The quasi-static run of :func:`quasi_static`: (times, states, targets, wall time)."""
+    _check_size(int(n_points), f"the quasi-static evaluation at n_points = {n_points}",
+                "use fewer points")
+    times = np.union1d(np.linspace(0.0, drive.duration, max(int(n_points), 2)), drive.time)
+    _check_size(len(times), f"the quasi-static evaluation at {n_points} points and the "
+                f"drive's {len(drive.time)} table rows", "resample the drive table")
+    return (times, *_integrate(model, drive, times, quasi=True))
+
+
+def trajectory(params: BrakeSystem | Model, config: str | Config | None = "full",
+               drive: Drive | None = None, quasi: bool = False, n_points: int = 400,
+               step_s: float | None = None) -> dict[str, np.ndarray]:
+    """The channels of :func:`simulate` (or, ``quasi``, of :func:`quasi_static` at
+    ``n_points``) as arrays at the integration's own times, ``time_s`` among them.
+
+    For fit loops that need thousands of runs: the same integration, checks and drive limits
+    (:class:`SolverError`, :class:`DriveLimitError`), without the result frame, the output
+    sampling, the key figures and the end-stop notes.
+    """
+    if drive is None:
+        raise ParameterError("trajectory needs a drive (e.g. inputs.force_ramp(150.0))")
+    model = _prepare(params, config, drive)
+    if quasi:
+        times, states, targets, _ = _run_points(model, drive, n_points)
+    else:
+        _, times, states, targets, _ = _run_steps(model, drive, step_s)
+    columns = _columns(model, states, times, targets, drive.kind)
+    _end_stops(model, states, columns, drive.kind)
+    return columns
 
 
 def _time_grid(duration: float, h: float) -> np.ndarray:
@@ -512,17 +557,12 @@ def quasi_static(params: BrakeSystem | Model, config: str | Config | None = "ful
     """
     if drive is None:
         raise ParameterError("quasi_static needs a drive (e.g. inputs.force_ramp(150.0))")
-    _check_size(int(n_points), f"the quasi-static evaluation at n_points = {n_points}",
-                "use fewer points")
     if rate_hz:
         _check_size(int(math.floor(drive.duration * rate_hz + 1e-9)) + 1,
                     f"the output at {rate_hz:g} Hz over {drive.duration:g} s",
                     "lower rate_hz or shorten the drive")
     model = _prepare(params, config, drive)
-    times = np.union1d(np.linspace(0.0, drive.duration, max(int(n_points), 2)), drive.time)
-    _check_size(len(times), f"the quasi-static evaluation at {n_points} points and the "
-                f"drive's {len(drive.time)} table rows", "resample the drive table")
-    states, targets, wall = _integrate(model, drive, times, quasi=True)
+    times, states, targets, wall = _run_points(model, drive, n_points)
     points = _frame(model, states, times, targets, drive.kind)
     notes = _end_stops(model, states, points, drive.kind)
     frame = points

@@ -81,3 +81,36 @@ def test_cli_summary_is_the_same_at_1_hz_and_1_khz(capsys):
         docs.append(json.loads(capsys.readouterr().out))
     assert docs[0]["summary"] == docs[1]["summary"]
     assert docs[0]["solver"]["step_s"] == docs[1]["solver"]["step_s"] == 0.001
+
+
+@pytest.mark.parametrize("kind", list(DRIVES))
+def test_trajectory_is_the_simulation_at_its_own_steps(params, kind):
+    # the fit loops' lean path (no frame, no sampling, no summary): the same numbers
+    from brakecalc.dynamic.solver import trajectory
+
+    drive = DRIVES[kind]
+    full = simulate(params, "full", drive, rate_hz=1000.0).to_frame()
+    lean = trajectory(params, "full", drive)
+    assert list(lean) == list(full.columns)
+    for column in full.columns:
+        np.testing.assert_array_equal(lean[column], full[column].to_numpy(), err_msg=column)
+    qs = quasi_static(params, "full", drive, n_points=50).to_frame()
+    lean_qs = trajectory(params, "full", drive, quasi=True, n_points=50)
+    for column in qs.columns:
+        np.testing.assert_array_equal(lean_qs[column], qs[column].to_numpy(), err_msg=column)
+
+
+def test_trajectory_refuses_what_simulate_refuses(params):
+    from brakecalc.dynamic.solver import DriveLimitError, trajectory
+
+    too_far = travel_ramp(200.0, 100.0, 0.0)
+    with pytest.raises(DriveLimitError):
+        simulate(params, "full", too_far)
+    with pytest.raises(DriveLimitError, match="end stop|pedal force"):
+        trajectory(params, "full", too_far)
+    with pytest.raises(DriveLimitError, match="end stop|pedal force"):
+        trajectory(params, "full", too_far, quasi=True)
+    with pytest.raises(ParameterError, match="step_s"):
+        trajectory(params, "full", DRIVES["force"], step_s=0.01)
+    with pytest.raises(ParameterError, match="drive"):
+        trajectory(params, "full", None)
