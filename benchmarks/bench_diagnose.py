@@ -15,7 +15,8 @@ default number of steps. Issue 5's goal: ≤ 30 s median on a 2-core machine.
 
 Timings are medians of ``--repeats`` runs of ``time.perf_counter`` around reading the file
 and ``diagnose()`` (the numba kernels are compiled or loaded from the cache before the first
-timed run).
+timed run). ``--workers 1`` fits the candidates one after the other (default: in parallel
+threads, one per core).
 """
 
 from __future__ import annotations
@@ -48,6 +49,8 @@ def main(argv=None) -> int:
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--samples", type=int, default=2000)
     parser.add_argument("--start-without", choices=list(STARTS), default="all")
+    parser.add_argument("--workers", type=int, default=None,
+                        help="threads fitting candidates (default: diagnose's, the cores)")
     args = parser.parse_args(argv)
     start_without = STARTS[args.start_without]
 
@@ -60,12 +63,12 @@ def main(argv=None) -> int:
     simulate(start, "full", drive, rate_hz=100.0)      # compile / load the kernels
     with tempfile.TemporaryDirectory() as folder:
         path = write_rig_data(record.data, Path(folder) / "rig.xlsx")
-        print(f"cpu count {os.cpu_count()}; rig file of {len(record.data)} samples at "
+        print(f"cpu count {os.cpu_count()}, workers {args.workers or D.default_workers()}; rig file of {len(record.data)} samples at "
               f"{rate_hz:.0f} Hz; hidden {HIDDEN}; start without {', '.join(start_without)}")
         times, result = [], None
         for i in range(args.repeats):
             t0 = time.perf_counter()
-            result = D.diagnose(read_rig_data(path), start)
+            result = D.diagnose(read_rig_data(path), start, workers=args.workers)
             times.append(time.perf_counter() - t0)
             print(f"  run {i + 1}: {times[-1]:.1f} s, {result.n_evaluations} model "
                   f"evaluations, found {result.found or 'nothing'}")

@@ -78,8 +78,18 @@ effects, line compliance and booster hysteresis 0.03-0.24; seal friction 1.0-1.4
 model relaxes in a hold, the massless path cannot), booster jump-in 5-15 (on a travel ramp
 the massless path of the thesis car builds pressure from about 11 mm of pedal travel, the full
 model from about 16.5 mm, and a 20 bar jump-in moves the first by up to 2.7 bar, the second
-by 0.1 bar). A record of 2000 samples with the whole catalogue takes a few thousand model
-evaluations.
+by 0.1 bar). A full-simulation candidate is fitted alone from the better of its first two
+starts, with a finite-difference step of :data:`FULL_DIFF_STEP` (the full model's χ² is
+grainy at its 1 ms step), and the earlier additions are then refitted around it on the
+surrogate (re-centred there, the candidate held); only two full-simulation effects are refitted
+together in full. A candidate still without a mark after its start was moved up to near its
+upper bound is **dead** in this record and not fitted (:meth:`_Search.probe`; probed at every
+step, since where a threshold acts moves with the model). A drive the model cannot follow
+(:class:`~brakecalc.dynamic.solver.DriveLimitError`: more than the largest pedal force, the
+master cylinder's end stop) fails an evaluation at once, without the retries a convergence
+failure gets. The candidates of a step are fitted in parallel threads (``workers``: the
+kernels release the GIL). A record of 2000 samples with the whole catalogue takes about 1500
+model evaluations (``benchmarks/bench_diagnose.py``).
 
 JSON contract (``brakecalc diagnose --json``, ``DiagnosisResult.to_dict()``)
 ----------------------------------------------------------------------------
@@ -139,7 +149,10 @@ from __future__ import annotations
 
 import io
 import math
+import os
+import threading
 import time
+from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
@@ -192,6 +205,17 @@ RECENTRE = 4
 START_FACTORS = (1.0, 0.3, 3.0)
 #: Largest number of least-squares function evaluations per start [-]
 MAX_NFEV = 40
+#: Least-squares termination: relative change of χ² [-] (1e-5 of a χ² of 10⁴ is 0.1, far
+#: below the SIGNIFICANCE and AMBIGUITY steps the search decides on) and of the scaled
+#: parameters [-]
+FTOL = 1e-5
+XTOL = 1e-6
+#: Relative finite-difference step of the fits' Jacobians, on the surrogate [-] and on the
+#: full simulation [-]: the full model's χ² is smooth only at scales above its 1 ms step (a
+#: seal breaking away a step earlier or later); at 1e-3 (0.04 N of seal friction) the
+#: difference saw that grain, not the slope, and the fit stopped at 41 of 55 N
+DIFF_STEP = 1e-3
+FULL_DIFF_STEP = 1e-2
 #: Input de-noising (:func:`denoise_input`): a hold is a run of at least HOLD_MIN_S [s] whose
 #: running mean over HOLD_WINDOW_S [s] stays within 2 HOLD_BAND σ/√w [-]; reversals of the
 #: input below REVERSAL σ [-] are noise
@@ -223,6 +247,18 @@ SEPARATING_MEASUREMENTS: tuple[tuple[frozenset, str], ...] = (
 )
 
 ProgressCallback = Callable[[dict], None]
+
+#: Most threads :func:`diagnose` uses by default (a step has at most 10 candidates) [-]
+MAX_WORKERS = 4
+
+
+def default_workers() -> int:
+    """The processor cores this process may use, at most :data:`MAX_WORKERS`."""
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):  # not on every platform
+        cores = os.cpu_count() or 1
+    return max(1, min(cores, MAX_WORKERS))
 
 
 # ----------------------------------------------------------------------------- the record
@@ -483,40 +519,50 @@ class _Evaluator:
         self.config = config
         self.n_full = 0
         self.n_qs = 0
+        self._lock = threading.Lock()  # candidates are fitted in parallel threads
 
-    def _at_record(self, frame: pd.DataFrame) -> dict:
-        t_sim = frame["time_s"].to_numpy(float)
-        return {c: np.interp(self.record.time, t_sim, frame[c].to_numpy(float), right=np.nan)
+    def _count(self, kind: str) -> None:
+        with self._lock:
+            setattr(self, kind, getattr(self, kind) + 1)
+
+    def _at_record(self, columns: dict) -> dict:
+        t_sim = columns["time_s"]
+        return {c: np.interp(self.record.time, t_sim, columns[c], right=np.nan)
                 for c in self.record.channels}
 
     def full(self, params: BrakeSystem) -> dict:
-        from brakecalc.dynamic import simulate
+        """The full simulation (1 ms steps) at the record's samples."""
+        from brakecalc.dynamic.solver import DriveLimitError, trajectory
 
-        self.n_full += 1
-        rate = min(self.record.rate_hz, 2000.0)
+        self._count("n_full")
         try:
-            frame = simulate(params, self.config, self.record.drive, rate_hz=rate).to_frame()
+            columns = trajectory(params, self.config, self.record.drive)
+        except DriveLimitError:
+            raise  # the system cannot follow the drive: no step would change that
         except SolverError:
-            # a step that does not converge at the record's rate often does at a finer one
-            self.n_full += 1
-            frame = simulate(params, self.config, self.record.drive, rate_hz=rate,
-                             step_s=0.25e-3).to_frame()
-        return self._at_record(frame)
+            # a step that does not converge at 1 ms often does at a finer one
+            self._count("n_full")
+            columns = trajectory(params, self.config, self.record.drive, step_s=0.25e-3)
+        return self._at_record(columns)
 
     def qs(self, params: BrakeSystem) -> dict:
-        from brakecalc.dynamic import quasi_static
+        """The quasi-static surrogate at the record's samples (linear between its points)."""
+        from brakecalc.dynamic.solver import DriveLimitError, trajectory
 
-        self.n_qs += 1
+        self._count("n_qs")
+        drive = self.record.qs_drive
         try:
-            frame = quasi_static(params, self.config, self.record.qs_drive, n_points=2).to_frame()
+            columns = trajectory(params, self.config, drive, quasi=True, n_points=2)
+        except DriveLimitError:
+            raise  # more than the largest pedal force, or the end stop: so is the full model
         except SolverError:
             # the return mapping can miss at one point set; a denser one usually does not
             try:
-                frame = quasi_static(params, self.config, self.record.qs_drive,
-                                     n_points=len(self.record.qs_drive.time) + 7).to_frame()
+                columns = trajectory(params, self.config, drive, quasi=True,
+                                     n_points=len(drive.time) + 7)
             except SolverError:
                 return self.full(params)
-        return self._at_record(frame)
+        return self._at_record(columns)
 
     def residual(self, prediction: dict) -> np.ndarray:
         """Normalised residual (predicted - measured) / noise, channels concatenated."""
@@ -541,6 +587,13 @@ def _n_eff(residual: np.ndarray, n_channels: int) -> float:
     parts = np.split(residual, n_channels)
     total = sum(len(p) * (1 - _rho(p)) / (1 + _rho(p)) for p in parts)
     return float(max(total, 10.0))
+
+
+def _mark(a: "_Fit", b: "_Fit") -> float:
+    """χ² between two models' predictions against the record's noise (nan if one failed)."""
+    if not (a.ok and b.ok):
+        return math.nan
+    return float(np.sum((a.residual - b.residual) ** 2))
 
 
 def _bic(chi2: float, k: int, n: int, n_eff: float) -> float:
@@ -631,8 +684,9 @@ class _Search:
     """The state of one diagnosis: record, evaluator, the base set and the fits."""
 
     def __init__(self, record: Record, params: BrakeSystem, config: str,
-                 progress: ProgressCallback | None):
+                 progress: ProgressCallback | None, workers: int = 1):
         self.record = record
+        self.workers = workers
         self.base = params
         self.config = config
         self.ev = _Evaluator(record, config)
@@ -709,7 +763,10 @@ class _Search:
             u0 = np.clip(np.array([start.get(p, fixed.get(p, bounds[p][2])) for p in free]) / scale,
                          lo, hi)
             try:
-                sols.append(least_squares(fun, u0, bounds=(lo, hi), diff_step=1e-3, x_scale=1.0,
+                sols.append(least_squares(fun, u0, bounds=(lo, hi),
+                                          diff_step=FULL_DIFF_STEP if use_full else DIFF_STEP,
+                                          x_scale=1.0,
+                                          ftol=FTOL, xtol=XTOL,
                                           max_nfev=MAX_NFEV if not use_full else 8 + 6 * len(free),
                                           method="trf"))
             except ValueError:
@@ -729,7 +786,8 @@ class _Search:
             # the surrogate drifted from the full model here: re-centre it on this point, refit
             correction = result.residual - self.ev.residual(self.ev.qs(result.params))
             try:
-                sol = least_squares(fun, best.x, bounds=(lo, hi), diff_step=1e-3,
+                sol = least_squares(fun, best.x, bounds=(lo, hi), diff_step=DIFF_STEP,
+                                    ftol=FTOL, xtol=XTOL,
                                     max_nfev=MAX_NFEV // 2, method="trf")
             except ValueError:
                 break
@@ -758,7 +816,7 @@ class _Search:
             err = np.full(k, np.nan)
         return {p: float(e) for p, e in zip(free, err)}
 
-    def probe(self, current: _Fit, candidate: str, start: dict) -> tuple[dict, _Fit]:
+    def probe(self, current: _Fit, candidate: str, start: dict) -> tuple[dict, _Fit, bool]:
         """The candidate added at ``start`` in the full simulation, moved out of a dead zone.
 
         A threshold-type parameter has no effect below the level at which its term starts to
@@ -766,24 +824,26 @@ class _Search:
         anyway, about 15 bar for the thesis car), so its gradient there is nil just as at the
         neutral value. A start whose model differs from the current one by less than
         :data:`LIVE_CHI2` is moved half-way to the parameter's upper fit bound, at most three
-        times.
+        times. Returns the start, the model there, and whether the candidate is **dead**:
+        still without a mark after the third move (a jump-in of 36 bar, a valve clearance of
+        9.6 mm), so that no fit could make it show in this record.
         """
         pars = {p.path: p for p in CATALOGUE[candidate].parameters}
+        movable = {path: hi for path, _, hi, _ in _fit_parameters(candidate)
+                   if pars[path].neutral is not None and math.isfinite(pars[path].neutral)}
         start = dict(start)
         for attempt in range(4):
             trial = self.evaluate((*current.effects, candidate), {**current.values, **start})
-            mark = (float(np.sum((trial.residual - current.residual) ** 2)) if trial.ok
-                    else math.nan)
+            mark = _mark(trial, current)
             if attempt == 0:
                 self.visibility.setdefault(candidate, mark)
-            if not trial.ok or mark >= LIVE_CHI2:
-                return start, trial
-            movable = {path: hi for path, _, hi, _ in _fit_parameters(candidate)
-                       if pars[path].neutral is not None and math.isfinite(pars[path].neutral)}
-            if not movable:
+            if not trial.ok or mark >= LIVE_CHI2 or not movable:
+                return start, trial, False
+            if attempt == 3:
                 break
             start.update({path: 0.5 * (start[path] + hi) for path, hi in movable.items()})
-        return start, trial
+        # dead up to near its upper fit bound: the record cannot show this effect here
+        return start, trial, True
 
     def not_identifiable(self, current: _Fit, effect_ids) -> list[dict]:
         """Effects whose mark at their catalogue size is below what this record resolves.
@@ -799,8 +859,7 @@ class _Search:
             if e not in self.visibility:  # the search stopped before it was a candidate
                 trial = self.evaluate((*current.effects, e),
                                       {**current.values, **_start_points(e)[0]})
-                self.visibility[e] = (float(np.sum((trial.residual - current.residual) ** 2))
-                                      if trial.ok else math.nan)
+                self.visibility[e] = _mark(trial, current)
             k = len(CATALOGUE[e].fit)
             needed = SIGNIFICANCE + k * math.log(self.record.n)
             mark = self.visibility[e]
@@ -823,8 +882,7 @@ class _Search:
             others = tuple(e for e in fit.effects if e != candidate)
             off = self.evaluate(others, {p: v for p, v in fit.values.items()
                                          if p not in CATALOGUE[candidate].fit})
-            fit.inert_of[candidate] = bool(
-                off.ok and float(np.sum((fit.residual - off.residual) ** 2)) < LIVE_CHI2)
+            fit.inert_of[candidate] = bool(off.ok and _mark(fit, off) < LIVE_CHI2)
         return fit.inert_of[candidate]
 
     def surrogate_follows(self, current: _Fit, candidate: str, trial: _Fit) -> bool:
@@ -847,31 +905,53 @@ class _Search:
     def fit_candidate(self, current: _Fit, candidate: str, added: tuple[str, ...]) -> _Fit:
         """Add one effect to the current model and fit it (and the earlier additions)."""
         effects = (*added, candidate)
-        if candidate not in self.starts:  # probed once, at the first step it is a candidate
-            points = _start_points(candidate)
-            first, trial = self.probe(current, candidate, points[0])
+        # probed at every step: where a threshold-type term starts to act moves with the model
+        points = self.starts.get(candidate) or _start_points(candidate)
+        first, trial, dead = self.probe(current, candidate, points[0])
+        if dead:  # no mark up to near its upper fit bound: nothing to fit
+            trial.inert_of[candidate] = True
+            return trial
+        if candidate not in self.starts:  # the first step it is a candidate
             if not self.surrogate_follows(current, candidate, trial):
                 self.full_only.add(candidate)
             if first != points[0]:  # the catalogue start was dead: so may the others be
                 points = [first] + [self.probe(current, candidate, point)[0]
                                     for point in points[1:]]
             self.starts[candidate] = points
-        points = self.starts[candidate]
+        elif first != points[0]:
+            points = [first, *points[1:]]
         if candidate in self.full_only:
             # the surrogate does not follow this effect: full simulation (each evaluation
-            # costs a simulation), first the candidate alone from two starts, then, when it
-            # improves the fit, with the earlier additions refitted from that point
+            # costs a simulation), first the candidate alone, from the better of its first two
+            # starts (a least-squares run from each would cost ~25 simulations; the probe has
+            # simulated the first), then, when it improves the fit, the earlier additions
+            # refitted around that point
             own = list(CATALOGUE[candidate].fit) + _new_base(candidate, current.values)
-            alone = self.fit(effects, own, points[:2], dict(current.values), current,
+            other = self.evaluate(effects, {**current.values, **points[1]})
+            start = points[1] if other.ok and not (trial.ok and trial.chi2 <= other.chi2) \
+                else points[0]
+            alone = self.fit(effects, own, [start], dict(current.values), current,
                              use_full=True)
             refit = [p for e in added for p in CATALOGUE[e].fit] + _base_in(current.values)
             if (not refit or not alone.ok or alone.chi2 >= current.chi2
                     or self.inert(alone, candidate)):
                 return alone
-            free = refit + own
-            fixed = {p: v for p, v in current.values.items() if p not in refit}
-            joint = self.fit(effects, free, [{p: alone.values[p] for p in free}], fixed,
-                             current, use_full=True)
+            if any(e in self.full_only for e in added):
+                # an earlier full-simulation effect too: all of them refitted in full
+                free = refit + own
+                fixed = {p: v for p, v in current.values.items() if p not in refit}
+                joint = self.fit(effects, free, [{p: alone.values[p] for p in free}], fixed,
+                                 current, use_full=True)
+            else:
+                # the earlier additions are effects the surrogate follows: refitted on it,
+                # re-centred on the candidate's own fit, the candidate held at its fitted
+                # values (a full-simulation joint fit costs ~80 simulations, this ~100
+                # surrogate evaluations and a few simulations); the candidate's standard
+                # errors are those of its own fit, given the earlier additions
+                fixed = {p: v for p, v in alone.values.items() if p not in refit}
+                joint = self.fit(effects, refit, [{p: alone.values[p] for p in refit}], fixed,
+                                 alone, use_full=False)
+                joint.stderr = {**alone.stderr, **joint.stderr}
             return joint if joint.ok and joint.chi2 <= alone.chi2 else alone
         refit = ([p for e in added if e not in self.full_only for p in CATALOGUE[e].fit]
                  + _base_in(current.values))
@@ -885,6 +965,51 @@ class _Search:
                        for p, _, _, s in _fit_parameters(e)}
             starts.append({**nominal, **points[0]})
         return self.fit(effects, free, starts, fixed, current, use_full=False)
+
+    def fit_candidates(self, current: _Fit, pool: list[str], step_no: int) -> dict[str, _Fit]:
+        """Every candidate of a step fitted (:meth:`fit_candidate`), in pool order.
+
+        The fits are independent (each reads the current model and writes only its own
+        candidate's entries), so they run in :attr:`workers` threads: the compiled kernels
+        release the GIL, and most of a fit is their time. Progress is reported from the
+        calling thread, as each candidate's fit starts (the app's progress bar must be
+        updated from the thread that runs the page).
+        """
+        def one(cand: str) -> _Fit:
+            fit = self.fit_candidate(current, cand, tuple(current.effects))
+            if fit.ok and not _at_neutral(fit, cand):
+                self.inert(fit, cand)  # the step asks it next: a full simulation, in parallel
+            return fit
+
+        def announce(i: int, cand: str) -> None:
+            self.progress({"stage": "fit", "step": step_no, "candidate": cand, "index": i,
+                           "total": len(pool),
+                           "message": f"step {step_no}: fitting {cand} "
+                                      f"({CATALOGUE[cand].title}) [{i}/{len(pool)}]"})
+
+        if self.workers <= 1 or len(pool) <= 1:
+            fits = {}
+            for i, cand in enumerate(pool, start=1):
+                announce(i, cand)
+                fits[cand] = one(cand)
+            return fits
+        fits, queue, running = {}, list(enumerate(pool, start=1)), {}
+        with ThreadPoolExecutor(max_workers=self.workers,
+                                thread_name_prefix="brakecalc-diagnose") as pool_:
+            try:
+                while queue or running:
+                    while queue and len(running) < self.workers:
+                        i, cand = queue.pop(0)
+                        announce(i, cand)
+                        running[pool_.submit(one, cand)] = cand
+                    done, _ = wait(running, return_when=FIRST_COMPLETED)
+                    for future in done:
+                        fits[running.pop(future)] = future.result()
+            except BaseException:
+                for future in running:  # an error (or Ctrl-C): start nothing more
+                    future.cancel()
+                raise
+        return {cand: fits[cand] for cand in pool}
 
     def base_only(self, current: _Fit, paths: list[str]) -> _Fit:
         """The current model with these base parameters refitted, and no effect added.
@@ -1251,7 +1376,7 @@ def _names(ids) -> str:
 
 def diagnose(rig, params: BrakeSystem, config: str | None = None, max_steps: int = 4,
              progress: ProgressCallback | None = None,
-             candidates: list[str] | None = None) -> DiagnosisResult:
+             candidates: list[str] | None = None, workers: int | None = None) -> DiagnosisResult:
     """Find which catalogue effect the model is missing to explain a rig record.
 
     Parameters
@@ -1272,6 +1397,10 @@ def diagnose(rig, params: BrakeSystem, config: str | None = None, max_steps: int
         before each candidate fit and at each stage
     candidates : list of str, optional
         Restrict the search to these catalogue effects (default: every effect not in the model)
+    workers : int, optional
+        Threads that fit a step's candidates in parallel [-] (default: the processor cores
+        this process may use, at most :data:`MAX_WORKERS`; 1: one after the other). The
+        result does not depend on it.
 
     Returns
     -------
@@ -1294,8 +1423,12 @@ def diagnose(rig, params: BrakeSystem, config: str | None = None, max_steps: int
     if candidates is not None:
         from brakecalc.effects import parse_effect_ids
         candidates = list(parse_effect_ids(candidates))
+    if workers is None:
+        workers = default_workers()
+    if not isinstance(workers, int) or isinstance(workers, bool) or workers < 1:
+        raise ParameterError(f"workers must be a whole number ≥ 1, not {workers!r}")
     record = prepare_record(rig, config)
-    search = _Search(record, params, config, progress)
+    search = _Search(record, params, config, progress, workers)
     say = search.progress
     say({"stage": "start", "step": 0, "candidate": None, "index": 0, "total": 0,
          "message": f"simulating the model driven by the record's {record.input_channel}"})
@@ -1326,13 +1459,7 @@ def diagnose(rig, params: BrakeSystem, config: str | None = None, max_steps: int
         if not pool:
             stop_reason = "no_candidates"
             break
-        fits = {}
-        for i, cand in enumerate(pool, start=1):
-            say({"stage": "fit", "step": step_no, "candidate": cand, "index": i,
-                 "total": len(pool),
-                 "message": f"step {step_no}: fitting {cand} ({CATALOGUE[cand].title}) "
-                            f"[{i}/{len(pool)}]"})
-            fits[cand] = search.fit_candidate(current, cand, tuple(current.effects))
+        fits = search.fit_candidates(current, pool, step_no)
         # an effect fitted to its neutral value is not there: its gain is noise or a refit
         present = {c: f for c, f in fits.items()
                    if f.ok and not _at_neutral(f, c) and not search.inert(f, c)}

@@ -74,11 +74,14 @@ def diagnosis_text(result) -> str:
 @without_option
 @click.option("--max-steps", "max_steps", type=click.IntRange(0, 10), default=4,
               show_default=True, help="Most effects to add.")
+@click.option("--workers", "workers", type=click.IntRange(1, 64), default=None,
+              help="Threads fitting the candidates in parallel (default: the processor cores, "
+                   "at most 4; the result does not depend on it).")
 @click.option("--out", "out", type=click.Path(dir_okay=False),
               help="Report workbook (.xlsx): steps, errors by step and region, overlay data, "
                    "charts, parameters.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON document to stdout.")
-def diagnose(data_file, sheet, params_file, config, without, max_steps, out, as_json):
+def diagnose(data_file, sheet, params_file, config, without, max_steps, workers, out, as_json):
     """Find the catalogue effect the model is missing to explain a rig record."""
     from brakecalc.diagnose import diagnose as run_diagnose
     from brakecalc.diagnose import write_report
@@ -95,7 +98,8 @@ def diagnose(data_file, sheet, params_file, config, without, max_steps, out, as_
         if info["stage"] in ("fit", "backward", "start"):
             click.echo(info["message"], err=True)
 
-    result = run_diagnose(rig, params, config=config, max_steps=max_steps, progress=progress)
+    result = run_diagnose(rig, params, config=config, max_steps=max_steps, progress=progress,
+                          workers=workers)
     if out:
         write_report(result, out, refuse_overwrite_of=[p for p in (data_file, params_file) if p])
     if as_json:

@@ -1,0 +1,110 @@
+"""Tests of the diagnosis search's machinery (issue 5's speed work): the parallel candidate
+fits, a candidate the record cannot show, a drive the model cannot follow.
+
+The hidden-effect cases themselves are in tests/test_diagnose.py.
+"""
+
+from __future__ import annotations
+
+import sys
+import threading
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+sys.path.insert(0, str(Path(__file__).parent))
+
+from diagnose_cases import LOOK_ALIKES, hidden_truth, rig, robot_drive, start_params  # noqa: E402
+
+from brakecalc import diagnose as D  # noqa: E402
+from brakecalc.dynamic.solver import DriveLimitError  # noqa: E402
+from brakecalc.effects import CATALOGUE, with_effects  # noqa: E402
+from brakecalc.errors import ParameterError  # noqa: E402
+
+
+def _search(record, params) -> tuple[D._Search, D._Fit]:
+    """A search on the record as diagnose() sets it up: noise from the starting model."""
+    rec = D.prepare_record(record, "full")
+    search = D._Search(rec, params, "full", None)
+    first = search.ev.full(params)
+    for c in rec.channels:
+        rec.sigma[c] = D._noise(first[c] - rec.y[c], float(np.nanmax(np.abs(rec.y[c]))) or 1.0)
+    return search, search.evaluate((), {})
+
+
+def test_parallel_fits_give_the_same_diagnosis_and_report_from_the_calling_thread():
+    off = LOOK_ALIKES["pad_clearance"]
+    record = rig(hidden_truth(("pad_clearance",), off=off), seed=3)
+    results, threads = {}, {}
+    for workers in (1, 2):
+        seen = []
+        results[workers] = D.diagnose(
+            record, start_params(off), max_steps=2, workers=workers,
+            progress=lambda info, seen=seen: seen.append((info, threading.current_thread())))
+        threads[workers] = seen
+    one, two = results[1], results[2]
+    assert one.found == two.found == ["pad_clearance"]
+    assert one.verdict == two.verdict
+    assert [s.candidates for s in one.steps] == [s.candidates for s in two.steps]
+    assert one.final_parameters == two.final_parameters
+    assert one.final_error == two.final_error
+    # the app updates its progress bar in the callback: it must run in the calling thread,
+    # once per candidate and step, before that candidate's fit
+    for seen in threads.values():
+        assert all(thread is threading.main_thread() for _, thread in seen)
+    fits = [(i["step"], i["candidate"]) for i, _ in threads[2] if i["stage"] == "fit"]
+    assert fits == [(i["step"], i["candidate"]) for i, _ in threads[1] if i["stage"] == "fit"]
+    assert len(fits) == len(set(fits))
+    assert {c for step, c in fits if step == 1} == set(off)
+
+
+def test_workers_must_be_a_whole_number_of_at_least_one():
+    record = rig(hidden_truth(()), seed=3)
+    for bad in (0, -1, 1.5, True):
+        with pytest.raises(ParameterError, match="workers"):
+            D.diagnose(record, start_params(()), workers=bad)
+    assert 1 <= D.default_workers() <= D.MAX_WORKERS
+
+
+def test_a_candidate_without_a_mark_up_to_its_upper_bound_is_not_fitted():
+    # a 10 mm pedal travel stays below the booster's threshold: neither a jump-in (probed up
+    # to 36 bar) nor the valve dead band (up to 9 mm) changes the model; fitting them would
+    # cost a least-squares run of full simulations for nothing
+    off = ("booster_jump_in", "booster_hysteresis")
+    search, current = _search(rig(hidden_truth((), off=off), seed=1,
+                                  drive=robot_drive(peak_mm=10.0)), start_params(off))
+    for cand in off:
+        before = (search.ev.n_full, search.ev.n_qs)
+        _, _, dead = search.probe(current, cand, D._start_points(cand)[0])
+        assert dead, cand
+        fit = search.fit_candidate(current, cand, ())
+        assert search.inert(fit, cand)
+        full, qs = search.ev.n_full - before[0], search.ev.n_qs - before[1]
+        assert full <= 2 * 4 and qs == 0, (cand, full, qs)  # two probes of ≤ 4 simulations
+    # on the robot's 70 mm drive both leave their mark, and are fitted as before
+    search, current = _search(rig(hidden_truth((), off=off), seed=1), start_params(off))
+    for cand in off:
+        _, _, dead = search.probe(current, cand, D._start_points(cand)[0])
+        assert not dead, cand
+
+
+def test_a_drive_the_model_cannot_follow_is_not_retried():
+    # every catalogue effect out: the lines are rigid, and with the booster knee in, a 60 mm
+    # travel needs more than the largest pedal force a drive may use. A drive limit is no
+    # convergence failure: neither a finer step nor a denser point set changes it, so each
+    # evaluation costs one run (before, the surrogate fell back on the full model and that on
+    # a 0.25 ms step: 15 s of a 74 s diagnosis went into one candidate)
+    everything = tuple(CATALOGUE)
+    search, _ = _search(rig(hidden_truth((), off=everything), seed=1,
+                            drive=robot_drive(peak_mm=60.0)), start_params(everything))
+    knee = with_effects(start_params(everything), ["booster_knee"]).with_values(
+        {"booster.vacuum": 0.5})
+    n_full, n_qs = search.ev.n_full, search.ev.n_qs
+    with pytest.raises(DriveLimitError):
+        search.ev.full(knee)
+    with pytest.raises(DriveLimitError):
+        search.ev.qs(knee)
+    assert (search.ev.n_full - n_full, search.ev.n_qs - n_qs) == (1, 1)
+    fit = search.evaluate(("booster_knee",), {"booster.vacuum": 0.5})
+    assert not fit.ok
