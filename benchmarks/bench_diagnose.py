@@ -13,6 +13,10 @@ clearance, residual air, seal deformation and the hysteresis group seal friction
 damping, booster hysteresis), and searches every catalogue effect not in the model, with the
 default number of steps. Issue 5's goal: ≤ 30 s median on a 2-core machine.
 
+With every effect out, the car's lines are rigid and the 0.05 mm travel noise that the
+de-noised input keeps becomes pressure noise: the true parameters themselves score 2.15 on this
+record, and so does the diagnosis's final model ("a residual above noise remains").
+
 Timings are medians of ``--repeats`` runs of ``time.perf_counter`` around reading the file
 and ``diagnose()`` (the numba kernels are compiled or loaded from the cache before the first
 timed run). ``--workers 1`` fits the candidates one after the other (default: in parallel

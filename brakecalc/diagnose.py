@@ -678,6 +678,10 @@ class _Fit:
     ok: bool = True
     #: candidate → :meth:`_Search.inert` of this fit (a full simulation each: asked once)
     inert_of: dict = field(default_factory=dict, repr=False)
+    #: base paths → :meth:`_Search.base_only` of this fit (a fit each: done once)
+    base_only_of: dict = field(default_factory=dict, repr=False)
+    #: :meth:`_Search.qs_residual` of this fit
+    qs_residual: np.ndarray | None = field(default=None, repr=False)
 
 
 class _Search:
@@ -697,7 +701,6 @@ class _Search:
         self.full_only: set[str] = set(RATE_DEPENDENT)
         self.starts: dict[str, list[dict]] = {}  # each candidate's starts, out of dead zones
         self.visibility: dict[str, float] = {}  # χ² of each candidate at its catalogue start
-        self._base_only: dict[tuple, _Fit] = {}  # (model, base paths) -> base-only refit
 
     # -- building parameter sets
     def params_for(self, effects, values: dict) -> BrakeSystem:
@@ -743,9 +746,7 @@ class _Search:
         hi = np.array([bounds[p][1] for p in free]) / scale
         correction = None
         if not use_full:
-            ref_params = reference.params
-            qs_ref = self.ev.residual(self.ev.qs(ref_params))
-            correction = reference.residual - qs_ref
+            correction = reference.residual - self.qs_residual(reference)
 
         def fun(u):
             values = dict(fixed)
@@ -784,7 +785,7 @@ class _Search:
             if abs(result.chi2 - 2 * best.cost) <= 0.01 * result.chi2 + 2.0:
                 break  # the surrogate agrees with the full model at its optimum
             # the surrogate drifted from the full model here: re-centre it on this point, refit
-            correction = result.residual - self.ev.residual(self.ev.qs(result.params))
+            correction = result.residual - self.qs_residual(result)
             try:
                 sol = least_squares(fun, best.x, bounds=(lo, hi), diff_step=DIFF_STEP,
                                     ftol=FTOL, xtol=XTOL,
@@ -802,6 +803,13 @@ class _Search:
                 break
         result.stderr = self._stderr(best, free, scale, result)
         return result
+
+    def qs_residual(self, fit: _Fit) -> np.ndarray:
+        """The surrogate's residual at a fitted model (computed once per model: every
+        candidate of a step is corrected by it)."""
+        if fit.qs_residual is None:
+            fit.qs_residual = self.ev.residual(self.ev.qs(fit.params))
+        return fit.qs_residual
 
     def _stderr(self, sol, free, scale, result: _Fit) -> dict:
         J = np.asarray(sol.jac, float)
@@ -897,8 +905,7 @@ class _Search:
         if not trial.ok:
             return True
         d_full = trial.residual - current.residual
-        d_qs = (self.ev.residual(self.ev.qs(trial.params))
-                - self.ev.residual(self.ev.qs(current.params)))
+        d_qs = self.qs_residual(trial) - self.qs_residual(current)
         size = float(np.linalg.norm(d_full))
         return size == 0.0 or float(np.linalg.norm(d_full - d_qs)) <= SURROGATE_TOLERANCE * size
 
@@ -921,38 +928,7 @@ class _Search:
         elif first != points[0]:
             points = [first, *points[1:]]
         if candidate in self.full_only:
-            # the surrogate does not follow this effect: full simulation (each evaluation
-            # costs a simulation), first the candidate alone, from the better of its first two
-            # starts (a least-squares run from each would cost ~25 simulations; the probe has
-            # simulated the first), then, when it improves the fit, the earlier additions
-            # refitted around that point
-            own = list(CATALOGUE[candidate].fit) + _new_base(candidate, current.values)
-            other = self.evaluate(effects, {**current.values, **points[1]})
-            start = points[1] if other.ok and not (trial.ok and trial.chi2 <= other.chi2) \
-                else points[0]
-            alone = self.fit(effects, own, [start], dict(current.values), current,
-                             use_full=True)
-            refit = [p for e in added for p in CATALOGUE[e].fit] + _base_in(current.values)
-            if (not refit or not alone.ok or alone.chi2 >= current.chi2
-                    or self.inert(alone, candidate)):
-                return alone
-            if any(e in self.full_only for e in added):
-                # an earlier full-simulation effect too: all of them refitted in full
-                free = refit + own
-                fixed = {p: v for p, v in current.values.items() if p not in refit}
-                joint = self.fit(effects, free, [{p: alone.values[p] for p in free}], fixed,
-                                 current, use_full=True)
-            else:
-                # the earlier additions are effects the surrogate follows: refitted on it,
-                # re-centred on the candidate's own fit, the candidate held at its fitted
-                # values (a full-simulation joint fit costs ~80 simulations, this ~100
-                # surrogate evaluations and a few simulations); the candidate's standard
-                # errors are those of its own fit, given the earlier additions
-                fixed = {p: v for p, v in alone.values.items() if p not in refit}
-                joint = self.fit(effects, refit, [{p: alone.values[p] for p in refit}], fixed,
-                                 alone, use_full=False)
-                joint.stderr = {**alone.stderr, **joint.stderr}
-            return joint if joint.ok and joint.chi2 <= alone.chi2 else alone
+            return self._fit_in_full(current, candidate, added, points, trial)
         refit = ([p for e in added if e not in self.full_only for p in CATALOGUE[e].fit]
                  + _base_in(current.values))
         free = refit + list(CATALOGUE[candidate].fit) + _new_base(candidate, current.values)
@@ -965,6 +941,64 @@ class _Search:
                        for p, _, _, s in _fit_parameters(e)}
             starts.append({**nominal, **points[0]})
         return self.fit(effects, free, starts, fixed, current, use_full=False)
+
+    def _fit_in_full(self, current: _Fit, candidate: str, added: tuple[str, ...],
+                     points: list[dict], trial: _Fit) -> _Fit:
+        """A candidate the surrogate does not follow, fitted with the full simulation.
+
+        Each evaluation costs a simulation, so: the candidate's own parameters alone, from
+        the better of its first two starts (a least-squares run from each would cost ~25
+        simulations; ``trial``, the probe, has simulated the first), on the current model
+        with the candidate's base parameters refitted (:meth:`base_only`); then, when it
+        improves the fit, the earlier additions and the base parameters (the candidate's and
+        those refitted before) refitted around that point on the surrogate, re-centred there,
+        with the candidate held at its values (~100 surrogate evaluations and a few
+        simulations where a joint fit in full took ~80 simulations); when that moved the
+        model by more than :data:`SIGNIFICANCE`, the candidate is refitted alone once more
+        from the new point. With an earlier full-simulation effect, everything is refitted
+        together in full. The candidate's standard errors are those of its own fit, given
+        the others.
+        """
+        effects = (*added, candidate)
+        own = list(CATALOGUE[candidate].fit)
+        new_base = _new_base(candidate, current.values)
+        # on top of the base-only refit (cheap, and the reference the candidate is judged
+        # against): a jump-in fitted with the threshold force 10 % off, the threshold refitted
+        # afterwards, ended at χ² 6204 where the base-only refit had 4897 and the truth 4427
+        origin = self.base_only(current, new_base) if new_base else current
+        if origin is not current:
+            trial = self.evaluate(effects, {**origin.values, **points[0]})
+        other = self.evaluate(effects, {**origin.values, **points[1]})
+        start = points[1] if other.ok and not (trial.ok and trial.chi2 <= other.chi2) \
+            else points[0]
+        alone = self.fit(effects, own, [start], dict(origin.values), origin, use_full=True)
+        refit = ([p for e in added for p in CATALOGUE[e].fit] + _base_in(current.values)
+                 + new_base)
+        if (not refit or not alone.ok or alone.chi2 >= origin.chi2
+                or self.inert(alone, candidate)):
+            return alone
+
+        def at(fit: _Fit, paths) -> dict:
+            return {p: fit.values.get(p, self.base.get(p)) for p in paths}
+
+        if any(e in self.full_only for e in added):
+            fixed = {p: v for p, v in current.values.items() if p not in refit}
+            joint = self.fit(effects, refit + own, [at(alone, refit + own)], fixed, current,
+                             use_full=True)
+            return joint if joint.ok and joint.chi2 <= alone.chi2 else alone
+        fixed = {p: v for p, v in alone.values.items() if p not in refit}
+        joint = self.fit(effects, refit, [at(alone, refit)], fixed, alone, use_full=False)
+        if not joint.ok or joint.chi2 > alone.chi2:
+            return alone
+        joint.stderr = {**alone.stderr, **joint.stderr}
+        if alone.chi2 - joint.chi2 < SIGNIFICANCE:
+            return joint
+        fixed = {p: v for p, v in joint.values.items() if p not in own}
+        again = self.fit(effects, own, [at(joint, own)], fixed, joint, use_full=True)
+        if not again.ok or again.chi2 > joint.chi2:
+            return joint
+        again.stderr = {**joint.stderr, **again.stderr}
+        return again
 
     def fit_candidates(self, current: _Fit, pool: list[str], step_no: int) -> dict[str, _Fit]:
         """Every candidate of a step fitted (:meth:`fit_candidate`), in pool order.
@@ -1015,24 +1049,24 @@ class _Search:
         """The current model with these base parameters refitted, and no effect added.
 
         The reference a candidate that refits them is scored against (see the module
-        docstring, "fairness"): quasi-static path, from the current values, once per step and
-        set of base parameters.
+        docstring, "fairness"): quasi-static path, from the current values, once per model
+        and set of base parameters (a full-simulation candidate is also fitted on top of it,
+        :meth:`_fit_in_full`).
         """
-        key = (id(current), tuple(paths))
-        if key not in self._base_only:
+        key = tuple(sorted(paths))
+        if key not in current.base_only_of:
             if not paths:
-                self._base_only[key] = (current, current)
-            else:
-                refit = ([p for e in current.effects if e not in self.full_only
-                          for p in CATALOGUE[e].fit] + _base_in(current.values))
-                fixed = {p: v for p, v in current.values.items() if p not in refit}
-                start = {p: current.values.get(p, self.base.get(p)) for p in refit + paths}
-                fit = self.fit(current.effects, refit + paths, [start], fixed, current,
-                               use_full=False)
-                # the model is kept with its refit so that its id is not reused
-                self._base_only[key] = (current, fit if fit.ok and fit.chi2 < current.chi2
-                                        else current)
-        return self._base_only[key][1]
+                return current
+            refit = ([p for e in current.effects if e not in self.full_only
+                      for p in CATALOGUE[e].fit] + _base_in(current.values))
+            fixed = {p: v for p, v in current.values.items() if p not in refit}
+            start = {p: current.values.get(p, self.base.get(p)) for p in refit + paths}
+            fit = self.fit(current.effects, refit + paths, [start], fixed, current,
+                           use_full=False)
+            # two threads may both compute it: the same fit (setdefault keeps the first)
+            current.base_only_of.setdefault(
+                key, fit if fit.ok and fit.chi2 < current.chi2 else current)
+        return current.base_only_of[key]
 
     def refit_without(self, current: _Fit, drop: str) -> _Fit:
         effects = tuple(e for e in current.effects if e != drop)
@@ -1469,8 +1503,12 @@ def diagnose(rig, params: BrakeSystem, config: str | None = None, max_steps: int
         # fairness: a candidate that refits base parameters is ranked by its BIC against the
         # current model (its base parameters counted in k), but it is significant only by its
         # BIC decrease against the current model with the same base parameters refitted alone
-        n_base = {c: len(_new_base(c, current.values)) for c in present}
-        refs = {c: search.base_only(current, _new_base(c, current.values)) for c in present}
+        # the base parameters each fit did refit (a full-simulation candidate that did not
+        # improve on its base-only refit comes back without them)
+        new_base = {c: [p for p in _base_in(f.values) if p not in current.values]
+                    for c, f in present.items()}
+        n_base = {c: len(paths) for c, paths in new_base.items()}
+        refs = {c: search.base_only(current, paths) for c, paths in new_base.items()}
         ranked = sorted(present.values(), key=lambda f: f.chi2 + n_base[f.effects[-1]]
                         * math.log(n) + f.k * 1e-9)
         best = ranked[0]

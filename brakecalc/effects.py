@@ -148,10 +148,10 @@ CATALOGUE: dict[str, Effect] = {e.id: e for e in (
             _p("front.seal_coulomb", 0.0, 0.0, 200.0, 12.0),
             _p("rear.seal_stiction", 0.0, 0.0, 200.0, 13.0),
             _p("rear.seal_coulomb", 0.0, 0.0, 200.0, 12.0)),
-           ("master_cylinder.primary_coulomb",)),
-           # no base parameter: friction is fitted with the full simulation (the quasi-static
-           # surrogate does not follow it), and refitting the primary spring preload with it
-           # too made a whole-catalogue search ~30 % slower than issue 5's 30 s goal allows
+           ("master_cylinder.primary_coulomb",),
+           (_b("master_cylinder.primary_spring_preload", "both are a force at the pushrod "
+               "before pressure builds: the preload in apply and release alike, friction "
+               "against the motion"),)),
     Effect("viscous_damping", "viscous damping",
            "Force proportional to piston speed: hysteresis that grows with pedal speed and "
            "vanishes in a hold.",
@@ -163,8 +163,9 @@ CATALOGUE: dict[str, Effect] = {e.id: e for e in (
            "and reaction disc.",
            ("threshold_jump_in",),
            (_p("booster.jump_in_pressure", 0.0, 0.0, 40.0, 10.0),),
-           ("booster.jump_in_pressure",)),
-           # no base parameter, for the same reason as seal_friction (full-simulation fit)
+           ("booster.jump_in_pressure",),
+           (_b("booster.threshold_force", "the threshold force sets the pedal force at which "
+               "the jump-in pressure appears"),)),
     Effect("booster_knee", "booster knee point",
            "Saturation of the assist when the apply chamber reaches atmospheric pressure: the "
            "maximum assist force is the depression times the diaphragm area.",

@@ -90,3 +90,31 @@ def test_null_case_with_exact_base_adds_nothing():
     assert result.steps == [], result.verdict
     assert result.verdict.startswith("Nothing significant is missing"), result.verdict
     assert result.final_error["score"] < D.NEAR_NOISE
+
+
+# the effects fitted with the full simulation refit their base parameters on the surrogate:
+# seal friction (55 N) with the primary spring preload 10 % stiffer, a 20 bar jump-in with
+# the booster threshold force 10 % higher than the model's 70 N
+FULL_SIMULATION_CASES = [("seal_friction", "master_cylinder.primary_spring_preload", 1.10),
+                         ("booster_jump_in", "booster.threshold_force", 1.10)]
+
+
+@pytest.mark.parametrize("effect, path, factor", FULL_SIMULATION_CASES)
+def test_full_simulation_effect_refits_its_base_parameter(effect, path, factor):
+    result, truth = _hidden_with_base(effect, path, factor)
+    assert [b.path for b in CATALOGUE[effect].base] == [path]
+    assert result.found == [effect], result.verdict
+    step = result.steps[0]
+    base = step.parameters[path]
+    assert base["base"] is True and base["unit"] == "N" and base["nominal"] == 70.0
+    assert base["value"] == pytest.approx(truth.get(path), rel=0.02), base
+    assert 0 < base["stderr"] < 0.02 * base["value"]
+    own_path = CATALOGUE[effect].fit[0]
+    own = step.parameters[own_path]
+    assert own["value"] == pytest.approx(truth.get(own_path), rel=0.05), own
+    assert own["stderr"] > 0
+    # judged against the model with the base parameter refitted alone: what the effect adds
+    assert step.delta_bic < step.candidates[0]["delta_bic_vs_current"]
+    assert step.delta_bic > D.SIGNIFICANCE
+    assert result.final_error["score"] < 1.1
+    assert f"{path} 70 → {base['value']:.3g} N" in result.verdict
