@@ -313,7 +313,7 @@ def test_cli_diagnose_json_and_report(tmp_path):
     stdout, stderr = io.StringIO(), io.StringIO()
     with redirect_stdout(stdout), redirect_stderr(stderr):
         code = main(["diagnose", "--data", str(data), "--without", ",".join(off), "--json",
-                     "--out", str(out)])
+                     "--workers", "1", "--out", str(out)])
     assert code == 0, stderr.getvalue()
     doc = json.loads(stdout.getvalue())
     assert doc["steps"][0]["effect"] == "dead_travel"
@@ -325,6 +325,9 @@ def test_cli_diagnose_json_and_report(tmp_path):
     with redirect_stdout(io.StringIO()), redirect_stderr(stderr := io.StringIO()):
         code = main(["diagnose", "--data", str(data), "--without", "nonsense"])
     assert code == 2 and "unknown effect" in stderr.getvalue()
+    with redirect_stdout(io.StringIO()), redirect_stderr(stderr := io.StringIO()):
+        code = main(["diagnose", "--data", str(data), "--workers", "0"])
+    assert code == 2 and "--workers" in stderr.getvalue()
 
 
 def test_cli_diagnose_takes_the_configuration_from_the_record_metadata(tmp_path, capsys):
