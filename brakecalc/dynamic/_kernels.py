@@ -303,6 +303,7 @@ def rod_solve(q, x1, D, mode, target):
         lo, r_lo = hi, r_hi
         hi *= 2.0
     F = hi
+    side = 0
     for _ in range(200):
         # secant step inside the bracket, bisection when it would leave it
         F = lo - r_lo * (hi - lo) / (r_hi - r_lo)
@@ -311,12 +312,19 @@ def rod_solve(q, x1, D, mode, target):
         r, _, _ = _rod_residual(q, F, x1, D, mode, target)
         if abs(r) < 1e-12 or (hi - lo) < 1e-10 * (1.0 + hi):
             break
+        # Illinois: the end kept twice in a row has its residual halved, so that the secant
+        # does not stall on it. Halved at every step (as before), the secant degraded to a
+        # bisection: 35 residuals per solve where 5-10 do
         if r > 0.0:
             hi, r_hi = F, r
-            r_lo *= 0.5  # Illinois modification: keeps the secant from stalling
+            if side == 1:
+                r_lo *= 0.5
+            side = 1
         else:
             lo, r_lo = F, r
-            r_hi *= 0.5
+            if side == -1:
+                r_hi *= 0.5
+            side = -1
     r, x_rel, x_in = _rod_residual(q, F, x1, D, mode, target)
     return F, x_rel, x_in
 
