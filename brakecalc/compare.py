@@ -788,11 +788,11 @@ def record_conditions(rig, params: BrakeSystem, config: str | None = None
         Where the configuration came from or how it contradicts the metadata; the vacuum.
     """
     from brakecalc.dynamic.configs import get_config
-    from brakecalc.fileio.rigdata import config_from_metadata
+    from brakecalc.fileio.rigdata import config_from_metadata, metadata_value
 
     config, note = config_from_metadata(rig, config)
     notes = [note] if note else []
-    value = (getattr(rig, "meta", None) or {}).get("metadata", {}).get("vacuum_bar")
+    value = metadata_value(rig, "vacuum_bar")
     if value is None or (isinstance(value, str) and not value.strip()):
         return config, notes
     try:

@@ -16,6 +16,7 @@ import pandas as pd
 import plotly.graph_objects as go
 
 from brakecalc.channels import CHANNELS
+from brakecalc.effects import REGIONS
 
 __all__ = [
     "COLORS", "axis_title", "style", "characteristic", "pressure_vs_pedal_force",
@@ -38,11 +39,14 @@ _NAMES: dict[str, str] = {
 }
 _UNITS: dict[str, str] = {**{n: c.unit for n, c in CHANNELS.items()}, "pressure_bar": "bar"}
 #: Plain words for the regions of a pedal-feel record (brakecalc.effects.REGIONS), overall first.
-REGION_LABELS: dict[str, str] = {
+_REGION_WORDS: dict[str, str] = {
     "overall": "overall", "threshold_jump_in": "threshold and jump-in",
     "below_10_bar": "below 10 bar", "10_40_bar": "10-40 bar", "above_40_bar": "above 40 bar",
     "hold": "hold", "release": "release",
 }
+#: Region id → words, in the order of :data:`brakecalc.effects.REGIONS` after "overall" (a
+#: region without words fails here, at import)
+REGION_LABELS: dict[str, str] = {r: _REGION_WORDS[r] for r in ("overall", *REGIONS)}
 
 
 def axis_title(channel: str) -> str:

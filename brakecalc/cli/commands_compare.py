@@ -11,10 +11,10 @@ from pathlib import Path
 import click
 
 from brakecalc.cli.common import load_params, params_option, without_option
+from brakecalc.effects import REGIONS
 from brakecalc.errors import BrakecalcError
 
-REGION_ORDER = ("overall", "threshold_jump_in", "below_10_bar", "10_40_bar", "above_40_bar",
-                "hold", "release")
+REGION_ORDER = ("overall", *REGIONS)
 
 
 def _num(value, digits=2):

@@ -8,9 +8,8 @@ from pathlib import Path
 import click
 
 from brakecalc.cli.common import load_params, params_option, without_option
+from brakecalc.effects import REGIONS
 
-REGION_ORDER = ("threshold_jump_in", "below_10_bar", "10_40_bar", "above_40_bar", "hold",
-                "release")
 
 
 def _num(value, digits=2):
@@ -36,7 +35,7 @@ def diagnosis_text(result) -> str:
                  f"{c} {_num(v, 3)}" for c, v in result.noise.items()),
              "", "Where the model disagrees (score = RMS residual / noise; 1 is at noise):",
              _error_line("overall", result.initial_error)]
-    for region in REGION_ORDER:
+    for region in REGIONS:
         r = result.initial_error["regions"].get(region)
         if r and r["score"] is not None:
             lines.append(f"    {region:<20} score {_num(r['score'])}")

@@ -308,17 +308,17 @@ def _parameter_document(doc: dict, path, prefix: str = "") -> dict:
     if fmt is not None and not isinstance(fmt, str):
         raise InputFileError(f"{path}: {prefix}'format' must be a text such as "
                              f"{JSON_FORMAT!r}, not {fmt!r}")
-    if fmt is None or fmt.startswith(PARAMETERS_FORMAT_PREFIX):
-        if fmt is not None and fmt != JSON_FORMAT:
+    if fmt is not None and fmt.startswith(PARAMETERS_FORMAT_PREFIX):
+        if fmt != JSON_FORMAT:
             raise InputFileError(
                 f"{path}: {prefix}format {fmt!r} is not supported (written by another version "
                 f"of brakecalc?); this version reads parameter files of format {JSON_FORMAT!r}, "
                 "and results documents that carry one (brakecalc calc or simulate --out .json)")
-        if fmt is None and _is_parameter_document(doc.get("parameters")):
-            return _parameter_document(doc["parameters"], path, prefix + "parameters.")
         return doc
     if _is_parameter_document(doc.get("parameters")):
         return _parameter_document(doc["parameters"], path, prefix + "parameters.")
+    if fmt is None:  # a bare parameter document
+        return doc
     raise InputFileError(
         f"{path}: a {fmt!r} document without a parameter document in 'parameters' is not a "
         f"parameter file; give a {JSON_FORMAT!r} file (brakecalc params --out params.json) or "

@@ -37,8 +37,8 @@ from brakecalc.fileio.excel import (
 )
 from brakecalc.units import convert, parse_unit
 
-__all__ = ["RigData", "read_rig_data", "config_from_metadata", "ACCEPTED_SUFFIXES",
-           "HEADER_SEARCH_ROWS"]
+__all__ = ["RigData", "read_rig_data", "config_from_metadata", "metadata_value",
+           "ACCEPTED_SUFFIXES", "HEADER_SEARCH_ROWS"]
 
 ACCEPTED_SUFFIXES = (".xlsx", ".csv", ".txt")
 """File types read_rig_data accepts."""
@@ -188,6 +188,19 @@ def read_rig_data(path, sheet=None, max_file_bytes=50 * MB, max_rows=EXCEL_MAX_R
     return RigData(data=data, meta=meta)
 
 
+def metadata_value(rig, key: str):
+    """The value of ``key`` in the record's metadata sheet (``rig.meta["metadata"]``), or None.
+
+    Examples
+    --------
+    >>> metadata_value(RigData(pd.DataFrame(), {"metadata": {"vacuum_bar": 0.8}}), "vacuum_bar")
+    0.8
+    >>> metadata_value(RigData(pd.DataFrame(), {}), "vacuum_bar") is None
+    True
+    """
+    return ((getattr(rig, "meta", None) or {}).get("metadata") or {}).get(key)
+
+
 def config_from_metadata(rig, explicit=None):
     """The configuration to model a record in, and a note saying where it came from.
 
@@ -223,7 +236,7 @@ def config_from_metadata(rig, explicit=None):
     """
     from brakecalc.dynamic.configs import CONFIGS
 
-    value = (getattr(rig, "meta", None) or {}).get("metadata", {}).get("rig_configuration")
+    value = metadata_value(rig, "rig_configuration")
     text = "" if value is None else str(value).strip()
     recorded = re.sub(r"[\s\-]+", "_", text.lower()) if text else None
     if recorded is not None and recorded not in CONFIGS:
