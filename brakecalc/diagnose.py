@@ -11,14 +11,16 @@ time base, measures the residual by channel and region, and then searches the ef
    zero gradient at their neutral value, so no start is ever neutral, nor in a **dead zone**
    (a booster jump-in below the ≈ 15 bar the booster gives at its threshold force anyway
    changes nothing): a start that changes χ² by less than :data:`LIVE_CHI2` is moved towards
-   the upper fit bound. Every candidate is fitted from the current fit and from the nominal
-   base (the earlier additions back at their catalogue start values). **Base parameters**: with
+   the upper fit bound. A candidate the surrogate follows is fitted from the current fit and
+   from the nominal base (the earlier additions back at their catalogue start values); one
+   fitted with the full simulation as :meth:`_Search._fit_in_full` says. **Base parameters**: with
    an effect the fit also frees the few base parameters the catalogue says it interacts with
    (:attr:`brakecalc.effects.Effect.base`: entrained air with the fluid's bulk modulus, seal
    friction with the primary spring preload, booster jump-in with the threshold force, booster
    knee with the boost ratio), from their current value, within a relative band around the
-   nominal value of the model given (±15 %); once an effect is added its base parameters are
-   refitted with the earlier additions at every later step, and they count in k;
+   nominal value of the model given (±15 %); once an effect is added with its base
+   parameters, they are refitted with the earlier additions at every later step, and they
+   count in k;
 2. **scoring**: the Bayesian information criterion with the sensor noise estimated from the
    record and an effective sample count from the residual's autocorrelation,
    ``BIC = χ² n_eff / n + k ln n_eff`` (χ² of the residual normalised by the noise of each
@@ -253,7 +255,12 @@ MAX_WORKERS = 4
 
 
 def default_workers() -> int:
-    """The processor cores this process may use, at most :data:`MAX_WORKERS`."""
+    """The processor cores this process may use, at most :data:`MAX_WORKERS`; 1 without
+    numba (the pure-Python kernels hold the GIL: threads would only add overhead)."""
+    from brakecalc.dynamic._kernels import HAVE_NUMBA
+
+    if not HAVE_NUMBA:
+        return 1
     try:
         cores = len(os.sched_getaffinity(0))
     except (AttributeError, OSError):  # not on every platform
@@ -511,6 +518,11 @@ def prepare_record(rig, config: str = "full") -> Record:
 # ----------------------------------------------------------------------------- evaluation
 
 
+class _Stopped(Exception):
+    """A model evaluation asked for after the diagnosis was given up (not a BrakecalcError:
+    no fit may take it for a failed trial)."""
+
+
 class _Evaluator:
     """Model predictions at the record's samples: full simulation or quasi-static surrogate."""
 
@@ -520,8 +532,13 @@ class _Evaluator:
         self.n_full = 0
         self.n_qs = 0
         self._lock = threading.Lock()  # candidates are fitted in parallel threads
+        #: set when the diagnosis is given up (an error, an interrupt): every evaluation
+        #: after it raises _Stopped, so that the other threads' fits end at once
+        self.stop = threading.Event()
 
     def _count(self, kind: str) -> None:
+        if self.stop.is_set():
+            raise _Stopped()
         with self._lock:
             setattr(self, kind, getattr(self, kind) + 1)
 
@@ -594,6 +611,16 @@ def _mark(a: "_Fit", b: "_Fit") -> float:
     if not (a.ok and b.ok):
         return math.nan
     return float(np.sum((a.residual - b.residual) ** 2))
+
+
+def _best_live(trials, origin: "_Fit") -> int:
+    """Index of the trial with the lowest χ² among those that change the model (0 if none).
+
+    A start in a dead zone scores as the model without the effect and would win over a live
+    start that overshoots, although no fit can move from it (zero gradient).
+    """
+    live = [(f.chi2, i) for i, f in enumerate(trials) if f.ok and _mark(f, origin) >= LIVE_CHI2]
+    return min(live)[1] if live else 0
 
 
 def _bic(chi2: float, k: int, n: int, n_eff: float) -> float:
@@ -682,6 +709,10 @@ class _Fit:
     base_only_of: dict = field(default_factory=dict, repr=False)
     #: :meth:`_Search.qs_residual` of this fit
     qs_residual: np.ndarray | None = field(default=None, repr=False)
+    #: guards the memos above: a step's candidates are fitted in parallel threads
+    memo_lock: threading.Lock = field(default_factory=threading.Lock, repr=False,
+                                      compare=False)
+    base_only_locks: dict = field(default_factory=dict, repr=False, compare=False)
 
 
 class _Search:
@@ -806,10 +837,19 @@ class _Search:
 
     def qs_residual(self, fit: _Fit) -> np.ndarray:
         """The surrogate's residual at a fitted model (computed once per model: every
-        candidate of a step is corrected by it)."""
-        if fit.qs_residual is None:
-            fit.qs_residual = self.ev.residual(self.ev.qs(fit.params))
-        return fit.qs_residual
+        candidate of a step is corrected by it).
+
+        Where the surrogate cannot follow the drive (:class:`DriveLimitError`) but the full
+        model could, the full residual stands in: the correction is then nil and the fit
+        sees the surrogate's failures as failed trials.
+        """
+        with fit.memo_lock:
+            if fit.qs_residual is None:
+                try:
+                    fit.qs_residual = self.ev.residual(self.ev.qs(fit.params))
+                except SolverError:
+                    fit.qs_residual = fit.residual
+            return fit.qs_residual
 
     def _stderr(self, sol, free, scale, result: _Fit) -> dict:
         J = np.asarray(sol.jac, float)
@@ -834,7 +874,10 @@ class _Search:
         :data:`LIVE_CHI2` is moved half-way to the parameter's upper fit bound, at most three
         times. Returns the start, the model there, and whether the candidate is **dead**:
         still without a mark after the third move (a jump-in of 36 bar, a valve clearance of
-        9.6 mm), so that no fit could make it show in this record.
+        9.1 mm), so that no fit could make it show in this record. A candidate with base
+        parameters not yet refitted is never dead: it is fitted on the base-only refit, where
+        they may have moved (a jump-in dead at the model's threshold force may show at 0.85 of
+        it).
         """
         pars = {p.path: p for p in CATALOGUE[candidate].parameters}
         movable = {path: hi for path, _, hi, _ in _fit_parameters(candidate)
@@ -848,6 +891,8 @@ class _Search:
             if not trial.ok or mark >= LIVE_CHI2 or not movable:
                 return start, trial, False
             if attempt == 3:
+                if _new_base(candidate, current.values):
+                    return start, trial, False
                 break
             start.update({path: 0.5 * (start[path] + hi) for path, hi in movable.items()})
         # dead up to near its upper fit bound: the record cannot show this effect here
@@ -969,8 +1014,7 @@ class _Search:
         if origin is not current:
             trial = self.evaluate(effects, {**origin.values, **points[0]})
         other = self.evaluate(effects, {**origin.values, **points[1]})
-        start = points[1] if other.ok and not (trial.ok and trial.chi2 <= other.chi2) \
-            else points[0]
+        start = points[_best_live((trial, other), origin)]
         alone = self.fit(effects, own, [start], dict(origin.values), origin, use_full=True)
         refit = ([p for e in added for p in CATALOGUE[e].fit] + _base_in(current.values)
                  + new_base)
@@ -1003,11 +1047,14 @@ class _Search:
     def fit_candidates(self, current: _Fit, pool: list[str], step_no: int) -> dict[str, _Fit]:
         """Every candidate of a step fitted (:meth:`fit_candidate`), in pool order.
 
-        The fits are independent (each reads the current model and writes only its own
-        candidate's entries), so they run in :attr:`workers` threads: the compiled kernels
-        release the GIL, and most of a fit is their time. Progress is reported from the
-        calling thread, as each candidate's fit starts (the app's progress bar must be
-        updated from the thread that runs the page).
+        The fits are independent (each reads the current model and writes its own
+        candidate's entries, and the memos of the current model, :meth:`qs_residual` and
+        :meth:`base_only`, which are computed once under a lock), so they run in
+        :attr:`workers` threads: the compiled kernels release the GIL, and most of a fit is
+        their time. The result, evaluation count included, does not depend on the number of
+        threads. Progress is reported from the calling thread, as each candidate's fit starts
+        (the app's progress bar must be updated from the thread that runs the page). An
+        error or an interrupt stops the other fits at their next model evaluation.
         """
         def one(cand: str) -> _Fit:
             fit = self.fit_candidate(current, cand, tuple(current.effects))
@@ -1040,7 +1087,10 @@ class _Search:
                     for future in done:
                         fits[running.pop(future)] = future.result()
             except BaseException:
-                for future in running:  # an error (or Ctrl-C): start nothing more
+                # an error or Ctrl-C: start nothing more, and stop the running fits at their
+                # next model evaluation (leaving the pool waits for them)
+                self.ev.stop.set()
+                for future in running:
                     future.cancel()
                 raise
         return {cand: fits[cand] for cand in pool}
@@ -1053,20 +1103,22 @@ class _Search:
         and set of base parameters (a full-simulation candidate is also fitted on top of it,
         :meth:`_fit_in_full`).
         """
+        if not paths:
+            return current
         key = tuple(sorted(paths))
-        if key not in current.base_only_of:
-            if not paths:
-                return current
-            refit = ([p for e in current.effects if e not in self.full_only
-                      for p in CATALOGUE[e].fit] + _base_in(current.values))
-            fixed = {p: v for p, v in current.values.items() if p not in refit}
-            start = {p: current.values.get(p, self.base.get(p)) for p in refit + paths}
-            fit = self.fit(current.effects, refit + paths, [start], fixed, current,
-                           use_full=False)
-            # two threads may both compute it: the same fit (setdefault keeps the first)
-            current.base_only_of.setdefault(
-                key, fit if fit.ok and fit.chi2 < current.chi2 else current)
-        return current.base_only_of[key]
+        with current.memo_lock:  # one lock per key: other keys are computed meanwhile
+            lock = current.base_only_locks.setdefault(key, threading.Lock())
+        with lock:
+            if key not in current.base_only_of:
+                refit = ([p for e in current.effects if e not in self.full_only
+                          for p in CATALOGUE[e].fit] + _base_in(current.values))
+                fixed = {p: v for p, v in current.values.items() if p not in refit}
+                start = {p: current.values.get(p, self.base.get(p)) for p in refit + paths}
+                fit = self.fit(current.effects, refit + paths, [start], fixed, current,
+                               use_full=False)
+                current.base_only_of[key] = (fit if fit.ok and fit.chi2 < current.chi2
+                                             else current)
+            return current.base_only_of[key]
 
     def refit_without(self, current: _Fit, drop: str) -> _Fit:
         effects = tuple(e for e in current.effects if e != drop)

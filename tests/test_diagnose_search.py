@@ -49,6 +49,7 @@ def test_parallel_fits_give_the_same_diagnosis_and_report_from_the_calling_threa
     assert [s.candidates for s in one.steps] == [s.candidates for s in two.steps]
     assert one.final_parameters == two.final_parameters
     assert one.final_error == two.final_error
+    assert one.n_evaluations == two.n_evaluations  # each memo computed once, under a lock
     # the app updates its progress bar in the callback: it must run in the calling thread,
     # once per candidate and step, before that candidate's fit
     for seen in threads.values():
@@ -68,25 +69,30 @@ def test_workers_must_be_a_whole_number_of_at_least_one():
 
 
 def test_a_candidate_without_a_mark_up_to_its_upper_bound_is_not_fitted():
-    # a 10 mm pedal travel stays below the booster's threshold: neither a jump-in (probed up
-    # to 36 bar) nor the valve dead band (up to 9 mm) changes the model; fitting them would
-    # cost a least-squares run of full simulations for nothing
+    # a 10 mm pedal travel stays below the booster's threshold: the valve dead band (probed
+    # up to 9 mm) does not change the model; fitting it would cost a least-squares run of
+    # full simulations for nothing
     off = ("booster_jump_in", "booster_hysteresis")
     search, current = _search(rig(hidden_truth((), off=off), seed=1,
                                   drive=robot_drive(peak_mm=10.0)), start_params(off))
-    for cand in off:
-        before = (search.ev.n_full, search.ev.n_qs)
-        _, _, dead = search.probe(current, cand, D._start_points(cand)[0])
-        assert dead, cand
-        fit = search.fit_candidate(current, cand, ())
-        assert search.inert(fit, cand)
-        full, qs = search.ev.n_full - before[0], search.ev.n_qs - before[1]
-        assert full <= 2 * 4 and qs == 0, (cand, full, qs)  # two probes of ≤ 4 simulations
-    # on the robot's 70 mm drive both leave their mark, and are fitted as before
+    before = (search.ev.n_full, search.ev.n_qs)
+    _, trial, dead = search.probe(current, "booster_hysteresis",
+                                  D._start_points("booster_hysteresis")[0])
+    assert dead and D._mark(trial, current) < D.LIVE_CHI2
+    fit = search.fit_candidate(current, "booster_hysteresis", ())
+    assert search.inert(fit, "booster_hysteresis")
+    full, qs = search.ev.n_full - before[0], search.ev.n_qs - before[1]
+    assert full <= 2 * 4 and qs == 0, (full, qs)  # two probes of ≤ 4 simulations
+    # a jump-in leaves no mark either (up to 36 bar), but it is fitted with the threshold
+    # force refitted, which may bring the threshold within the record: never dead
+    _, trial, dead = search.probe(current, "booster_jump_in",
+                                  D._start_points("booster_jump_in")[0])
+    assert D._mark(trial, current) < D.LIVE_CHI2 and not dead
+    # on the robot's 70 mm drive both leave their mark
     search, current = _search(rig(hidden_truth((), off=off), seed=1), start_params(off))
     for cand in off:
-        _, _, dead = search.probe(current, cand, D._start_points(cand)[0])
-        assert not dead, cand
+        _, trial, dead = search.probe(current, cand, D._start_points(cand)[0])
+        assert not dead and D._mark(trial, current) >= D.LIVE_CHI2, cand
 
 
 def test_a_drive_the_model_cannot_follow_is_not_retried():
@@ -108,3 +114,50 @@ def test_a_drive_the_model_cannot_follow_is_not_retried():
     assert (search.ev.n_full - n_full, search.ev.n_qs - n_qs) == (1, 1)
     fit = search.evaluate(("booster_knee",), {"booster.vacuum": 0.5})
     assert not fit.ok
+
+
+def _fake_fit(residual) -> D._Fit:
+    r = np.asarray(residual, float)
+    return D._Fit((), {}, {}, None, r, float(r @ r), 0, {})
+
+
+def test_a_full_simulation_fit_starts_from_the_better_live_start():
+    origin = _fake_fit([3.0, 0.0, 0.0])  # the model without the candidate: χ² 9
+    overshoot = _fake_fit([0.0, 2.0, 2.5])  # live (changes the model), but χ² 10.25 > 9
+    dead = _fake_fit([3.0, 0.0, 0.1])  # changes it by 0.01 < LIVE_CHI2: a dead zone, χ² 9.01
+    better = _fake_fit([1.0, 1.0, 0.0])  # live, χ² 2
+    assert D._best_live((overshoot, dead), origin) == 0  # before: the dead one, which is lower
+    assert D._best_live((dead, overshoot), origin) == 1
+    assert D._best_live((overshoot, better), origin) == 1
+    failed = _fake_fit([0.0, 0.0, 0.0])
+    failed.ok = False
+    assert D._best_live((failed, overshoot), origin) == 1
+    assert D._best_live((dead, dead), origin) == 0
+
+
+def test_an_interrupt_stops_the_running_fits_at_their_next_evaluation(monkeypatch):
+    off = LOOK_ALIKES["pad_clearance"]
+    record = rig(hidden_truth(("pad_clearance",), off=off), seed=3)
+    after = []  # evaluations that ran after the interrupt
+    interrupted = threading.Event()
+    count = D._Evaluator._count
+
+    def counting(self, kind):
+        count(self, kind)  # raises once the diagnosis is given up
+        if interrupted.is_set():
+            after.append(kind)
+
+    monkeypatch.setattr(D._Evaluator, "_count", counting)
+
+    def progress(info):
+        if info["stage"] == "fit" and info["index"] == 2:
+            interrupted.set()
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        D.diagnose(record, start_params(off), workers=2, progress=progress)
+    # the first candidate's fit was running: it ends at its next evaluation (one may start
+    # between the interrupt and the stop flag), where it would otherwise have gone on for
+    # dozens; nothing is left running
+    assert len(after) <= 1, after
+    assert not [t for t in threading.enumerate() if t.name.startswith("brakecalc-diagnose")]
