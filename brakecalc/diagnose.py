@@ -80,11 +80,12 @@ effects, line compliance and booster hysteresis 0.03-0.24; seal friction 1.0-1.4
 model relaxes in a hold, the massless path cannot), booster jump-in 5-15 (on a travel ramp
 the massless path of the thesis car builds pressure from about 11 mm of pedal travel, the full
 model from about 16.5 mm, and a 20 bar jump-in moves the first by up to 2.7 bar, the second
-by 0.1 bar). A full-simulation candidate is fitted alone from the better of its first two
-starts, with a finite-difference step of :data:`FULL_DIFF_STEP` (the full model's χ² is
-grainy at its 1 ms step), and the earlier additions are then refitted around it on the
-surrogate (re-centred there, the candidate held); only two full-simulation effects are refitted
-together in full. A candidate still without a mark after its start was moved up to near its
+by 0.1 bar). A full-simulation candidate is fitted alone, on the base-only refit of its base
+parameters, from the better of its first two live starts, with a finite-difference step of
+:data:`FULL_DIFF_STEP` (the full model's χ² is grainy at its 1 ms step); its base parameters
+and the earlier additions are then refitted around it on the surrogate (re-centred there, the
+candidate held), and the candidate once more in full when that moved the model; only two
+full-simulation effects are refitted together in full (:meth:`_Search._fit_in_full`). A candidate still without a mark after its start was moved up to near its
 upper bound is **dead** in this record and not fitted (:meth:`_Search.probe`; probed at every
 step, since where a threshold acts moves with the model). A drive the model cannot follow
 (:class:`~brakecalc.dynamic.solver.DriveLimitError`: more than the largest pedal force, the
