@@ -85,9 +85,10 @@ parameters, from the better of its first two live starts, with a finite-differen
 :data:`FULL_DIFF_STEP` (the full model's χ² is grainy at its 1 ms step); its base parameters
 and the earlier additions are then refitted around it on the surrogate (re-centred there, the
 candidate held), and the candidate once more in full when that moved the model; only two
-full-simulation effects are refitted together in full (:meth:`_Search._fit_in_full`). A candidate still without a mark after its start was moved up to near its
-upper bound is **dead** in this record and not fitted (:meth:`_Search.probe`; probed at every
-step, since where a threshold acts moves with the model). A drive the model cannot follow
+full-simulation effects are refitted together in full (:meth:`_Search._fit_in_full`). A
+candidate still without a mark after its start was moved up to near its upper bound is
+**dead** in this record and not fitted (:meth:`_Search.probe`; probed at every step, since
+where a threshold acts moves with the model). A drive the model cannot follow
 (:class:`~brakecalc.dynamic.solver.DriveLimitError`: more than the largest pedal force, the
 master cylinder's end stop) fails an evaluation at once, without the retries a convergence
 failure gets. The candidates of a step are fitted in parallel threads (``workers``: the
