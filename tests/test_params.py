@@ -316,3 +316,13 @@ def test_unknown_preset_lists_the_presets():
         preset("dragster")
     for name in PRESETS:
         assert name in str(info.value)
+
+
+def test_field_specs_is_built_once_and_handed_out_as_a_copy():
+    from brakecalc.params import field_specs
+
+    first = field_specs()
+    first.pop("master_cylinder.bore")
+    again = field_specs()
+    assert "master_cylinder.bore" in again and again is not first
+    assert again["master_cylinder.bore"] is field_specs()["master_cylinder.bore"]  # not rebuilt

@@ -120,3 +120,34 @@ def test_pure_python_fallback_gives_the_same_result():
     compiled = simulate(__import__("brakecalc.params").params.default(), "full",
                         force_ramp(80.0, 400.0, 0.05)).to_frame()["pressure_primary_bar"].max()
     assert float(out[1]) == pytest.approx(compiled, abs=1e-6)
+
+
+def test_the_pushrod_solve_converges_superlinearly(params, monkeypatch):
+    # rod_solve's Illinois step halves the kept end's residual only when that end was kept
+    # twice in a row; halved at every step (before) the secant became a bisection: 35
+    # residuals per solve where 5-10 do. Counted on the plain-Python function, whose calls
+    # to _rod_residual go through the module (the compiled one would bind them).
+    from brakecalc.dynamic.model import build_model
+
+    model = build_model(params, "full")
+    calls = []
+    plain = getattr(K._rod_residual, "py_func", K._rod_residual)
+
+    def counted(*args):
+        calls.append(1)
+        return plain(*args)
+
+    monkeypatch.setattr(K, "_rod_residual", counted)
+    monkeypatch.setattr(K, "lap_input_force", getattr(K.lap_input_force, "py_func",
+                                                      K.lap_input_force))
+    monkeypatch.setattr(K, "plunger_stroke", getattr(K.plunger_stroke, "py_func",
+                                                     K.plunger_stroke))
+    solve = getattr(K.rod_solve, "py_func", K.rod_solve)
+    counts = []
+    for x1_mm, D, target_mm in ((5.0, 800.0, 40.0), (10.0, 1500.0, 55.0), (2.0, 100.0, 20.0)):
+        calls.clear()
+        F, _, x_in = solve(model.q, x1_mm * 1e-3, D, 1, target_mm * 1e-3)
+        assert F > 0.0
+        assert x_in == pytest.approx(target_mm * 1e-3 / model.q[K.L_P], abs=1e-9)
+        counts.append(len(calls))
+    assert max(counts) <= 20, counts
