@@ -50,7 +50,7 @@ from brakecalc.params import BrakeSystem
 from brakecalc.static import BAR, G, StaticModel, piston_area
 
 __all__ = [
-    "MODELS", "ALIGN_ON", "STATIC_MODE_OF_CONFIG", "FEATURES", "SAMPLE_RIG_DATA",
+    "MODELS", "ALIGN_ON", "FEATURES", "SAMPLE_RIG_DATA",
     "ComparisonResult", "compare", "record_conditions", "record_context", "split_branches",
     "input_noise",
     "classify_regions", "predict_static",
@@ -64,19 +64,6 @@ MODELS: tuple[str, ...] = ("static", "dynamic")
 ALIGN_ON: tuple[str, ...] = ("time", "pedal_force_N", "pedal_travel_mm")
 PRESSURES: tuple[str, ...] = tuple(n for n, c in CHANNELS.items() if c.kind == "pressure")
 INPUTS: tuple[str, ...] = ("pedal_force_N", "pedal_travel_mm")
-
-#: The static mode that stands for each dynamic configuration; None: the static model cannot
-#: represent it (a master cylinder with outlets closed or part of the calipers).
-STATIC_MODE_OF_CONFIG: dict[str, str | None] = {
-    "full": "normal",
-    "booster_failed": "booster_failed",
-    "no_booster": "booster_failed",
-    "circuit_failed": "secondary_failed",
-    "mc_only": None,
-    "mc_front": None,
-    "mc_rear": None,
-    "mc_front_rear": None,
-}
 
 #: Branches and hold (:func:`split_branches`): the input is smoothed by a centred running
 #: median over HOLD_WINDOW samples [-]; the hold is where it stays within HOLD_BAND noise sigmas
@@ -309,10 +296,9 @@ def _reference_pressure(columns) -> str | None:
 
 
 def _static_mode(config: str) -> str | None:
-    from brakecalc.dynamic.configs import get_config
+    from brakecalc.configs import get_config
 
-    name = get_config(config).name
-    return STATIC_MODE_OF_CONFIG.get(name, "normal")
+    return get_config(config).static_mode
 
 
 def predict_static(data: pd.DataFrame, params: BrakeSystem, mode: str = "normal",
@@ -398,7 +384,7 @@ def predict_dynamic(data: pd.DataFrame, params: BrakeSystem, config: str = "full
     params : BrakeSystem
         Parameter set
     config : str
-        Rig or car configuration of :mod:`brakecalc.dynamic.configs`
+        Rig or car configuration of :mod:`brakecalc.configs`
     driven_by : str, optional
         Input channel; default travel when present, else force
 
@@ -443,7 +429,7 @@ def simulate_drive(params: BrakeSystem, drive, config: str = "full", model: str 
     drive : Drive
         Pedal force or travel against time
     config : str
-        Configuration (the static model maps it with :data:`STATIC_MODE_OF_CONFIG`)
+        Configuration (the static model takes its ``static_mode``)
     model : str
         ``dynamic`` or ``static`` (quasi-static: the static model at every sample, no
         hysteresis)
@@ -787,7 +773,7 @@ def record_conditions(rig, params: BrakeSystem, config: str | None = None
     notes : list of str
         Where the configuration came from or how it contradicts the metadata; the vacuum.
     """
-    from brakecalc.dynamic.configs import get_config
+    from brakecalc.configs import get_config
     from brakecalc.fileio.rigdata import config_from_metadata, metadata_value
 
     config, note = config_from_metadata(rig, config)
@@ -909,7 +895,7 @@ def compare(rig, params: BrakeSystem, config: str | None = None, model: str = "b
     params : BrakeSystem
         Parameter set of the models
     config : str, optional
-        Configuration of the rig or car (:data:`brakecalc.dynamic.configs.CONFIGS`); by
+        Configuration of the rig or car (:data:`brakecalc.configs.CONFIGS`); by
         default the record's ``rig_configuration`` (metadata), else ``full``. The notes say
         where it came from, when it contradicts the metadata, and a metadata ``vacuum_bar``
         other than the parameters' (:func:`record_conditions`)

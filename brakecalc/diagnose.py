@@ -1327,7 +1327,7 @@ def _separating(a: str, b: str) -> str:
 
 def _describe(effect_id: str, params: BrakeSystem, config: str) -> str:
     """Plain words: what the fitted effect means, with its size."""
-    from brakecalc.dynamic.configs import get_config
+    from brakecalc.configs import get_config
 
     e = CATALOGUE[effect_id]
     g = params.get
@@ -1475,7 +1475,7 @@ def diagnose(rig, params: BrakeSystem, config: str | None = None, max_steps: int
     params : BrakeSystem
         The model to start from (its ``effects`` say which effects are in it)
     config : str, optional
-        Configuration of the rig or car (:data:`brakecalc.dynamic.configs.CONFIGS`); None:
+        Configuration of the rig or car (:data:`brakecalc.configs.CONFIGS`); None:
         the record's ``rig_configuration``, else ``full`` (the result's ``notes`` say which,
         with the import's notes: :func:`brakecalc.compare.record_context`)
     max_steps : int
@@ -1499,7 +1499,7 @@ def diagnose(rig, params: BrakeSystem, config: str | None = None, max_steps: int
     BrakecalcError
         The record cannot drive the model, or the starting model cannot be simulated.
     """
-    from brakecalc.dynamic.configs import get_config
+    from brakecalc.configs import get_config
 
     from brakecalc.compare import record_context
 

@@ -4,7 +4,7 @@ import streamlit as st
 
 from brakecalc import plots
 from brakecalc.compare import dynamic_available, extract_features, simulate_drive
-from brakecalc.dynamic.configs import CONFIGS
+from brakecalc.configs import CONFIGS
 from brakecalc.dynamic.inputs import force_ramp, travel_ramp
 from brakecalc.errors import BrakecalcError
 from brakecalc.params import BrakeSystem, default, field_specs

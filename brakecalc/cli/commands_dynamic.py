@@ -106,7 +106,7 @@ def write_simulation(result, params, path, refuse_overwrite_of=None):
 
 
 def _config_names():
-    from brakecalc.dynamic.configs import CONFIGS
+    from brakecalc.configs import CONFIGS
 
     return list(CONFIGS)
 

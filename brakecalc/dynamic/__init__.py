@@ -11,7 +11,7 @@ See :mod:`brakecalc.dynamic.solver` for the numerics decision and
 """
 
 from brakecalc.dynamic import inputs
-from brakecalc.dynamic.configs import CONFIGS, Config, get_config
+from brakecalc.configs import CONFIGS, Config, get_config
 from brakecalc.dynamic.inputs import Drive, force_ramp, from_frame, from_table, travel_ramp
 from brakecalc.dynamic.model import Model, build_model
 from brakecalc.dynamic.solver import (COLUMNS, DriveLimitError, DynamicResult, SolverInfo,

@@ -64,7 +64,7 @@ import numpy as np
 
 from brakecalc import static
 from brakecalc.dynamic import _kernels as K
-from brakecalc.dynamic.configs import Config, get_config
+from brakecalc.configs import Config, get_config
 from brakecalc.effects import active, resolve
 from brakecalc.params import BrakeSystem
 

@@ -65,7 +65,7 @@ import pandas as pd
 
 from brakecalc import static
 from brakecalc.dynamic import _kernels as K
-from brakecalc.dynamic.configs import Config, get_config, not_applicable
+from brakecalc.configs import Config, get_config, not_applicable
 from brakecalc.dynamic.inputs import MAX_PEDAL_FORCE_N, MAX_STEPS, Drive
 from brakecalc.dynamic.model import Model, build_model
 from brakecalc.errors import ParameterError, SolverError
@@ -414,7 +414,7 @@ def simulate(params: BrakeSystem | Model, config: str | Config | None = "full",
         Parameter set (effects out of the model take their neutral values), or a Model from
         :func:`brakecalc.dynamic.model.build_model` to skip the set-up in a fit loop.
     config : str or Config
-        Configuration name (see :data:`brakecalc.dynamic.configs.CONFIGS`).
+        Configuration name (see :data:`brakecalc.configs.CONFIGS`).
     drive : Drive
         Pedal force or travel against time (:mod:`brakecalc.dynamic.inputs`).
     rate_hz : float

@@ -234,7 +234,7 @@ def config_from_metadata(rig, explicit=None):
     >>> config_from_metadata(RigData(pd.DataFrame(), {}))
     ('full', None)
     """
-    from brakecalc.dynamic.configs import CONFIGS
+    from brakecalc.configs import CONFIGS
 
     value = metadata_value(rig, "rig_configuration")
     text = "" if value is None else str(value).strip()

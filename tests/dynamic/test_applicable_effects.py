@@ -8,7 +8,7 @@ import pytest
 
 from brakecalc.cli import main
 from brakecalc.dynamic import CONFIGS, force_ramp, simulate
-from brakecalc.dynamic.configs import EFFECT_PARTS, not_applicable
+from brakecalc.configs import EFFECT_PARTS, not_applicable
 from brakecalc.effects import CATALOGUE, without
 
 BOOSTER = ["booster_jump_in", "booster_knee", "booster_hysteresis"]

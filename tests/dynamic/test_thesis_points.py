@@ -4,7 +4,7 @@ Every test names the measurement, the configuration used, the tolerance and, whe
 model cannot meet the thesis's number with the one default parameter set, why. The aim is
 ±15 %; the numbers the model gives (printed in the issue-3 report) are in the comments.
 
-Rig configurations (:mod:`brakecalc.dynamic.configs`): the full-system rig had four calipers
+Rig configurations (:mod:`brakecalc.configs`): the full-system rig had four calipers
 (two front, two rear; thesis 4.5), so ``no_booster`` and ``full`` connect all four; the
 "1 front and 1 rear" rig case puts the front on the primary and the rear on the secondary
 circuit. The standard-tandem MC rig (thesis 4.4) is the preset ``thesis_stmc_rig`` in the

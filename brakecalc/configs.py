@@ -1,4 +1,4 @@
-"""Rig and car configurations of the dynamic model, as data.
+"""Rig and car configurations of the models, as data.
 
 A configuration says which components of the parameter set are in the hydraulic and mechanical
 chain: the booster (present, assisting or failed), which calipers the two master-cylinder
@@ -40,6 +40,9 @@ class Config:
     #: a single front and a single rear caliper on different circuits (the rig's "1 front and
     #: 1 rear"): the front goes on the primary circuit, the rear on the secondary
     one_per_circuit: bool = False
+    #: the mode of the static model that stands for it (``brakecalc.static.working_wheels``);
+    #: None: the static model cannot represent it (outlets closed, or part of the calipers)
+    static_mode: str | None = "normal"
 
     @property
     def parts(self) -> frozenset[str]:
@@ -79,21 +82,26 @@ EFFECT_PARTS: dict[str, str] = {
 
 CONFIGS: dict[str, Config] = {c.name: c for c in (
     Config("mc_only", "Master cylinder alone, outlets closed, no booster",
-           0, 0, "absent", None, "thesis 4.5.4, Fig 4.17 (≈ 10 mm pedal travel)"),
+           0, 0, "absent", None, "thesis 4.5.4, Fig 4.17 (≈ 10 mm pedal travel)",
+           static_mode=None),
     Config("mc_front", "Master cylinder with the two front calipers, no booster",
-           2, 0, "absent", None, "thesis 4.5.4, Fig 4.17"),
+           2, 0, "absent", None, "thesis 4.5.4, Fig 4.17", static_mode=None),
     Config("mc_rear", "Master cylinder with the two rear calipers, no booster",
-           0, 2, "absent", None, "thesis 4.5.4, Fig 4.17"),
+           0, 2, "absent", None, "thesis 4.5.4, Fig 4.17", static_mode=None),
     Config("mc_front_rear", "Master cylinder with one front and one rear caliper, no booster",
-           1, 1, "absent", None, "thesis 4.5.4, Fig 4.17", one_per_circuit=True),
+           1, 1, "absent", None, "thesis 4.5.4, Fig 4.17", one_per_circuit=True,
+           static_mode=None),
     Config("no_booster", "Full hydraulic system (four calipers), pushrod directly on the MC",
-           2, 2, "absent", None, "thesis 4.5.4, Figs 4.17, 4.18 (58 bar at 800 N, ≈ 52 mm)"),
+           2, 2, "absent", None, "thesis 4.5.4, Figs 4.17, 4.18 (58 bar at 800 N, ≈ 52 mm)",
+           static_mode="booster_failed"),
     Config("full", "Full system with the vacuum booster",
            2, 2, "assisting", None, "thesis 4.5.4, 6.2.3, 6.6.2 (Figs 4.19, 4.20, 6.16)"),
     Config("booster_failed", "Full system, booster without depression (mechanics remain)",
-           2, 2, "failed", None, "UN R13-H failure of energy assistance"),
+           2, 2, "failed", None, "UN R13-H failure of energy assistance",
+           static_mode="booster_failed"),
     Config("circuit_failed", "Full system with booster, secondary circuit leaking",
-           2, 2, "assisting", "secondary", "UN R13-H failure of one circuit"),
+           2, 2, "assisting", "secondary", "UN R13-H failure of one circuit",
+           static_mode="secondary_failed"),
 )}
 
 
