@@ -15,7 +15,7 @@ from pathlib import Path
 import streamlit as st
 
 from brakecalc.channels import CHANNELS
-from brakecalc.compare import SAMPLE_RIG_DATA
+from brakecalc.synthetic import SAMPLE_RIG_DATA
 from brakecalc.configs import CONFIGS
 from brakecalc.errors import BrakecalcError
 from brakecalc.fileio.rigdata import RigData, config_from_metadata, read_rig_data

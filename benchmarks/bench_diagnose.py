@@ -11,7 +11,7 @@ every catalogue effect out of the model (``--start-without all``, the default) o
 six look-alikes of the hidden one out (``--start-without six``: the low-pressure group pad
 clearance, residual air, seal deformation and the hysteresis group seal friction, viscous
 damping, booster hysteresis), and searches every catalogue effect not in the model, with the
-default number of steps. Issue 5's goal: ≤ 30 s median on a 2-core machine.
+default number of steps. The goal: ≤ 30 s median on a 2-core machine.
 
 With every effect out, the car's lines are rigid and the 0.05 mm travel noise that the
 de-noised input keeps becomes pressure noise: the true parameters themselves score 2.15 on this
@@ -38,8 +38,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from diagnose_cases import LOOK_ALIKES, hidden_truth, rig, robot_drive, start_params  # noqa: E402
 
 from brakecalc import diagnose as D  # noqa: E402
-from brakecalc.dynamic import simulate  # noqa: E402
+from brakecalc.diagnose import evaluation  # noqa: E402
 from brakecalc.effects import CATALOGUE  # noqa: E402
+from brakecalc.dynamic import simulate  # noqa: E402
 from brakecalc.fileio.rigdata import read_rig_data  # noqa: E402
 from brakecalc.fileio.rigtemplate import write_rig_data  # noqa: E402
 
@@ -67,7 +68,7 @@ def main(argv=None) -> int:
     simulate(start, "full", drive, rate_hz=100.0)      # compile / load the kernels
     with tempfile.TemporaryDirectory() as folder:
         path = write_rig_data(record.data, Path(folder) / "rig.xlsx")
-        print(f"cpu count {os.cpu_count()}, workers {args.workers or D.default_workers()}; rig file of {len(record.data)} samples at "
+        print(f"cpu count {os.cpu_count()}, workers {args.workers or evaluation.default_workers()}; rig file of {len(record.data)} samples at "
               f"{rate_hz:.0f} Hz; hidden {HIDDEN}; start without {', '.join(start_without)}")
         times, result = [], None
         for i in range(args.repeats):

@@ -54,6 +54,7 @@ class CalcResult:
             "volume_budget": records(self.normal.volume_budget),
             "checks": records(self.checks),
             "degraded": self.degraded_summary(),
+            "features": clean(self.normal.features),
         }
 
 

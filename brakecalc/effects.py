@@ -21,7 +21,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from types import SimpleNamespace
-from typing import Iterable
+from typing import Callable, Iterable
 
 from brakecalc.errors import ParameterError
 from brakecalc.params import EFFECT_IDS, SI_FACTOR, BrakeSystem, field_specs
@@ -80,6 +80,8 @@ class Effect:
     fit: tuple[str, ...]
     #: base parameters a diagnosis refits with this effect (0-2; they are not the effect's)
     base: tuple[BaseParameter, ...] = ()
+    #: the effect's size in words, for a parameter set and configuration (see :func:`describe`)
+    size: Callable[[BrakeSystem, str], str] | None = None
 
 
 def _b(path: str, why: str, rel_bound: float = 0.15) -> BaseParameter:
@@ -90,13 +92,85 @@ def _p(path: str, neutral: float | None, low: float, high: float, start: float) 
     return EffectParameter(path, neutral, low, high, start)
 
 
+# ---- the size of each effect in words (a diagnosis names what it fitted with these) -------
+
+def _caliper_area_mm2(params: BrakeSystem, axle: str) -> float:
+    g = params.get
+    return math.pi / 4 * g(f"{axle}.piston_diameter") ** 2 * g(f"{axle}.pistons_per_caliper")
+
+
+def _size_dead_travel(params: BrakeSystem, config: str) -> str:
+    s = params.get("master_cylinder.dead_stroke")
+    return (f"{s:.2g} mm of master-cylinder stroke (≈ {s * params.pedal.effective_ratio:.2g} mm "
+            "of pedal travel) before any pressure builds")
+
+
+def _size_pad_clearance(params: BrakeSystem, config: str) -> str:
+    from brakecalc.configs import get_config
+
+    cfg, g = get_config(config), params.get
+    v = (cfg.front_wheels * _caliper_area_mm2(params, "front") * g("front.running_clearance")
+         + cfg.rear_wheels * _caliper_area_mm2(params, "rear") * g("rear.running_clearance")) / 1e3
+    return (f"the model needs {v:.2g} cm³ more fluid below 1 bar "
+            f"({g('front.running_clearance'):.2g} mm front, "
+            f"{g('rear.running_clearance'):.2g} mm rear per piston)")
+
+
+def _size_seal_deformation(params: BrakeSystem, config: str) -> str:
+    v0 = params.get("master_cylinder.seal_volume_initial")
+    rate = params.get("master_cylinder.seal_volume_rate")
+    return (f"the master-cylinder seals take {v0 + rate:.3g} mm³ of fluid by 1 bar and "
+            f"{v0 + 50 * rate:.3g} mm³ by 50 bar")
+
+
+def _size_residual_air(params: BrakeSystem, config: str) -> str:
+    v = params.get("fluid.entrained_air")
+    return (f"the model needs {v * 10 / 11:.2g} cm³ more fluid by 10 bar, half of it below 1 bar "
+            f"({v:.2g} cm³ of air at atmospheric pressure)")
+
+
+def _size_line_compliance(params: BrakeSystem, config: str) -> str:
+    return ("hoses, pipes and calipers take more volume per bar (hose expansion "
+            f"{params.get('lines.hose_expansion'):.3g} mm³/(bar·m)): pressure rises more slowly "
+            "with pedal travel above 10 bar")
+
+
+def _size_seal_friction(params: BrakeSystem, config: str) -> str:
+    return (f"a friction force of {params.get('master_cylinder.primary_coulomb'):.3g} N at the "
+            "primary piston that reverses on release (force hysteresis, also in a hold)")
+
+
+def _size_viscous_damping(params: BrakeSystem, config: str) -> str:
+    c = params.get("master_cylinder.damping")
+    return (f"{c:.3g} N·s/m at the master-cylinder piston, "
+            f"{c * 0.1 / params.pedal.effective_ratio:.2g} N at 100 mm/s pedal speed, gone in a "
+            "hold")
+
+
+def _size_booster_jump_in(params: BrakeSystem, config: str) -> str:
+    return (f"the pressure jumps to {params.get('booster.jump_in_pressure'):.3g} bar when the "
+            "booster starts to assist")
+
+
+def _size_booster_knee(params: BrakeSystem, config: str) -> str:
+    return (f"the assist saturates at a depression of {params.get('booster.vacuum'):.2g} bar; "
+            "above the knee the pressure rises with the foot force alone")
+
+
+def _size_booster_hysteresis(params: BrakeSystem, config: str) -> str:
+    return (f"on release the vacuum valve travels "
+            f"{params.get('booster.vacuum_valve_clearance'):.2g} mm before it re-opens, so the "
+            "release branch lags the apply branch")
+
+
 CATALOGUE: dict[str, Effect] = {e.id: e for e in (
     Effect("dead_travel", "master-cylinder dead stroke",
            "Stroke lost before the compensation port (standard tandem) or centre valve closes: "
            "pedal travel with no pressure.",
            ("threshold_jump_in", "below_10_bar"),
            (_p("master_cylinder.dead_stroke", 0.0, 0.0, 8.0, 1.0),),
-           ("master_cylinder.dead_stroke",)),
+           ("master_cylinder.dead_stroke",),
+           size=_size_dead_travel),
     Effect("pad_clearance", "pad running clearance",
            "Fluid needed to move the caliper pistons across the pad-disc gap before the pads "
            "touch: travel at almost no pressure.",
@@ -105,7 +179,8 @@ CATALOGUE: dict[str, Effect] = {e.id: e for e in (
             _p("rear.running_clearance", 0.0, 0.0, 1.0, 0.1)),
            # one parameter: in a diagonal split front and rear clearance only trade volume
            # against each other, and a fit of both wanders along that valley
-           ("front.running_clearance",)),
+           ("front.running_clearance",),
+           size=_size_pad_clearance),
     Effect("seal_deformation", "seal deformation",
            "Volume taken by the elastic deformation of master-cylinder and caliper seals, mostly "
            "in the first bar (thesis Appendix C-1, Table C1).",
@@ -116,7 +191,8 @@ CATALOGUE: dict[str, Effect] = {e.id: e for e in (
             _p("front.seal_volume_rate", 0.0, 0.0, 5.0, 0.03),
             _p("rear.seal_volume_initial", 0.0, 0.0, 100.0, 0.07),
             _p("rear.seal_volume_rate", 0.0, 0.0, 5.0, 0.03)),
-           ("master_cylinder.seal_volume_initial", "master_cylinder.seal_volume_rate")),
+           ("master_cylinder.seal_volume_initial", "master_cylinder.seal_volume_rate"),
+           size=_size_seal_deformation),
     Effect("residual_air", "entrained air",
            "Air left in the fluid: compresses isothermally, so it takes volume mostly at low "
            "pressure and makes the pedal spongy.",
@@ -124,7 +200,8 @@ CATALOGUE: dict[str, Effect] = {e.id: e for e in (
            (_p("fluid.entrained_air", 0.0, 0.0, 10.0, 0.3),),
            ("fluid.entrained_air",),
            (_b("fluid.bulk_modulus", "both set the fluid volume the pedal travel must supply "
-               "per bar"),)),
+               "per bar"),),
+           size=_size_residual_air),
     Effect("line_compliance", "line, caliper and pad compliance",
            "Volume taken in proportion to pressure by hose expansion, pipe expansion, caliper "
            "deformation and pad compression: sets the slope of pressure against travel.",
@@ -135,7 +212,8 @@ CATALOGUE: dict[str, Effect] = {e.id: e for e in (
             _p("rear.caliper_compliance", 0.0, 0.0, 100.0, 3.5),
             _p("front.pad_compressibility", 0.0, 0.0, 20.0, 1.8),
             _p("rear.pad_compressibility", 0.0, 0.0, 20.0, 1.8)),
-           ("lines.hose_expansion",)),
+           ("lines.hose_expansion",),
+           size=_size_line_compliance),
     Effect("seal_friction", "seal friction",
            "Stiction and Coulomb friction of the master-cylinder and caliper piston seals: a "
            "force offset that reverses on release (hysteresis in force), also in a hold.",
@@ -151,13 +229,15 @@ CATALOGUE: dict[str, Effect] = {e.id: e for e in (
            ("master_cylinder.primary_coulomb",),
            (_b("master_cylinder.primary_spring_preload", "both are a force at the pushrod "
                "before pressure builds: the preload in apply and release alike, friction "
-               "against the motion"),)),
+               "against the motion"),),
+           size=_size_seal_friction),
     Effect("viscous_damping", "viscous damping",
            "Force proportional to piston speed: hysteresis that grows with pedal speed and "
            "vanishes in a hold.",
            ("release",),
            (_p("master_cylinder.damping", 0.0, 0.0, 3000.0, 150.0),),
-           ("master_cylinder.damping",)),
+           ("master_cylinder.damping",),
+           size=_size_viscous_damping),
     Effect("booster_jump_in", "booster jump-in",
            "Pressure step when the booster starts to assist, from the air gap between plunger "
            "and reaction disc.",
@@ -165,7 +245,8 @@ CATALOGUE: dict[str, Effect] = {e.id: e for e in (
            (_p("booster.jump_in_pressure", 0.0, 0.0, 40.0, 10.0),),
            ("booster.jump_in_pressure",),
            (_b("booster.threshold_force", "the threshold force sets the pedal force at which "
-               "the jump-in pressure appears"),)),
+               "the jump-in pressure appears"),),
+           size=_size_booster_jump_in),
     Effect("booster_knee", "booster knee point",
            "Saturation of the assist when the apply chamber reaches atmospheric pressure: the "
            "maximum assist force is the depression times the diaphragm area.",
@@ -173,13 +254,15 @@ CATALOGUE: dict[str, Effect] = {e.id: e for e in (
            (_p("booster.vacuum", None, 0.2, 0.95, 0.7),),
            ("booster.vacuum",),
            (_b("booster.boost_ratio", "the assist slope sets the pressure at which the knee "
-               "is reached"),)),
+               "is reached"),),
+           size=_size_booster_knee),
     Effect("booster_hysteresis", "booster valve hysteresis",
            "On release the vacuum valve must travel its clearance before it re-opens, and the "
            "return spring force drops the output: the release branch lies below the apply branch.",
            ("hold", "release"),
            (_p("booster.vacuum_valve_clearance", 0.0, 0.0, 10.0, 3.0),),
-           ("booster.vacuum_valve_clearance",)),
+           ("booster.vacuum_valve_clearance",),
+           size=_size_booster_hysteresis),
 )}
 
 #: every base parameter some effect interacts with
@@ -190,6 +273,60 @@ if BASE_PATHS & {p.path for e in CATALOGUE.values() for p in e.parameters}:  # p
 
 if tuple(CATALOGUE) != EFFECT_IDS:  # pragma: no cover - a programming error, caught at import
     raise RuntimeError("brakecalc.effects.CATALOGUE and brakecalc.params.EFFECT_IDS disagree")
+
+
+#: Which measurement separates effects that leave the same mark: (effects, measurement)
+SEPARATING_MEASUREMENTS: tuple[tuple[frozenset, str], ...] = (
+    (frozenset({"seal_friction", "viscous_damping"}),
+     "a hold phase (seal friction keeps its force offset in a hold, damping relaxes to zero)"),
+    (frozenset({"viscous_damping", "residual_air"}),
+     "applies at two pedal speeds (damping grows with speed, air compression does not)"),
+    (frozenset({"dead_travel", "pad_clearance", "residual_air", "seal_deformation"}),
+     "data from 0-5 bar at fine pressure resolution (dead stroke, clearance, air and seal "
+     "deformation take their volume at different pressures)"),
+    (frozenset({"booster_hysteresis", "seal_friction"}),
+     "a force-controlled apply with a hold (seal friction also offsets the apply branch, the "
+     "booster valve dead band only the release)"),
+    (frozenset({"seal_deformation", "line_compliance"}),
+     "a record in the mc_only configuration (master cylinder with its outlets closed: the seals "
+     "still take their volume, the lines and calipers do not)"),
+    (frozenset({"booster_jump_in", "dead_travel"}),
+     "pedal force near the threshold at fine resolution (jump-in is a pressure step at the "
+     "booster threshold force, dead stroke travel without force)"),
+)
+
+
+def describe(effect_id: str, params: BrakeSystem, config: str = "full") -> str:
+    """The effect and its size in ``params`` in plain words, e.g. ``pad running clearance: the
+    model needs 1.9 cm³ more fluid below 1 bar (...)``.
+
+    Examples
+    --------
+    >>> from brakecalc.params import default
+    >>> describe("dead_travel", default())
+    'master-cylinder dead stroke: 2 mm of master-cylinder stroke (≈ 5.2 mm of pedal travel) before any pressure builds'
+    """
+    effect = CATALOGUE[effect_id]
+    return f"{effect.title}: {effect.size(params, config)}" if effect.size else effect.title
+
+
+def separating_measurement(a: str, b: str) -> str:
+    """The measurement that would tell effect ``a`` from effect ``b``.
+
+    Examples
+    --------
+    >>> separating_measurement("seal_friction", "viscous_damping")[:13]
+    'a hold phase '
+    """
+    for group, text in SEPARATING_MEASUREMENTS:
+        if a in group and b in group:
+            return text
+    ra, rb = set(CATALOGUE[a].regions), set(CATALOGUE[b].regions)
+    differ = sorted((ra ^ rb) & set(REGIONS), key=REGIONS.index)
+    if differ:
+        return ("a record that resolves the " + ", ".join(r.replace("_", " ") for r in differ)
+                + " region" + ("s" if len(differ) > 1 else "") + " well")
+    return "a second record in another configuration (e.g. no_booster or mc_front)"
 
 
 def parse_effect_ids(text: str | Iterable[str] | None) -> tuple[str, ...]:

@@ -35,3 +35,23 @@ def clean(value: Any) -> Any:
 def records(frame: pd.DataFrame) -> list[dict]:
     """Rows of a table as JSON-ready dicts."""
     return [clean(row) for row in frame.to_dict(orient="records")]
+
+
+def jsonable_meta(meta: Any) -> Any:
+    """A record's metadata as JSON values: keys as text, numpy scalars as Python numbers, any
+    other object as its text.
+
+    Examples
+    --------
+    >>> jsonable_meta({1: (np.int64(2), object)})
+    {'1': [2, "<class 'object'>"]}
+    """
+    if isinstance(meta, dict):
+        return {str(k): jsonable_meta(v) for k, v in meta.items()}
+    if isinstance(meta, (list, tuple)):
+        return [jsonable_meta(v) for v in meta]
+    if isinstance(meta, (str, int, float, bool)) or meta is None:
+        return meta
+    if isinstance(meta, np.generic):
+        return meta.item()
+    return str(meta)

@@ -215,13 +215,13 @@ def metrics_by_region(metrics: pd.DataFrame, channel: str, value: str = "rmse",
 _LOG_TICKS = tuple(m * 10.0 ** e for e in range(-2, 5) for m in (1, 2, 5))
 
 
-def _diagnosis_models(result) -> list[tuple[str, pd.DataFrame, dict]]:
+def _diagnosis_models(result) -> list[tuple[str, pd.DataFrame, object]]:
     """(label, prediction at the record's times, error) of the original model, each step and,
     when the backward pass dropped an effect after the last step, the final model."""
     models = [("original model", result.initial_prediction, result.initial_error)]
     models += [(f"step {i}: +{s.effect}", s.prediction, s.error_after)
                for i, s in enumerate(result.steps, start=1)]
-    if result.removed and result.removed[-1]["after_step"] == len(result.steps):
+    if result.removed and result.removed[-1].after_step == len(result.steps):
         models.append(("final model", result.final_prediction, result.final_error))
     return models
 
@@ -263,15 +263,13 @@ def diagnosis_scores(result, title: str | None = None) -> go.Figure:
     """
     fig = go.Figure()
     for i, (label, _, error) in enumerate(_diagnosis_models(result)):
-        parts = {"overall": {"score": error["score"],
-                             "rmse": {c: v["value"] for c, v in error["rmse"].items()}},
-                 **error["regions"]}
-        regions = [r for r in REGION_LABELS if r in parts and parts[r]["score"] is not None]
+        parts = {"overall": error, **error.regions}
+        regions = [r for r in REGION_LABELS if r in parts and parts[r].score is not None]
         hover = ["<br>".join(f"RMSE {_NAMES.get(c, c).lower()}: {v:.3g} {_UNITS.get(c, '')}"
-                             for c, v in parts[r]["rmse"].items() if v is not None)
+                             for c, v in parts[r].rmse.items() if v is not None)
                  for r in regions]
         fig.add_trace(go.Bar(
-            x=[REGION_LABELS[r] for r in regions], y=[parts[r]["score"] for r in regions],
+            x=[REGION_LABELS[r] for r in regions], y=[parts[r].score for r in regions],
             # i + 1: the same colour as the label's curve in diagnosis_overlay (measured first)
             name=label, marker_color=_color(label, i + 1), customdata=hover,
             hovertemplate="%{x}<br>score: %{y:.3g}<br>%{customdata}"

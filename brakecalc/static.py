@@ -1222,6 +1222,8 @@ class StaticResult:
     summary: dict
     volume_budget: pd.DataFrame
     degraded: dict = field(default_factory=dict)
+    #: pedal-feel features of the curve (:func:`brakecalc.features.extract_features`)
+    features: dict = field(default_factory=dict)
 
     def to_frame(self) -> pd.DataFrame:
         """The characteristic curve, one row per pedal force, canonical column names."""
@@ -1235,6 +1237,7 @@ class StaticResult:
             "curve": records(self.curve),
             "volume_budget": records(self.volume_budget),
             "degraded": self.degraded,
+            "features": clean(self.features),
         }
 
 
@@ -1581,4 +1584,23 @@ def static_characteristics(params: BrakeSystem, mode: str = "normal", n_points: 
         "system_compliance_mm3_per_bar": compliance * 1e9 * 1e5,
         "total_volume_cm3": total * 1e6,
     }
-    return StaticResult(params, mode, curve, summary, budget)
+    return StaticResult(params, mode, curve, summary, budget,
+                        features=curve_features(model, pedal_force_max))
+
+
+#: Points of the fine curve the features of a static characteristic are read from [-]
+FEATURE_POINTS = 2001
+
+
+def curve_features(model: StaticModel, pedal_force_max: float) -> dict:
+    """Pedal-feel features of the static characteristic from 0 to ``pedal_force_max`` [N],
+    read by :func:`brakecalc.features.extract_features` from a curve of
+    :data:`FEATURE_POINTS` points (an apply branch: the static model has no hysteresis)."""
+    from brakecalc.features import extract_features
+
+    F = np.linspace(0.0, pedal_force_max, FEATURE_POINTS)
+    p = model.pressure(F)
+    fine = pd.DataFrame({"pedal_force_N": F, "pressure_primary_bar": p / BAR,
+                         "pedal_travel_mm": model.travel(p) * 1e3,
+                         "deceleration_mps2": model.deceleration(p), "branch": "apply"})
+    return extract_features(fine, params=model.params)

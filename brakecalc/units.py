@@ -78,6 +78,7 @@ _ROWS = [
     ("stiffness", "N/mm", "newton/millimeter", ()),
     ("damping", "N·s/m", "newton*second/meter", ("N s/m", "Ns/m", "N*s/m", "N.s/m")),
     ("torque", "N·m", "newton*meter", ("Nm", "N m", "N*m", "N.m")),
+    ("energy", "J", "joule", ("joule",)),
     ("volume compliance", "m³/Pa", "meter**3/pascal", ("m^3/Pa", "m3/Pa")),
     ("volume compliance", "cm³/bar", "centimeter**3/bar", ("cm^3/bar", "cm3/bar", "cc/bar")),
     ("volume compliance", "mm³/bar", "millimeter**3/bar", ("mm^3/bar", "mm3/bar")),

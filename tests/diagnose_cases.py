@@ -24,9 +24,9 @@ NOISE = {"pedal_travel_mm": 0.05, "pedal_force_N": 1.0, "pressure_primary_bar": 
 #: Effects that leave similar marks on a record: removed together so that the diagnosis must
 #: choose among them
 LOOK_ALIKES = {
-    # the low-pressure look-alikes: travel taken at (almost) no pressure. (Until 6c551c4 the
-    # dynamic model did not converge with the dead stroke out together with air or clearance:
-    # a piston resting on the port edge; tests/dynamic/test_robustness.py covers it now.)
+    # the low-pressure look-alikes: travel taken at (almost) no pressure (with the dead stroke
+    # out together with air or clearance a piston rests on the port edge:
+    # tests/dynamic/test_robustness.py)
     "dead_travel": ("dead_travel", "pad_clearance", "residual_air"),
     "pad_clearance": ("pad_clearance", "residual_air", "seal_deformation"),
     "residual_air": ("residual_air", "seal_deformation", "pad_clearance"),
@@ -41,7 +41,7 @@ LOOK_ALIKES = {
 
 #: Realistic size of each effect in the hidden-effect data: the value of its first fitted
 #: parameter; the effect's other parameters scale with it as in the diagnosis
-#: (brakecalc.diagnose: "the rest scale with the first"). Issue 5 ranges and thesis values.
+#: (brakecalc.diagnose.fitting.effect_values). Realistic ranges and thesis values.
 REALISTIC = {
     "dead_travel": 2.0,         # mm of master-cylinder stroke
     "pad_clearance": 0.2,       # mm per piston (front; rear scales: 0.2 mm)
@@ -94,7 +94,7 @@ def hidden_truth(effects: tuple[str, ...] = (), scale: float = 1.0,
                  off: tuple[str, ...] = ()) -> BrakeSystem:
     """The default car with the given effects at ``scale`` × their realistic size and
     the ``off`` effects out of the model."""
-    from brakecalc.diagnose import _effect_values
+    from brakecalc.diagnose.fitting import effect_values as _effect_values
     from brakecalc.effects import CATALOGUE, with_effects
 
     reference = default()

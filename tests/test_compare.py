@@ -8,15 +8,14 @@ import pandas as pd
 import pytest
 
 from brakecalc.cli import main
-from brakecalc.compare import (SAMPLE_RIG_DATA, align, classify_regions, compare, error_metrics,
-                               extract_features, predict_static, split_branches,
-                               write_report)
+from brakecalc.compare import compare, error_metrics, predict_static
+from brakecalc.fileio.reports import write_report
+from brakecalc.synthetic import SAMPLE_RIG_DATA
 from brakecalc.effects import REGIONS
-from brakecalc.errors import InputFileError, ParameterError
+from brakecalc.errors import InputFileError
 from brakecalc.fileio.rigdata import RigData, read_rig_data
 from brakecalc.fileio.rigtemplate import write_rig_data
 from brakecalc.params import default
-from brakecalc.static import StaticModel
 
 
 def ramp_record(n=301, peak=250.0):
@@ -80,45 +79,12 @@ def test_alignment_on_force_or_travel_keeps_the_offset(on):
     assert on in result.aligned.columns
 
 
-def test_branches_and_regions():
-    labels = split_branches([0, 1, 2, 3, 3, 2, 0])
-    assert labels.tolist() == ["apply"] * 3 + ["hold"] * 2 + ["release"] * 2
-    branch = np.array(["apply"] * 6 + ["hold", "release"], dtype=object)
-    band, window = classify_regions(branch, [0, 0, 15, 30, 45, 60, 60, 20], jump_in_bar=15)
-    assert band.tolist() == ["below_10_bar", "below_10_bar", "10_40_bar", "10_40_bar",
-                             "above_40_bar", "above_40_bar", "hold", "release"]
-    # starts one sample before the pressure leaves zero, ends at 15 + 5 bar
-    assert window.tolist() == [False, True, True, True, False, False, False, False]
-
-
-def apply_hold_release(seed, rate_hz=200.0):
-    """One pedal apply, 1 s hold and release (profile 0 → 1 → 0), its time and its true hold."""
-    t = np.arange(0.0, 5.5, 1.0 / rate_hz)
+def test_hold_region_of_a_force_driven_record_in_the_comparison():
+    # the hold of a force-driven record with 1 N noise is its true hold within a few samples
+    t = np.arange(0.0, 5.5, 1.0 / 200.0)
     profile = np.interp(t, [0.0, 0.25, 2.25, 3.25, 5.25], [0.0, 0.0, 1.0, 1.0, 0.0])
     held = (t >= 2.25 - 1e-9) & (t <= 3.25 + 1e-9)
-    return t, profile, held, np.random.default_rng(seed)
-
-
-@pytest.mark.parametrize("seed", range(6))
-def test_hold_of_a_noisy_record_is_the_same_driven_by_force_or_by_travel(seed):
-    t, profile, held, rng = apply_hold_release(seed)
-    force = 300.0 * profile + rng.normal(0.0, 1.0, t.size)  # load cell, 1 N noise
-    travel = 60.0 * profile + rng.normal(0.0, 0.05, t.size)  # travel sensor, 0.05 mm noise
-    by_force, by_travel = split_branches(force), split_branches(travel)
-    n_true = int(held.sum())  # 201 samples
-    for labels in (by_force, by_travel):
-        hold = labels == "hold"
-        assert abs(hold.sum() - n_true) <= 0.02 * n_true
-        assert (hold & ~held).sum() <= 3  # a sample or so of the ramps at the corners
-        assert not ((labels == "release") & (t < 3.2)).any()
-        assert not ((labels == "apply") & (t > 3.3)).any()
-    assert abs((by_force == "hold").sum() - (by_travel == "hold").sum()) <= 0.03 * n_true
-
-
-def test_hold_region_of_a_force_driven_record_in_the_comparison():
-    # before, the raw 1 % tolerance left 2 hold samples here and put the rest in release
-    # and above_40_bar
-    t, profile, held, rng = apply_hold_release(7)
+    rng = np.random.default_rng(7)
     frame = pd.DataFrame({"time_s": t, "pedal_force_N": 300.0 * profile})
     data = predict_static(frame, default())[["time_s", "pedal_force_N", "pressure_primary_bar"]]
     data["pedal_force_N"] += rng.normal(0.0, 1.0, t.size)
@@ -128,57 +94,6 @@ def test_hold_region_of_a_force_driven_record_in_the_comparison():
     assert abs(n_hold - held.sum()) <= 4
     hold_times = result.aligned.loc[result.aligned["region"] == "hold", "time_s"]
     assert hold_times.min() >= 2.24 and hold_times.max() <= 3.26
-
-
-def test_sample_record_holds_one_second_by_its_force():
-    data = read_rig_data(SAMPLE_RIG_DATA).data  # force: ramp to 2.25 s, hold to 3.25 s, 200 Hz
-    hold = data["time_s"][split_branches(data["pedal_force_N"].to_numpy()) == "hold"]
-    assert abs(len(hold) - 201) <= 4
-    assert hold.min() == pytest.approx(2.25, abs=0.02) and hold.max() == pytest.approx(3.25, abs=0.02)
-
-
-def test_branches_ignore_a_spike_and_a_reversal_is_no_hold():
-    t, profile, held, rng = apply_hold_release(3)
-    force = 300.0 * profile + rng.normal(0.0, 1.0, t.size)
-    force[np.flatnonzero(held)[100]] += 60.0  # one bad sample in the hold
-    assert abs((split_branches(force) == "hold").sum() - held.sum()) <= 4
-    triangle = np.interp(t, [0.0, 2.0, 4.0], [0.0, 300.0, 0.0]) + rng.normal(0.0, 1.0, t.size)
-    labels = split_branches(triangle)
-    assert (labels == "hold").sum() == 0
-    assert (labels[t < 1.9] == "apply").all() and (labels[t > 2.1] == "release").all()
-
-
-def test_a_partial_release_before_the_peak_is_release():
-    t = np.arange(0.0, 6.0, 0.005)
-    force = np.interp(t, [0, 1, 1.5, 2.0, 3.0, 4.0, 5.0], [0, 150, 150, 50, 300, 300, 0])
-    force = force + np.random.default_rng(5).normal(0.0, 1.0, t.size)
-    labels = split_branches(force)
-    assert (labels[(t > 1.6) & (t < 1.9)] == "release").all()
-    assert (labels[(t > 2.1) & (t < 2.9)] == "apply").all()
-    assert (labels[(t > 3.05) & (t < 3.95)] == "hold").all()
-
-
-def test_features_of_the_default_static_curve():
-    frame = predict_static(ramp_record(n=2001, peak=300.0), default())
-    f = extract_features(frame, "pedal_force_N", default())
-    s = default()
-    # threshold (1 bar reached): 70 N pushrod / pedal ratio 2.602 = 26.9 N, plus the pedal
-    # return spring 222 N/m over the 24.45 mm of travel taken by then (plunger to lap, dead
-    # stroke, pad clearance, seals' first bar): 32.3 N (StaticModel.pedal_force_for(1 bar))
-    assert f["threshold_force_N"] == pytest.approx(
-        float(StaticModel(s).pedal_force_for(1e5)), abs=0.2)
-    assert f["threshold_force_N"] == pytest.approx(32.33, abs=0.2)
-    # jump-in: 15 bar of output force less the primary spring, 12.62 bar (calc summary)
-    assert f["jump_in_pressure_bar"] == pytest.approx(12.62, abs=0.01)
-    # the boost ratio read off the slope (20-60 bar) is 6.4 less what the pedal return spring
-    # takes: dF/dp = 33.4587/(6.4 · 2.60234) + 0.222 N/mm · 0.516 mm/bar + the primary
-    # spring's 0.014 = 2.0089 + 0.1146 + 0.0143 = 2.1378 N/bar → 6.4 · 2.0089/2.1378 = 6.014
-    assert f["boost_ratio"] == pytest.approx(6.015, rel=1e-3)
-    # knee: 103.2 bar in the calc summary (F_in = (3289 − F_ret)/5.4, the MC spring off the
-    # output); the feature is where the curve falls below the boost line
-    assert f["knee_pressure_bar"] == pytest.approx(103.2, abs=3)
-    assert f["hysteresis_pressure_travel_bar_mm"] == pytest.approx(0.0, abs=1e-6)  # no memory
-    assert f["pedal_force_at_0_3g_N"] is not None and f["pedal_force_at_0_5g_N"] is not None
 
 
 def test_static_driven_by_travel_inverts_the_travel_curve():

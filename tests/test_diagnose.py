@@ -1,4 +1,4 @@
-"""Tests of brakecalc.diagnose on records in which an effect is hidden (issue 5).
+"""Tests of brakecalc.diagnose on records in which an effect is hidden.
 
 The records are made by the dynamic model with the effect on at a realistic size, sensor noise
 of 0.1 bar, 0.05 mm and 1 N, and the brake robot's drive (travel ramps at 50 and 100 mm/s, each
@@ -8,8 +8,8 @@ removed (tests/diagnose_cases.py).
 
 from __future__ import annotations
 
+import dataclasses
 import json
-import math
 import sys
 from pathlib import Path
 
@@ -23,6 +23,12 @@ from diagnose_cases import (LOOK_ALIKES, NOISE, REALISTIC, case_drive,  # noqa: 
                             hidden_truth, rig, rig_frame, robot_drive, start_params)
 
 from brakecalc import diagnose as D  # noqa: E402
+from brakecalc.diagnose import evaluation, scoring  # noqa: E402
+from brakecalc.diagnose import result as result_module  # noqa: E402
+from brakecalc.diagnose.result import ErrorBlock, verdict  # noqa: E402
+from brakecalc.effects import CATALOGUE, REGIONS, separating_measurement  # noqa: E402
+from brakecalc.fileio.reports import write_report  # noqa: E402
+from brakecalc.signals import denoise_input  # noqa: E402
 from brakecalc.errors import BrakecalcError, ParameterError  # noqa: E402
 from brakecalc.fileio.rigdata import RigData, read_rig_data  # noqa: E402
 
@@ -31,8 +37,8 @@ _CACHE: dict = {}
 
 def _score_of(result, params) -> float:
     """Score of another parameter set on the result's record, with the same noise estimate."""
-    ev = D._Evaluator(result.record, result.config)
-    return D._errors(result.record, ev.full(params))["score"]
+    ev = evaluation.Evaluator(result.record, result.config)
+    return ErrorBlock.of(result.record, ev.full(params)).score
 
 
 def _hidden(effect, scale=1.0, seed=1):
@@ -67,15 +73,15 @@ def test_hidden_effect_is_named_first_and_the_gap_closes(effect):
     first = result.steps[0]
     assert effect in {first.effect, *first.alternatives}, (first.effect, first.candidates)
     clean = _score_of(result, truth)
-    s0, s1 = result.initial_error["score"], result.final_error["score"]
+    s0, s1 = result.initial_error.score, result.final_error.score
     assert s0 > clean
     cut = (s0 - s1) / (s0 - clean)
     assert cut >= 0.7, (effect, s0, s1, clean)
     # nothing else kept: every kept step names the hidden effect (or an ambiguity group with it)
     for group in _named(result):
         assert effect in group, (effect, result.verdict)
-    assert first.parameters and all(p["unit"] for p in first.parameters.values())
-    assert effect not in {u["effect"] for u in result.not_identifiable}
+    assert first.parameters and all(p.unit for p in first.parameters.values())
+    assert effect not in {u.effect for u in result.not_identifiable}
 
 
 def test_the_true_model_fits_within_noise_when_driven_by_the_denoised_input():
@@ -84,7 +90,7 @@ def test_the_true_model_fits_within_noise_when_driven_by_the_denoised_input():
     # viscous damping in. Driven by the de-noised travel they score ≈ 1.03.
     result, truth = _hidden("seal_friction")
     assert _score_of(result, truth) < 1.1
-    assert result.final_error["score"] < 1.1
+    assert result.final_error.score < 1.1
 
 
 def test_denoised_input_is_still_in_a_hold_and_keeps_a_ramp():
@@ -92,7 +98,7 @@ def test_denoised_input_is_still_in_a_hold_and_keeps_a_ramp():
     t = np.arange(0.0, 3.0, 0.005)
     truth = np.interp(t, [0, 0.3, 1.0, 1.8, 2.5, 3.0], [0, 0, 70, 70, 0, 0])
     x = truth + rng.normal(0.0, 0.05, t.size)
-    x_drive, sigma = D.denoise_input(t, x)
+    x_drive, sigma = denoise_input(t, x)
     assert sigma == pytest.approx(0.05, rel=0.15)
     hold = (t > 1.05) & (t < 1.75)
     assert np.ptp(x_drive[hold]) < 1e-9  # held still (to rounding), not dithering
@@ -107,10 +113,10 @@ def test_denoised_input_is_still_in_a_hold_and_keeps_a_ramp():
 def test_a_look_alike_at_a_bound_is_named_alone_only_when_clearly_dominant():
     # line compliance 4 % of realistic on rigid lines: seal deformation (initial volume at its
     # bound 0, rate 0.85) removed a mark of ΔBIC 19 122 104, line compliance 19 122 034
-    assert not D._dominates(19122103.8, 19122034.4)
-    assert D._dominates(19122103.8, 15963971.4)  # residual air: 17 % less
-    assert D._dominates(500.0, 20.0)  # a rival that is not significant
-    assert not D._dominates(500.0, 480.0)
+    assert not scoring.dominates(19122103.8, 19122034.4)
+    assert scoring.dominates(19122103.8, 15963971.4)  # residual air: 17 % less
+    assert scoring.dominates(500.0, 20.0)  # a rival that is not significant
+    assert not scoring.dominates(500.0, 480.0)
 
 
 def test_fitted_sizes_come_back_close_to_the_hidden_ones():
@@ -118,10 +124,10 @@ def test_fitted_sizes_come_back_close_to_the_hidden_ones():
                               ("residual_air", 0.1), ("booster_hysteresis", 0.1)):
         result, _ = _hidden(effect)
         step = next(s for s in result.steps if s.effect == effect)
-        path = D.CATALOGUE[effect].fit[0]
-        value = step.parameters[path]["value"]
+        path = CATALOGUE[effect].fit[0]
+        value = step.parameters[path].value
         assert value == pytest.approx(REALISTIC[effect], rel=tolerance), (effect, value)
-        assert 0 < step.parameters[path]["stderr"] < 0.1 * value
+        assert 0 < step.parameters[path].stderr < 0.1 * value
 
 
 @pytest.mark.parametrize("group", [("pad_clearance", "residual_air", "seal_deformation"),
@@ -131,7 +137,7 @@ def test_null_case_adds_nothing(group):
     result = D.diagnose(rig(params, seed=7), params)
     assert result.steps == []
     assert result.verdict.startswith("Nothing significant is missing"), result.verdict
-    assert result.final_error["score"] < D.NEAR_NOISE
+    assert result.final_error.score < D.NEAR_NOISE
 
 
 def test_two_hidden_effects_are_both_found_and_nothing_else_kept():
@@ -144,7 +150,7 @@ def test_two_hidden_effects_are_both_found_and_nothing_else_kept():
     assert all(g & {"pad_clearance", "seal_friction"} for g in groups), result.verdict
     assert len(found) == 2, (found, result.verdict)
     clean = _score_of(result, truth)
-    s0, s1 = result.initial_error["score"], result.final_error["score"]
+    s0, s1 = result.initial_error.score, result.final_error.score
     assert (s0 - s1) / (s0 - clean) >= 0.7
 
 
@@ -171,11 +177,11 @@ def test_not_identifiable_effect_is_reported_not_tested_inflated():
     assert result.verdict.startswith("Nothing significant is missing")
     # and the result says that the record could not have shown it (the knee and the clearance
     # at their catalogue sizes it could)
-    unresolved = {u["effect"]: u for u in result.not_identifiable}
+    unresolved = {u.effect: u for u in result.not_identifiable}
     assert set(unresolved) == {"booster_jump_in"}, result.not_identifiable
     jump_in = unresolved["booster_jump_in"]
-    assert jump_in["visibility"] < jump_in["needed"]
-    assert jump_in["parameters"]["booster.jump_in_pressure"]["unit"] == "bar"
+    assert jump_in.visibility < jump_in.needed
+    assert jump_in.parameters["booster.jump_in_pressure"][1] == "bar"
     assert "Not identifiable from this record" in result.verdict and "booster_jump_in" in \
         result.verdict
     doc = json.loads(json.dumps(result.to_dict()))
@@ -219,7 +225,7 @@ def test_same_verdict_in_psi_inches_other_rate_and_title_rows(tmp_path):
         result = D.diagnose(data, start_params(off))
         assert [s.effect for s in result.steps] == [s.effect for s in reference.steps], label
         assert result.found == reference.found, label
-        value = result.steps[0].parameters["front.running_clearance"]["value"]
+        value = result.steps[0].parameters["front.running_clearance"].value
         assert value == pytest.approx(REALISTIC[effect], rel=0.05), label
 
 
@@ -240,7 +246,7 @@ def test_json_contract():
     assert step["effect"] == "pad_clearance" and isinstance(step["alternatives"], list)
     par = step["parameters"]["front.running_clearance"]
     assert set(par) >= {"value", "stderr", "unit"} and par["unit"] == "mm"
-    assert step["region"] in D.REPORT_REGIONS
+    assert step["region"] in ("overall", *REGIONS)
     assert step["error_before"]["score"] > step["error_after"]["score"]
     assert "cm³ more fluid below 1 bar" in step["description"]
     assert isinstance(doc["verdict"], str) and doc["verdict"]
@@ -248,7 +254,7 @@ def test_json_contract():
 
 def test_report_workbook_has_overlays_errors_and_native_charts(tmp_path):
     result, _ = _hidden("pad_clearance")
-    path = D.write_report(result, tmp_path / "report.xlsx")
+    path = write_report(result, tmp_path / "report.xlsx")
     wb = openpyxl.load_workbook(path)
     for sheet in ("summary", "charts", "steps", "errors", "overlay", "error_by_region"):
         assert sheet in wb.sheetnames
@@ -257,20 +263,20 @@ def test_report_workbook_has_overlays_errors_and_native_charts(tmp_path):
             "step1_pressure_primary_bar"} <= set(header)
     assert len(wb["charts"]._charts) >= 3
     with pytest.raises(BrakecalcError):
-        D.write_report(result, tmp_path / "report.csv")
+        write_report(result, tmp_path / "report.csv")
 
 
 def test_separating_measurements_and_ambiguity_wording():
-    assert "hold" in D._separating("seal_friction", "viscous_damping")
-    assert "two pedal speeds" in D._separating("viscous_damping", "residual_air")
-    assert "0-5 bar" in D._separating("pad_clearance", "seal_deformation")
-    assert "0-5 bar" in D._separating("dead_travel", "residual_air")
+    assert "hold" in separating_measurement("seal_friction", "viscous_damping")
+    assert "two pedal speeds" in separating_measurement("viscous_damping", "residual_air")
+    assert "0-5 bar" in separating_measurement("pad_clearance", "seal_deformation")
+    assert "0-5 bar" in separating_measurement("dead_travel", "residual_air")
     result, _ = _hidden("pad_clearance")
     step = result.steps[0]
     step_copy = D.Step(**{**step.__dict__, "alternatives": ["residual_air"],
-                          "separate_by": D._separating("pad_clearance", "residual_air")})
+                          "separate_by": separating_measurement("pad_clearance", "residual_air")})
     fake = D.DiagnosisResult(**{**result.__dict__, "steps": [step_copy]})
-    text = D._verdict(fake)
+    text = verdict(fake)
     assert "ambiguous between pad_clearance and residual_air" in text
     assert "0-5 bar" in text
 
@@ -355,8 +361,8 @@ def test_verdict_words_the_rest_by_its_distance_from_the_noise():
                          (1.3, "The rest is close to the noise (score 1.30)."),
                          (4.0, "A residual above noise remains (score 4.00)")):
         result = copy.copy(cached)  # the cached result stays as the search left it
-        result.final_error = {**cached.final_error, "score": score}
-        assert words in D._finding(result), (score, D._finding(result))
+        result.final_error = dataclasses.replace(cached.final_error, score=score)
+        assert words in result_module._finding(result), (score, result_module._finding(result))
 
 
 def test_every_catalogue_effect_has_a_hidden_effect_case():
@@ -380,7 +386,7 @@ def test_a_force_driven_record_is_diagnosed_by_its_force():
     assert result.input_channel == "pedal_force_N"
     assert result.steps and "booster_knee" in {result.steps[0].effect,
                                                *result.steps[0].alternatives}, result.verdict
-    assert result.final_error["score"] < 0.3 * result.initial_error["score"]
+    assert result.final_error.score < 0.3 * result.initial_error.score
 
 
 def test_diagnose_itself_takes_the_record_metadata_and_import_notes(tmp_path):

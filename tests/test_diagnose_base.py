@@ -1,4 +1,4 @@
-"""Tests of the diagnosis refitting the base parameters an effect interacts with (issue 5, step 2).
+"""Tests of the diagnosis refitting the base parameters an effect interacts with.
 
 A record is made with an effect hidden *and* a base parameter it interacts with
 (:attr:`brakecalc.effects.Effect.base`) a few per cent off its nominal value; the diagnosis
@@ -20,7 +20,8 @@ sys.path.insert(0, str(Path(__file__).parent))
 from diagnose_cases import LOOK_ALIKES, case_drive, hidden_truth, rig, start_params  # noqa: E402
 
 from brakecalc import diagnose as D  # noqa: E402
-from brakecalc.effects import BASE_PATHS, CATALOGUE  # noqa: E402
+from brakecalc.effects import CATALOGUE  # noqa: E402
+from brakecalc.effects import BASE_PATHS  # noqa: E402
 from brakecalc.params import default, field_specs  # noqa: E402
 
 _CACHE: dict = {}
@@ -64,19 +65,19 @@ def test_hidden_effect_with_a_base_parameter_off_is_named_and_the_base_comes_bac
     assert effect in result.found, result.verdict
     step = next(s for s in result.steps if s.effect == effect)
     base = step.parameters[path]
-    assert base["base"] is True and base["unit"] == "GPa"
-    assert base["nominal"] == pytest.approx(1.6)
+    assert base.base is True and base.unit == "GPa"
+    assert base.nominal == pytest.approx(1.6)
     # 1.44 GPa in the record, 1.6 GPa in the model
-    assert base["value"] == pytest.approx(truth.get(path), rel=0.03), base
-    assert 0 < base["stderr"] < 0.05 * base["value"]
-    assert not step.parameters[CATALOGUE[effect].fit[0]]["base"]
-    assert result.final_parameters[path]["value"] == pytest.approx(truth.get(path), rel=0.03)
-    assert result.final_parameters[path]["base"] is True
-    assert result.final_params.get(path) == pytest.approx(result.final_parameters[path]["value"])
+    assert base.value == pytest.approx(truth.get(path), rel=0.03), base
+    assert 0 < base.stderr < 0.05 * base.value
+    assert not step.parameters[CATALOGUE[effect].fit[0]].base
+    assert result.final_parameters[path].value == pytest.approx(truth.get(path), rel=0.03)
+    assert result.final_parameters[path].base is True
+    assert result.final_params.get(path) == pytest.approx(result.final_parameters[path].value)
     # the effect's own size is not distorted to make up for the softer fluid
-    own = step.parameters[CATALOGUE[effect].fit[0]]["value"]
+    own = step.parameters[CATALOGUE[effect].fit[0]].value
     assert own == pytest.approx(truth.get(CATALOGUE[effect].fit[0]), rel=0.15), own
-    assert result.final_error["score"] < D.NEAR_NOISE
+    assert result.final_error.score < D.NEAR_NOISE
     # nothing else kept
     assert set(result.found) == {effect}, result.verdict
     doc = result.to_dict()
@@ -89,7 +90,7 @@ def test_null_case_with_exact_base_adds_nothing():
     result = D.diagnose(rig(params, seed=11), params)
     assert result.steps == [], result.verdict
     assert result.verdict.startswith("Nothing significant is missing"), result.verdict
-    assert result.final_error["score"] < D.NEAR_NOISE
+    assert result.final_error.score < D.NEAR_NOISE
 
 
 # the effects fitted with the full simulation refit their base parameters on the surrogate:
@@ -106,15 +107,15 @@ def test_full_simulation_effect_refits_its_base_parameter(effect, path, factor):
     assert result.found == [effect], result.verdict
     step = result.steps[0]
     base = step.parameters[path]
-    assert base["base"] is True and base["unit"] == "N" and base["nominal"] == 70.0
-    assert base["value"] == pytest.approx(truth.get(path), rel=0.02), base
-    assert 0 < base["stderr"] < 0.02 * base["value"]
+    assert base.base is True and base.unit == "N" and base.nominal == 70.0
+    assert base.value == pytest.approx(truth.get(path), rel=0.02), base
+    assert 0 < base.stderr < 0.02 * base.value
     own_path = CATALOGUE[effect].fit[0]
     own = step.parameters[own_path]
-    assert own["value"] == pytest.approx(truth.get(own_path), rel=0.05), own
-    assert own["stderr"] > 0
+    assert own.value == pytest.approx(truth.get(own_path), rel=0.05), own
+    assert own.stderr > 0
     # judged against the model with the base parameter refitted alone: what the effect adds
-    assert step.delta_bic < step.candidates[0]["delta_bic_vs_current"]
+    assert step.delta_bic < step.candidates[0].delta_bic_vs_current
     assert step.delta_bic > D.SIGNIFICANCE
-    assert result.final_error["score"] < 1.1
-    assert f"{path} 70 → {base['value']:.3g} N" in result.verdict
+    assert result.final_error.score < 1.1
+    assert f"{path} 70 → {base.value:.3g} N" in result.verdict

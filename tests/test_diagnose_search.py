@@ -1,4 +1,4 @@
-"""Tests of the diagnosis search's machinery (issue 5's speed work): the parallel candidate
+"""Tests of the diagnosis search's machinery: the parallel candidate
 fits, a candidate the record cannot show, a drive the model cannot follow.
 
 The hidden-effect cases themselves are in tests/test_diagnose.py.
@@ -18,18 +18,21 @@ sys.path.insert(0, str(Path(__file__).parent))
 from diagnose_cases import LOOK_ALIKES, hidden_truth, rig, robot_drive, start_params  # noqa: E402
 
 from brakecalc import diagnose as D  # noqa: E402
+from brakecalc.diagnose import evaluation, fitting, scoring  # noqa: E402
+from brakecalc.effects import CATALOGUE  # noqa: E402
+from brakecalc.signals import noise_sigma  # noqa: E402
 from brakecalc.dynamic.solver import DriveLimitError  # noqa: E402
-from brakecalc.effects import CATALOGUE, with_effects  # noqa: E402
+from brakecalc.effects import with_effects  # noqa: E402
 from brakecalc.errors import ParameterError  # noqa: E402
 
 
-def _search(record, params) -> tuple[D._Search, D._Fit]:
+def _search(record, params) -> tuple[fitting.Search, fitting.Fit]:
     """A search on the record as diagnose() sets it up: noise from the starting model."""
-    rec = D.prepare_record(record, "full")
-    search = D._Search(rec, params, "full", None)
+    rec = D.prepare_record(record)
+    search = fitting.Search(rec, params, "full", None)
     first = search.ev.full(params)
     for c in rec.channels:
-        rec.sigma[c] = D._noise(first[c] - rec.y[c], float(np.nanmax(np.abs(rec.y[c]))) or 1.0)
+        rec.sigma[c] = noise_sigma(first[c] - rec.y[c], float(np.nanmax(np.abs(rec.y[c]))) or 1.0)
     return search, search.evaluate((), {})
 
 
@@ -65,7 +68,7 @@ def test_workers_must_be_a_whole_number_of_at_least_one():
     for bad in (0, -1, 1.5, True):
         with pytest.raises(ParameterError, match="workers"):
             D.diagnose(record, start_params(()), workers=bad)
-    assert 1 <= D.default_workers() <= D.MAX_WORKERS
+    assert 1 <= evaluation.default_workers() <= evaluation.MAX_WORKERS
 
 
 def test_a_candidate_without_a_mark_up_to_its_upper_bound_is_not_fitted():
@@ -77,8 +80,8 @@ def test_a_candidate_without_a_mark_up_to_its_upper_bound_is_not_fitted():
                                   drive=robot_drive(peak_mm=10.0)), start_params(off))
     before = (search.ev.n_full, search.ev.n_qs)
     _, trial, dead = search.probe(current, "booster_hysteresis",
-                                  D._start_points("booster_hysteresis")[0])
-    assert dead and D._mark(trial, current) < D.LIVE_CHI2
+                                  fitting.start_points("booster_hysteresis")[0])
+    assert dead and fitting.mark_of(trial, current) < scoring.LIVE_CHI2
     fit = search.fit_candidate(current, "booster_hysteresis", ())
     assert search.inert(fit, "booster_hysteresis")
     full, qs = search.ev.n_full - before[0], search.ev.n_qs - before[1]
@@ -86,21 +89,21 @@ def test_a_candidate_without_a_mark_up_to_its_upper_bound_is_not_fitted():
     # a jump-in leaves no mark either (up to 36 bar), but it is fitted with the threshold
     # force refitted, which may bring the threshold within the record: never dead
     _, trial, dead = search.probe(current, "booster_jump_in",
-                                  D._start_points("booster_jump_in")[0])
-    assert D._mark(trial, current) < D.LIVE_CHI2 and not dead
+                                  fitting.start_points("booster_jump_in")[0])
+    assert fitting.mark_of(trial, current) < scoring.LIVE_CHI2 and not dead
     # on the robot's 70 mm drive both leave their mark
     search, current = _search(rig(hidden_truth((), off=off), seed=1), start_params(off))
     for cand in off:
-        _, trial, dead = search.probe(current, cand, D._start_points(cand)[0])
-        assert not dead and D._mark(trial, current) >= D.LIVE_CHI2, cand
+        _, trial, dead = search.probe(current, cand, fitting.start_points(cand)[0])
+        assert not dead and fitting.mark_of(trial, current) >= scoring.LIVE_CHI2, cand
 
 
 def test_a_drive_the_model_cannot_follow_is_not_retried():
     # every catalogue effect out: the lines are rigid, and with the booster knee in, a 60 mm
     # travel needs more than the largest pedal force a drive may use. A drive limit is no
     # convergence failure: neither a finer step nor a denser point set changes it, so each
-    # evaluation costs one run (before, the surrogate fell back on the full model and that on
-    # a 0.25 ms step: 15 s of a 74 s diagnosis went into one candidate)
+    # evaluation costs one run (a retry on the full model and on a 0.25 ms step would cost
+    # 15 s of a 74 s diagnosis for this one candidate)
     everything = tuple(CATALOGUE)
     search, _ = _search(rig(hidden_truth((), off=everything), seed=1,
                             drive=robot_drive(peak_mm=60.0)), start_params(everything))
@@ -116,9 +119,9 @@ def test_a_drive_the_model_cannot_follow_is_not_retried():
     assert not fit.ok
 
 
-def _fake_fit(residual) -> D._Fit:
+def _fake_fit(residual) -> fitting.Fit:
     r = np.asarray(residual, float)
-    return D._Fit((), {}, {}, None, r, float(r @ r), 0, {})
+    return fitting.Fit((), {}, {}, None, r, float(r @ r), 0, {})
 
 
 def test_a_full_simulation_fit_starts_from_the_better_live_start():
@@ -126,13 +129,13 @@ def test_a_full_simulation_fit_starts_from_the_better_live_start():
     overshoot = _fake_fit([0.0, 2.0, 2.5])  # live (changes the model), but χ² 10.25 > 9
     dead = _fake_fit([3.0, 0.0, 0.1])  # changes it by 0.01 < LIVE_CHI2: a dead zone, χ² 9.01
     better = _fake_fit([1.0, 1.0, 0.0])  # live, χ² 2
-    assert D._best_live((overshoot, dead), origin) == 0  # before: the dead one, which is lower
-    assert D._best_live((dead, overshoot), origin) == 1
-    assert D._best_live((overshoot, better), origin) == 1
+    assert fitting.best_live((overshoot, dead), origin) == 0  # before: the dead one, which is lower
+    assert fitting.best_live((dead, overshoot), origin) == 1
+    assert fitting.best_live((overshoot, better), origin) == 1
     failed = _fake_fit([0.0, 0.0, 0.0])
     failed.ok = False
-    assert D._best_live((failed, overshoot), origin) == 1
-    assert D._best_live((dead, dead), origin) == 0
+    assert fitting.best_live((failed, overshoot), origin) == 1
+    assert fitting.best_live((dead, dead), origin) == 0
 
 
 def test_an_interrupt_stops_the_running_fits_at_their_next_evaluation(monkeypatch):
@@ -140,14 +143,14 @@ def test_an_interrupt_stops_the_running_fits_at_their_next_evaluation(monkeypatc
     record = rig(hidden_truth(("pad_clearance",), off=off), seed=3)
     after = []  # evaluations that ran after the interrupt
     interrupted = threading.Event()
-    count = D._Evaluator._count
+    count = evaluation.Evaluator._count
 
     def counting(self, kind):
         count(self, kind)  # raises once the diagnosis is given up
         if interrupted.is_set():
             after.append(kind)
 
-    monkeypatch.setattr(D._Evaluator, "_count", counting)
+    monkeypatch.setattr(evaluation.Evaluator, "_count", counting)
 
     def progress(info):
         if info["stage"] == "fit" and info["index"] == 2:

@@ -7,13 +7,13 @@ import pandas as pd
 import pytest
 
 from brakecalc import plots
+from brakecalc.diagnose import ErrorBlock, RegionError, Removal
 
 
-def _error(score: float, rmse_bar: float) -> dict:
-    regions = {"below_10_bar": {"score": score * 2, "rmse": {"pressure_primary_bar": rmse_bar}},
-               "hold": {"score": None, "rmse": {"pressure_primary_bar": None}}}  # no samples
-    return {"score": score, "rmse": {"pressure_primary_bar": {"value": rmse_bar, "unit": "bar"}},
-            "regions": regions}
+def _error(score: float, rmse_bar: float) -> ErrorBlock:
+    regions = {"below_10_bar": RegionError(score * 2, {"pressure_primary_bar": rmse_bar}),
+               "hold": RegionError(None, {"pressure_primary_bar": None})}  # no samples
+    return ErrorBlock(score, {"pressure_primary_bar": rmse_bar}, regions)
 
 
 def _result(removed_after_last_step: bool):
@@ -31,8 +31,7 @@ def _result(removed_after_last_step: bool):
                              error_after=_error(3.0, 1.0)),
              SimpleNamespace(effect="seal_friction", prediction=prediction(0.5),
                              error_after=_error(2.0, 0.5))]
-    removed = [{"effect": "pad_clearance", "after_step": 2, "delta_bic": 3.0}] \
-        if removed_after_last_step else []
+    removed = [Removal("pad_clearance", 2, 3.0)] if removed_after_last_step else []
     return SimpleNamespace(record=record, initial_prediction=prediction(10.0),
                            initial_error=_error(20.0, 10.0), steps=steps, removed=removed,
                            final_prediction=prediction(0.6), final_error=_error(2.1, 0.6))

@@ -4,7 +4,10 @@ import openpyxl
 import pytest
 
 from brakecalc.cli import main
-from brakecalc.compare import SAMPLE_RIG_DATA, compare, write_report
+from brakecalc.compare import compare
+from brakecalc.features import FEATURES
+from brakecalc.fileio.reports import write_report
+from brakecalc.synthetic import SAMPLE_RIG_DATA
 from brakecalc.fileio.results_io import flatten, unit_of
 from brakecalc.fileio.rigdata import read_rig_data
 from brakecalc.params import default
@@ -29,8 +32,9 @@ CALC = {
 SIMULATE = {
     "config": "-", "drive": "-", "peak_pressure_bar": "bar", "peak_pressure_secondary_bar": "bar",
     "peak_pedal_force_N": "N", "peak_pedal_travel_mm": "mm", "peak_deceleration_mps2": "m/s²",
-    "threshold_force_N": "N", "jump_in_pressure_bar": "bar", "travel_mm_at_10_bar": "mm",
-    "travel_mm_at_50_bar": "mm", "hysteresis_area_bar_N": "bar·N", "duration_s": "s",
+    "duration_s": "s",
+    # the pedal-feel features, each with the unit brakecalc.features gives it
+    **{name: unit for name, (unit, _) in FEATURES.items()},
     "solver.method": "-", "solver.wall_time_s": "s", "solver.n_steps": "-",
     "solver.n_newton_iterations": "-", "solver.step_s": "s", "solver.compiled": "-",
 }

@@ -607,8 +607,8 @@ def test_adhesion_limit_of_a_tall_short_car_is_the_rear_lift_off():
         0.483675, abs=1e-6)
     F_f, F_r = static.adhesion_limited_forces(19800.0, 7190.0, 9205, 7575, 1.4, 1.5, 1.0)
     assert float(F_f) == pytest.approx(8116.1, abs=0.1) and float(F_r) == 0.0
-    # μχ ≥ 1 (h = L = 1.5 m, μ = 1.5): a locked front gains load faster than z rises, and
-    # the old iteration did not converge; here z_lift = 7575/16 780 = 0.451430
+    # μχ ≥ 1 (h = L = 1.5 m, μ = 1.5): a locked front gains load faster than z rises (a
+    # fixed-point iteration would not converge); here z_lift = 7575/16 780 = 0.451430
     F_f, F_r = static.adhesion_limited_forces(14000.0, 0.0, 9205, 7575, 1.5, 1.5, 1.5)
     assert float(F_f) / W == pytest.approx(0.451430, abs=1e-6) and float(F_r) == 0.0
     # loads stay between 0 and the weight: at z = 0.9 all of it is on the front
@@ -630,7 +630,7 @@ def test_0_9_g_with_the_front_locked_is_reached_at_a_higher_pressure():
     # needs F_r = 0.9·16 780·(1 − 0.92·0.163399) − 0.92·9205 = 12 831.8 − 8468.6 = 4363.2 N
     # (rear capacity 0.92·(7575 − 0.9·2741.8) = 4698.8 N: not locked) at
     # p = 4363.2/72.997 + 1.5 = 61.27 bar, above the 56.37 bar the brakes' demand gives.
-    # Before, 0.9 g was reported unreachable although the curve went on to 0.92 g.
+    # 0.9 g is reachable: the curve goes on to 0.92 g.
     m = StaticModel(default().with_values({"vehicle.road_adhesion": 0.92}))
     assert float(m.pressure_for(0.9 * G)) / BAR == pytest.approx(56.37, abs=0.01)
     p = float(m.pressure_to_reach(0.9 * G))

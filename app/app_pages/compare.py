@@ -6,8 +6,9 @@ import streamlit as st
 
 from brakecalc import plots
 from brakecalc.channels import CHANNELS
-from brakecalc.compare import compare, dynamic_available, report_bytes
+from brakecalc.compare import compare
 from brakecalc.errors import BrakecalcError
+from brakecalc.fileio.reports import report_bytes
 from brakecalc.params import BrakeSystem, default
 from rig_input import Keys, config_select, record_key, rig_record  # app/, next to the router
 
@@ -34,7 +35,7 @@ st.caption(f"Parameter set: **{params.name}** (edit it on the Design page)")
 rig, path = rig_record(KEYS, "the comparison")
 meta = rig.meta
 
-models = ["both", "static", "dynamic"] if dynamic_available() else ["static"]
+models = ["both", "static", "dynamic"]
 left, middle, right = st.columns(3)
 config = config_select(rig, left)
 model = middle.radio("Models", models, horizontal=True)

@@ -12,9 +12,10 @@ import streamlit as st
 
 from brakecalc import plots
 from brakecalc.channels import CHANNELS
-from brakecalc.diagnose import SIGNIFICANCE, diagnose, report_bytes
+from brakecalc.diagnose import SIGNIFICANCE, diagnose
 from brakecalc.effects import CATALOGUE, active, without
 from brakecalc.errors import BrakecalcError
+from brakecalc.fileio.reports import report_bytes
 from brakecalc.params import BrakeSystem, default, field_specs
 from rig_input import Keys, config_select, record_key, rig_record  # app/, next to the router
 
@@ -47,10 +48,10 @@ def keep_valid(key: str, options: list) -> None:
         st.session_state[key] = [v for v in st.session_state[key] if v in options]
 
 
-def error_table(error: dict) -> pd.DataFrame:
+def error_table(error) -> pd.DataFrame:
     """Score and RMSE of every channel, overall and per region; units in the column names."""
-    rows = [("overall", error["score"], {c: v["value"] for c, v in error["rmse"].items()})]
-    rows += [(region, v["score"], v["rmse"]) for region, v in error["regions"].items()]
+    rows = [("overall", error.score, error.rmse)]
+    rows += [(region, v.score, v.rmse) for region, v in error.regions.items()]
     return pd.DataFrame([{"region": plots.REGION_LABELS.get(region, region), "score [-]": score,
                           **{f"RMSE {channel_name(c)} [{CHANNELS[c].unit}]": value
                              for c, value in rmse.items()}}
@@ -67,18 +68,18 @@ def before_after_table(step) -> pd.DataFrame:
 
 def rmse_table(step) -> pd.DataFrame:
     """Overall RMSE of each channel before and after a step, with its unit."""
-    after = step.error_after["rmse"]
-    return pd.DataFrame([{"channel": channel_name(c), "RMSE before": v["value"],
-                          "RMSE after": after[c]["value"], "unit": v["unit"]}
-                         for c, v in step.error_before["rmse"].items()])
+    after = step.error_after.rmse
+    return pd.DataFrame([{"channel": channel_name(c), "RMSE before": v,
+                          "RMSE after": after[c], "unit": CHANNELS[c].unit}
+                         for c, v in step.error_before.rmse.items()])
 
 
 def parameter_table(parameters: dict) -> pd.DataFrame:
     specs = field_specs()
     return pd.DataFrame([{"parameter": path, "meaning": specs[path].description,
-                          "value": p["value"], "± stderr": p["stderr"], "unit": p["unit"],
+                          "value": p.value, "± stderr": p.stderr, "unit": p.unit,
                           "at a fit bound": "yes — a look-alike may be absorbing something else"
-                          if p["at_bound"] else "no"} for path, p in parameters.items()])
+                          if p.at_bound else "no"} for path, p in parameters.items()])
 
 
 def run(rig, params: BrakeSystem, config: str, max_steps: int, candidates: list):
@@ -116,7 +117,7 @@ def show_verdict(result) -> None:
     ambiguous = any(s.alternatives for s in result.steps if s.effect in kept)
     box = st.warning if ambiguous else st.success if kept else st.info
     box(f"**Verdict.** {result.verdict}")
-    s0, s1 = result.initial_error["score"], result.final_error["score"]
+    s0, s1 = result.initial_error.score, result.final_error.score
     cols = st.columns(4)
     cols[0].metric("Error score, starting model", f"{s0:.2f}",
                    help="RMS of the residual / sensor noise, all channels; 1 is at noise")
@@ -149,8 +150,8 @@ def show_step(number: int, step) -> None:
         right.dataframe(rmse_table(step), hide_index=True, width="stretch",
                         column_config={"RMSE before": NUMBER, "RMSE after": NUMBER})
         with st.expander("Candidates of this step, best first"):
-            st.dataframe(pd.DataFrame([{"effect": effect_label(c["effect"]),
-                                        "ΔBIC": c["delta_bic"], "score after [-]": c["score"]}
+            st.dataframe(pd.DataFrame([{"effect": effect_label(c.effect),
+                                        "ΔBIC": c.delta_bic, "score after [-]": c.score}
                                        for c in step.candidates]),
                          hide_index=True, width="stretch",
                          column_config={"ΔBIC": NUMBER, "score after [-]": NUMBER})
@@ -181,8 +182,8 @@ def show_result(entry: dict) -> None:
     if result.removed:
         st.markdown("**Removed on the backward pass** (no longer significant after a later "
                     "addition):")
-        st.dataframe(pd.DataFrame([{"effect": effect_label(r["effect"]),
-                                    "after step": r["after_step"], "ΔBIC": r["delta_bic"]}
+        st.dataframe(pd.DataFrame([{"effect": effect_label(r.effect),
+                                    "after step": r.after_step, "ΔBIC": r.delta_bic}
                                    for r in result.removed]),
                      hide_index=True, width="stretch", column_config={"ΔBIC": NUMBER})
     else:

@@ -3,10 +3,11 @@
 import streamlit as st
 
 from brakecalc import plots
-from brakecalc.compare import dynamic_available, extract_features, simulate_drive
+from brakecalc.compare import simulate_drive
 from brakecalc.configs import CONFIGS
 from brakecalc.dynamic.inputs import force_ramp, travel_ramp
 from brakecalc.errors import BrakecalcError
+from brakecalc.features import extract_features
 from brakecalc.params import BrakeSystem, default, field_specs
 
 PROFILES = {"Force ramp (foot or dead weights)": "force",
@@ -27,7 +28,7 @@ params: BrakeSystem = st.session_state["params"]
 st.title("Simulate")
 st.caption(f"Parameter set: **{params.name}** (edit it on the Design page)")
 
-models = ["dynamic", "static"] if dynamic_available() else ["static"]
+models = ["dynamic", "static"]
 with st.form("simulate_setup"):
     left, middle, right = st.columns(3)
     with left:

@@ -98,7 +98,7 @@ def comparison_text(result) -> str:
 def compare(data_file, sheet, params_file, config, without, model, align_on, out, as_json):
     """Compare the static and dynamic models with a rig record."""
     from brakecalc.compare import compare as run_compare
-    from brakecalc.compare import write_report
+    from brakecalc.fileio.reports import write_report
     from brakecalc.fileio.rigdata import read_rig_data
 
     rig = read_rig_data(data_file, sheet=sheet)

@@ -77,9 +77,10 @@ def simulate_text(result) -> str:
         f"{_fmt(s['peak_pedal_travel_mm'], 'mm')}",
         f"  threshold pedal force      {_fmt(s['threshold_force_N'], 'N')}",
         f"  jump-in pressure           {_fmt(s['jump_in_pressure_bar'], 'bar')}",
-        f"  travel at 10 / 50 bar      {_fmt(s['travel_mm_at_10_bar'], 'mm')} / "
-        f"{_fmt(s['travel_mm_at_50_bar'], 'mm')}",
-        f"  hysteresis loop area       {_fmt(s['hysteresis_area_bar_N'], 'bar·N', 0)}",
+        f"  travel at 10 / 50 bar      {_fmt(s['travel_at_10_bar_mm'], 'mm')} / "
+        f"{_fmt(s['travel_at_50_bar_mm'], 'mm')}",
+        f"  hysteresis loop area       {_fmt(s['hysteresis_pressure_force_bar_N'], 'bar·N', 0)}"
+        " (pressure-pedal force)",
         f"  peak deceleration          {_fmt(s['peak_deceleration_mps2'], 'm/s²', 2)}",
         "",
         f"  solver                     {solver.method}, {solver.n_steps} steps, "

@@ -148,6 +148,8 @@ class DynamicResult:
     summary_frame: pd.DataFrame | None = field(default=None, repr=False)
     #: effect id → the part the configuration lacks for it
     effects_not_applicable: dict[str, str] = field(default_factory=dict)
+    #: the parameter set simulated (gives the features their boost ratio)
+    params: BrakeSystem | None = field(default=None, repr=False)
 
     def to_frame(self) -> pd.DataFrame:
         """The channels (canonical names first), one row per output sample."""
@@ -157,7 +159,8 @@ class DynamicResult:
         """Key figures with their units in the names (see :func:`summarize`), from every
         integration step rather than the output samples: they do not change with the
         output rate."""
-        return summarize(self.frame if self.summary_frame is None else self.summary_frame)
+        return summarize(self.frame if self.summary_frame is None else self.summary_frame,
+                         self.params)
 
     def to_dict(self) -> dict:
         """JSON-ready: configuration, effects, summary, solver block."""
@@ -175,7 +178,8 @@ def _result(frame: pd.DataFrame, info: SolverInfo, model: Model, drive: Drive,
     missing = not_applicable(model.config, model.effects)
     return DynamicResult(frame, info, model.config.name,
                          tuple(e for e in model.effects if e not in missing), drive, notes,
-                         summary_frame=summary_frame, effects_not_applicable=missing)
+                         summary_frame=summary_frame, effects_not_applicable=missing,
+                         params=model.params)
 
 
 def _targets(drive: Drive, times: np.ndarray) -> tuple[int, np.ndarray]:
@@ -579,59 +583,19 @@ def quasi_static(params: BrakeSystem | Model, config: str | Config | None = "ful
 
 # ---- key figures --------------------------------------------------------------------------
 
-def _apply_branch(frame: pd.DataFrame) -> pd.DataFrame:
-    """Rows up to the peak of the drive (pedal travel, else pressure)."""
-    i = int(np.argmax(frame["pedal_travel_mm"].to_numpy()))
-    return frame.iloc[: i + 1]
+def summarize(frame: pd.DataFrame, params: BrakeSystem | None = None) -> dict:
+    """Key figures of a simulated (or measured) apply-release record: the peaks, the duration,
+    and the pedal-feel features of :func:`brakecalc.features.extract_features` (the same
+    definitions as ``calc`` and ``compare``; ``params`` turns the boost slope into a boost
+    ratio)."""
+    from brakecalc.features import extract_features
 
-
-def _first_crossing(x: np.ndarray, y: np.ndarray, level: float) -> float | None:
-    above = np.nonzero(y >= level)[0]
-    if len(above) == 0:
-        return None
-    i = int(above[0])
-    if i == 0:
-        return float(x[0])
-    return float(np.interp(level, [y[i - 1], y[i]], [x[i - 1], x[i]]))
-
-
-def summarize(frame: pd.DataFrame) -> dict:
-    """Key figures of a simulated (or measured) apply-release record.
-
-    ``threshold_force_N``: pedal force where the primary pressure first exceeds 0.5 bar;
-    ``jump_in_pressure_bar``: the pressure when the force has risen max(5 N, 10 %) past
-    the threshold (the step of a boosted system; small without booster); ``travel_mm_at_10_bar`` / ``_50_bar``: pedal travel
-    on the apply branch; ``hysteresis_area_bar_N``: area enclosed by the pressure-force loop
-    (positive when the release branch lies above the apply branch, as seal friction and the
-    booster valve dead band make it).
-    """
-    t = frame["time_s"].to_numpy()
-    F = frame["pedal_force_N"].to_numpy()
-    s = frame["pedal_travel_mm"].to_numpy()
-    p = frame["pressure_primary_bar"].to_numpy()
-    apply = _apply_branch(frame)
-    Fa, sa, pa = (apply["pedal_force_N"].to_numpy(), apply["pedal_travel_mm"].to_numpy(),
-                  apply["pressure_primary_bar"].to_numpy())
-    F_th = _first_crossing(Fa, pa, 0.5)
-    jump = None
-    if F_th is not None:
-        # the pressure reached by the time the force has risen a little past the threshold:
-        # a boosted system jumps there (jump-in), an unboosted one barely moves
-        F_after = F_th + max(5.0, 0.1 * F_th)
-        k = np.nonzero((Fa >= F_after) & (pa >= 0.5))[0]
-        jump = float(pa[k[0]]) if len(k) else None
-    # loop area in the pressure-force plane (shoelace formula over the closed record)
-    area = 0.5 * float(np.sum(F[:-1] * p[1:] - F[1:] * p[:-1]))
-    return {
-        "peak_pressure_bar": float(p.max()),
+    out = {
+        "peak_pressure_bar": float(frame["pressure_primary_bar"].max()),
         "peak_pressure_secondary_bar": float(frame["pressure_secondary_bar"].max()),
-        "peak_pedal_force_N": float(F.max()),
-        "peak_pedal_travel_mm": float(s.max()),
+        "peak_pedal_force_N": float(frame["pedal_force_N"].max()),
+        "peak_pedal_travel_mm": float(frame["pedal_travel_mm"].max()),
         "peak_deceleration_mps2": float(frame["deceleration_mps2"].max()),
-        "threshold_force_N": F_th,
-        "jump_in_pressure_bar": jump,
-        "travel_mm_at_10_bar": _first_crossing(sa, pa, 10.0),
-        "travel_mm_at_50_bar": _first_crossing(sa, pa, 50.0),
-        "hysteresis_area_bar_N": area,
-        "duration_s": float(t[-1]),
+        "duration_s": float(frame["time_s"].to_numpy()[-1]),
     }
+    return {**out, **extract_features(frame, params=params)}

@@ -6,7 +6,7 @@ from pathlib import Path
 import openpyxl
 import pytest
 
-from brakecalc.compare import SAMPLE_RIG_DATA
+from brakecalc.synthetic import SAMPLE_RIG_DATA
 from brakecalc.fileio.rigdata import read_rig_data
 from brakecalc.fileio.rigtemplate import write_rig_data_template
 

@@ -1,10 +1,13 @@
 """Every page of the app runs without an exception and shows its key widgets (AppTest)."""
 
+import dataclasses
 import json
 from pathlib import Path
 
 import pytest
 from streamlit.testing.v1 import AppTest
+
+from brakecalc.diagnose import Removal
 
 APP = Path(__file__).resolve().parents[2] / "app" / "streamlit_app.py"
 PAGES = APP.parent / "app_pages"
@@ -216,8 +219,9 @@ def test_diagnose_page_runs_the_diagnosis_on_the_sample():
     # what an ambiguous step, a parameter at its bound and a backward-pass removal look like
     step = kept.steps[0]
     step.alternatives, step.separate_by = ["pad_clearance"], "data from 0-5 bar at fine resolution"
-    next(iter(step.parameters.values()))["at_bound"] = True
-    kept.removed = [{"effect": "residual_air", "after_step": 1, "delta_bic": 2.5}]
+    path, fitted = next(iter(step.parameters.items()))
+    step.parameters[path] = dataclasses.replace(fitted, at_bound=True)
+    kept.removed = [Removal("residual_air", 1, 2.5)]
     at.run()
     assert not at.exception
     assert any("Ambiguous between `residual_air`, `pad_clearance`" in w.value

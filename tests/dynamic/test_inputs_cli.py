@@ -64,7 +64,7 @@ def test_result_object_columns_summary_and_solver_block(params):
     assert np.allclose(np.diff(frame["time_s"]), 0.002)
     summary = result.summary()
     for key in ("peak_pressure_bar", "threshold_force_N", "jump_in_pressure_bar",
-                "travel_mm_at_10_bar", "travel_mm_at_50_bar", "hysteresis_area_bar_N"):
+                "travel_at_10_bar_mm", "travel_at_50_bar_mm", "hysteresis_pressure_force_bar_N"):
         assert key in summary
     info = result.solver.to_dict()
     assert info["method"] == "implicit_euler_return_mapping"

@@ -30,7 +30,8 @@ def test_summary_and_step_do_not_change_with_the_output_rate(params, kind):
         summary = result.summary()
         assert summary.keys() == reference.keys()
         for key, value in reference.items():
-            assert summary[key] == pytest.approx(value, rel=1e-9, abs=1e-9), (rate, key)
+            expected = None if value is None else pytest.approx(value, rel=1e-9, abs=1e-9)
+            assert summary[key] == expected, (rate, key)
 
 
 def test_the_summary_is_that_of_the_full_resolution_run(params):
@@ -38,7 +39,7 @@ def test_the_summary_is_that_of_the_full_resolution_run(params):
     s = coarse.summary()
     assert 25.0 < s["threshold_force_N"] < 35.0  # 1.22 N from the 1 Hz samples before
     assert 8.0 < s["jump_in_pressure_bar"] < 15.0  # 40.9 bar before
-    assert 20.0 < s["travel_mm_at_10_bar"] < 35.0  # 11.3 mm before
+    assert 20.0 < s["travel_at_10_bar_mm"] < 35.0  # 11.3 mm before
     assert s["duration_s"] == pytest.approx(DRIVES["force"].duration)
 
 

@@ -1,0 +1,132 @@
+"""The rig record as a diagnosis uses it: outputs, regions, cycles and the drives.
+
+:func:`prepare_record` checks the record, picks the channels the model is compared on (every
+pressure, the other input channel, the deceleration), classifies each sample into the regions
+of the pedal-feel curve per apply-release cycle, and builds the two drives: the record's input
+de-noised (:func:`brakecalc.signals.denoise_input`) at every sample for the full simulation,
+and a few hundred points along it for the quasi-static surrogate.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from brakecalc.channels import CHANNELS
+from brakecalc.effects import REGIONS
+from brakecalc.errors import ParameterError
+from brakecalc.features import classify_regions, extract_features
+from brakecalc.signals import cycles, denoise_input, split_branches
+
+__all__ = ["Record", "prepare_record", "QS_POINTS"]
+
+#: Points along the drive for the quasi-static surrogate [-]
+QS_POINTS = 320
+#: Fewest usable rows of a record [-]
+MIN_ROWS = 20
+
+
+@dataclass
+class Record:
+    """A rig record prepared for the diagnosis."""
+
+    data: pd.DataFrame
+    input_channel: str
+    channels: tuple[str, ...]  # the outputs compared
+    time: np.ndarray  # [s], starting at 0
+    y: dict  # channel -> measured values
+    sigma: dict  # channel -> noise estimate (canonical unit)
+    region: np.ndarray  # per sample: pressure band, hold or release
+    window: np.ndarray  # per sample: in the threshold / jump-in window
+    cycles: np.ndarray  # per sample: index of the apply-release cycle
+    rate_hz: float
+    drive: object  # Drive from the record's input (every sample)
+    qs_drive: object  # Drive at the surrogate's points
+
+    @property
+    def n(self) -> int:
+        """Samples compared, all channels together [-]."""
+        return len(self.time) * len(self.channels)
+
+    def masks(self) -> dict[str, np.ndarray]:
+        """Per region (and ``overall``): which samples are in it."""
+        out = {"overall": np.ones(len(self.time), bool)}
+        for region in REGIONS:
+            out[region] = self.window if region == "threshold_jump_in" else self.region == region
+        return out
+
+
+def _qs_points(t: np.ndarray, x: np.ndarray, n_points: int) -> tuple[np.ndarray, np.ndarray]:
+    """Sample indices for the surrogate: even in input path length, plus one per 0.1 s; and the
+    input smoothed by a short running median (the surrogate's values there)."""
+    k = max(3, min(len(x) // 8, 9))
+    smooth = pd.Series(x).rolling(k, center=True, min_periods=1).median().to_numpy()
+    path = np.r_[0.0, np.cumsum(np.abs(np.diff(smooth)))]
+    marks = np.linspace(0.0, path[-1], n_points) if path[-1] > 0 else np.array([0.0])
+    by_path = np.searchsorted(path, marks).clip(0, len(x) - 1)
+    by_time = np.searchsorted(t, np.arange(0.0, t[-1], 0.1)).clip(0, len(x) - 1)
+    return np.unique(np.r_[0, by_path, by_time, len(x) - 1]), smooth
+
+
+def prepare_record(rig) -> Record:
+    """The record as the diagnosis uses it (see :class:`Record`).
+
+    Parameters
+    ----------
+    rig : RigData
+        Measured record in canonical channels (``read_rig_data``)
+
+    Raises
+    ------
+    ParameterError
+        No time, no input or no pressure channel, fewer than 20 usable rows, or a time that
+        does not increase.
+    """
+    from brakecalc.dynamic.inputs import from_frame, from_table
+
+    data = rig.data
+    if "time_s" not in data.columns:
+        raise ParameterError("the rig record needs a time_s column for the dynamic model")
+    input_channel = rig.input_channel
+    if input_channel not in data.columns:
+        raise ParameterError(
+            "the rig record has neither pedal_travel_mm nor pedal_force_N: there is nothing to "
+            f"drive the model with (channels: {', '.join(map(str, data.columns))})")
+    other = "pedal_force_N" if input_channel == "pedal_travel_mm" else "pedal_travel_mm"
+    pressures = [c for c, ch in CHANNELS.items() if ch.kind == "pressure" and c in data.columns]
+    if not pressures:
+        raise ParameterError("the rig record has no pressure channel to compare the model with")
+    channels = tuple(pressures + [c for c in (other, "deceleration_mps2") if c in data.columns])
+    data = data.dropna(subset=[input_channel]).reset_index(drop=True)
+    if len(data) < MIN_ROWS:
+        raise ParameterError(f"the rig record has only {len(data)} usable rows; the diagnosis "
+                             f"needs at least {MIN_ROWS}")
+    t = data["time_s"].to_numpy(float)
+    t = t - t[0]
+    dt = np.diff(t)
+    if np.any(dt <= 0):
+        raise ParameterError("time_s of the rig record must increase strictly")
+    rate = 1.0 / float(np.median(dt))
+    x = data[input_channel].to_numpy(float)
+    cycle = cycles(x)
+    region = np.empty(len(t), dtype=object)
+    window = np.zeros(len(t), bool)
+    p_ref = data[pressures[0]].to_numpy(float)
+    for c in np.unique(cycle):
+        rows = cycle == c
+        branch = split_branches(x[rows])
+        feats = extract_features(data[rows].assign(branch=branch), input_channel)
+        region[rows], window[rows] = classify_regions(branch, p_ref[rows],
+                                                      feats.get("jump_in_pressure_bar"))
+    x_drive, _ = denoise_input(t, x)
+    drive = from_frame(data.assign(time_s=t, **{input_channel: x_drive}), input_channel)
+    idx, smooth = _qs_points(t, x_drive, QS_POINTS)
+    qs_drive = from_table(t[idx], np.clip(smooth[idx], 0.0, None), drive.kind,
+                          "surrogate points of the record")
+    y = {c: data[c].to_numpy(float) for c in channels}
+    sigma = {c: 1.0 for c in channels}  # replaced by the noise of the initial residual
+    return Record(data=data, input_channel=input_channel, channels=channels, time=t, y=y,
+                  sigma=sigma, region=region, window=window, cycles=cycle, rate_hz=rate,
+                  drive=drive, qs_drive=qs_drive)

@@ -1,0 +1,250 @@
+"""The diagnosis job: greedy forward selection of missing effects, with a backward pass.
+
+:func:`diagnose` drives the model with the record's own input, estimates the sensor noise from
+the starting model's residual, and then, step by step, fits every catalogue effect not yet in
+the model (:meth:`~.fitting.Search.fit_candidates`), scores them (:mod:`.scoring`), adds the
+best when it is significant — naming the candidates it cannot be told from — and drops earlier
+additions the new one made unnecessary. It stops at the noise, when nothing is significant, or
+after ``max_steps``. ``docs/design/diagnosis.md`` explains the method.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+
+from brakecalc.effects import CATALOGUE, active, describe, separating_measurement
+from brakecalc.errors import BrakecalcError, ParameterError, SolverError
+from brakecalc.params import BrakeSystem
+from brakecalc.signals import noise_sigma
+
+from .evaluation import default_workers
+from .fitting import Fit, ProgressCallback, Search, at_neutral, base_in, constrained, \
+    parameter_block
+from .record import prepare_record
+from .result import DiagnosisResult, ErrorBlock, Removal, Step, verdict
+from .scoring import AT_NOISE, SIGNIFICANCE, Score, alternatives_of, bic, dispersion, n_eff, \
+    region_fixed
+
+__all__ = ["diagnose"]
+
+
+@dataclass
+class _State:
+    """Where the search stands: the current model and what it has done so far."""
+
+    current: Fit
+    steps: list[Step] = field(default_factory=list)
+    removed: list[Removal] = field(default_factory=list)
+    not_detected: list[str] = field(default_factory=list)
+    excluded: set[str] = field(default_factory=set)
+
+
+def _checked_options(max_steps, candidates, workers):
+    from brakecalc.effects import parse_effect_ids
+
+    if not isinstance(max_steps, int) or isinstance(max_steps, bool) or max_steps < 0:
+        raise ParameterError(f"max_steps must be a whole number ≥ 0, not {max_steps!r}")
+    if candidates is not None:
+        candidates = list(parse_effect_ids(candidates))
+    if workers is None:
+        workers = default_workers()
+    if not isinstance(workers, int) or isinstance(workers, bool) or workers < 1:
+        raise ParameterError(f"workers must be a whole number ≥ 1, not {workers!r}")
+    return candidates, workers
+
+
+def _start(search: Search, params: BrakeSystem) -> Fit:
+    """The starting model, after the sensor noise of each channel has been estimated from its
+    residual (:func:`brakecalc.signals.noise_sigma`, against the channel's full scale)."""
+    record = search.record
+    search.progress({"stage": "start", "step": 0, "candidate": None, "index": 0, "total": 0,
+                     "message": f"simulating the model driven by the record's "
+                                f"{record.input_channel}"})
+    try:
+        first = search.ev.full(params)
+    except SolverError as exc:
+        raise BrakecalcError(f"the starting model cannot be simulated with this record's input: "
+                             f"{exc}") from None
+    for c in record.channels:
+        full_scale = float(np.nanmax(np.abs(record.y[c]))) or 1.0
+        record.sigma[c] = noise_sigma(first[c] - record.y[c], full_scale)
+    return search.evaluate((), {})
+
+
+def _scores(search: Search, current: Fit, present: dict[str, Fit]
+            ) -> tuple[list[Fit], dict[str, Score]]:
+    """The candidates ranked, best first, and each one's :class:`~.scoring.Score`.
+
+    Fairness: a candidate that refits base parameters is ranked by its BIC against the current
+    model (its base parameters counted in k), but is significant only by its BIC decrease
+    against the current model with the same base parameters refitted alone (the base-only
+    refit), so that a base parameter cannot make an effect look significant.
+    """
+    n, nc = search.record.n, len(search.record.channels)
+    new_base = {c: [p for p in base_in(f.values) if p not in current.values]
+                for c, f in present.items()}
+    refs = {c: search.base_only(current, paths) for c, paths in new_base.items()}
+    ranked = sorted(present.values(), key=lambda f: f.chi2 + len(new_base[f.effects[-1]])
+                    * math.log(n) + f.k * 1e-9)
+    best = ranked[0]
+    effective = n_eff(best.residual, nc)
+    phi = dispersion(best.chi2, n, best.k)
+    bic_current = bic(current.chi2 / phi, current.k, n, effective)
+    scores = {}
+    for f in ranked:
+        c = f.effects[-1]
+        own = bic(f.chi2 / phi, f.k, n, effective)
+        reference = bic(refs[c].chi2 / phi, current.k + len(new_base[c]), n, effective)
+        scores[c] = Score(c, reference - own, bic_current - own, math.sqrt(f.chi2 / n),
+                          constrained(f, c))
+    return ranked, scores
+
+
+def _step(search: Search, state: _State, pool: list[str], step_no: int) -> str | None:
+    """Fit the candidates of one step and add the best if it is significant; the stop reason
+    when the search ends here, else None."""
+    current, record = state.current, search.record
+    fits = search.fit_candidates(current, pool, step_no)
+    # an effect fitted to its neutral value is not there: its gain is noise or a refit
+    present = {c: f for c, f in fits.items()
+               if f.ok and not at_neutral(f, c) and not search.inert(f, c)}
+    if not present:
+        return "not_significant"
+    ranked, scores = _scores(search, current, present)
+    best = ranked[0]
+    best_id = best.effects[-1]
+    if not scores[best_id].significant:
+        state.not_detected.append(best_id)
+        return "not_significant"
+    alternatives = alternatives_of(scores[best_id], [scores[f.effects[-1]] for f in ranked[1:]])
+    state.steps.append(Step(
+        effect=best_id, alternatives=alternatives,
+        parameters=parameter_block(best, [best_id], search.base),
+        region=region_fixed(record.masks(), current.residual, best.residual,
+                            len(record.channels)),
+        delta_bic=scores[best_id].delta_bic,
+        error_before=ErrorBlock.of(record, current.prediction),
+        error_after=ErrorBlock.of(record, best.prediction),
+        description=describe(best_id, best.params, search.config),
+        separate_by="; ".join(separating_measurement(best_id, a) for a in alternatives) or None,
+        prediction=_frame_of(record, best.prediction),
+        candidates=[scores[f.effects[-1]] for f in ranked]))
+    state.current = best
+    return None
+
+
+def _backward_pass(search: Search, state: _State, step_no: int) -> None:
+    """Drop the earlier additions that are no longer significant with the newest one."""
+    n, nc = search.record.n, len(search.record.channels)
+    for earlier in state.current.effects[:-1]:
+        search.progress({"stage": "backward", "step": step_no, "candidate": earlier, "index": 0,
+                         "total": 0, "message": f"step {step_no}: trying without {earlier}"})
+        current = state.current
+        reduced = search.refit_without(current, earlier)
+        effective = n_eff(current.residual, nc)
+        phi = dispersion(current.chi2, n, current.k)
+        delta = (bic(reduced.chi2 / phi, reduced.k, n, effective)
+                 - bic(current.chi2 / phi, current.k, n, effective))
+        if delta < SIGNIFICANCE:
+            state.removed.append(Removal(earlier, step_no, delta))
+            state.excluded.add(earlier)
+            state.current = reduced
+
+
+def _frame_of(record, prediction: dict) -> pd.DataFrame:
+    return pd.DataFrame({"time_s": record.time, **{c: prediction[c] for c in record.channels}})
+
+
+def diagnose(rig, params: BrakeSystem, config: str | None = None, max_steps: int = 4,
+             progress: ProgressCallback | None = None,
+             candidates: list[str] | None = None, workers: int | None = None) -> DiagnosisResult:
+    """Find which catalogue effect the model is missing to explain a rig record.
+
+    Parameters
+    ----------
+    rig : RigData
+        Measured record in canonical channels (``read_rig_data``); driven by its pedal travel
+        when it has one, else its pedal force
+    params : BrakeSystem
+        The model to start from (its ``effects`` say which effects are in it)
+    config : str, optional
+        Configuration of the rig or car (:data:`brakecalc.configs.CONFIGS`); None: the
+        record's ``rig_configuration``, else ``full`` (the result's ``notes`` say which, with
+        the import's notes: :func:`brakecalc.compare.record_context`)
+    max_steps : int
+        Most effects to add [-]
+    progress : callable, optional
+        Called with a dict ``{"stage", "step", "candidate", "index", "total", "message"}``
+        before each candidate fit and at each stage
+    candidates : list of str, optional
+        Restrict the search to these catalogue effects (default: every effect not in the model)
+    workers : int, optional
+        Threads that fit a step's candidates in parallel [-] (default: the processor cores
+        this process may use, at most 4; 1: one after the other). The result does not depend
+        on it.
+
+    Returns
+    -------
+    DiagnosisResult
+
+    Raises
+    ------
+    BrakecalcError
+        The record cannot drive the model, or the starting model cannot be simulated.
+    """
+    from brakecalc.compare import record_context
+    from brakecalc.configs import get_config
+
+    t_start = time.perf_counter()
+    config, notes = record_context(rig, params, config)
+    config = get_config(config).name
+    candidates, workers = _checked_options(max_steps, candidates, workers)
+    record = prepare_record(rig)
+    search = Search(record, params, config, progress, workers)
+    initial = _start(search, params)
+    state = _State(initial)
+    stop_reason = "max_steps" if max_steps else "not_significant"
+    for step_no in range(1, max_steps + 1):
+        if math.sqrt(state.current.chi2 / record.n) <= AT_NOISE:
+            stop_reason = "at_noise"
+            break
+        pool = [e for e in (candidates or CATALOGUE) if e not in active(state.current.params)
+                and e not in state.excluded]
+        if not pool:
+            stop_reason = "no_candidates"
+            break
+        stopped = _step(search, state, pool, step_no)
+        if stopped:
+            stop_reason = stopped
+            break
+        _backward_pass(search, state, step_no)
+    else:
+        if math.sqrt(state.current.chi2 / record.n) <= AT_NOISE:
+            stop_reason = "at_noise"
+    current = state.current
+    start_effects = active(params)
+    unresolved = search.not_identifiable(current, [
+        e for e in (candidates or CATALOGUE)
+        if e not in start_effects and e not in active(current.params)])
+    result = DiagnosisResult(
+        config=config, input_channel=record.input_channel, record=record,
+        start_effects=start_effects, noise=dict(record.sigma),
+        initial_error=ErrorBlock.of(record, initial.prediction),
+        final_error=ErrorBlock.of(record, current.prediction),
+        steps=state.steps, removed=state.removed,
+        final_parameters=parameter_block(current, current.effects, params),
+        stop_reason=stop_reason, not_detected=state.not_detected,
+        initial_prediction=_frame_of(record, initial.prediction),
+        final_prediction=_frame_of(record, current.prediction), params=params,
+        final_params=current.params, provenance=dict(getattr(rig, "meta", {}) or {}),
+        n_evaluations=search.ev.n_evaluations, wall_time_s=time.perf_counter() - t_start,
+        not_identifiable=unresolved, notes=notes)
+    result.verdict = verdict(result)
+    search.progress({"stage": "done", "step": len(state.steps), "candidate": None, "index": 0,
+                     "total": 0, "message": result.verdict})
+    return result

@@ -1,0 +1,226 @@
+"""Pedal-feel features and regions of a record, one definition each, for every source.
+
+A feature (the threshold force, the jump-in, travel at 10 bar, a hysteresis area, ...) is read
+by :func:`extract_features` the same way from a static curve, a simulation, a rig record and a
+model's prediction of it, so that ``threshold_force_N`` means one thing in ``calc``,
+``simulate``, ``compare`` and ``diagnose``. :data:`FEATURES` gives each feature's unit and its
+definition in words (the README's feature table is generated from it).
+
+:func:`classify_regions` splits the apply branch into the regions of the pedal-feel curve
+(:data:`brakecalc.effects.REGIONS`) that comparisons and diagnoses report errors by.
+
+Example
+-------
+>>> import pandas as pd
+>>> F = np.linspace(0.0, 100.0, 201)
+>>> p = np.where(F < 30.0, 0.0, 12.0 + 0.5 * (F - 30.0))  # a jump-in of 12 bar at 30 N
+>>> # sampled every 0.5 N: the 1 bar crossing lies between 29.5 N (0 bar) and 30 N (12 bar)
+>>> f = extract_features(pd.DataFrame({"pedal_force_N": F, "pressure_primary_bar": p}))
+>>> [round(f[k], 2) for k in ("threshold_force_N", "jump_in_pressure_bar", "boost_slope_bar_per_N")]
+[29.54, 13.25, 0.5]
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from brakecalc.channels import CHANNELS
+from brakecalc.signals import first_crossing, loop_area, split_branches
+
+__all__ = ["FEATURES", "extract_features", "classify_regions", "APPLIED_PRESSURE_BAR",
+           "JUMP_WINDOW_N", "BOOST_FIT_BAND_BAR", "KNEE_DROP", "DECELERATION_LEVELS_G"]
+
+G = 9.80665  # standard gravity [m/s²]
+BAR = 1e5  # [Pa]
+
+#: Pressure at which the brake counts as applied: the threshold force [bar]
+APPLIED_PRESSURE_BAR = 1.0
+#: Pedal-force window past the threshold in which the jump-in shows [N]
+JUMP_WINDOW_N = 3.0
+#: Pressure band of the boost-line fit [bar]
+BOOST_FIT_BAND_BAR = (20.0, 60.0)
+#: The knee is where the curve falls this share below the boost line [-]
+KNEE_DROP = 0.05
+#: Decelerations at which the pedal force and travel are read [g]
+DECELERATION_LEVELS_G = (0.3, 0.5)
+#: Pressure levels at which the pedal travel is read [bar]
+TRAVEL_LEVELS_BAR = (10.0, 50.0)
+
+FEATURES: dict[str, tuple[str, str]] = {
+    "threshold_force_N": ("N", f"pedal force where the pressure first reaches "
+                               f"{APPLIED_PRESSURE_BAR:g} bar on the apply branch"),
+    "jump_in_pressure_bar": ("bar", f"highest pressure within {JUMP_WINDOW_N:g} N of pedal "
+                                    "force past the threshold force: the step the booster makes "
+                                    "when it starts to assist"),
+    "boost_slope_bar_per_N": ("bar/N", "slope of the boost line: pressure against pedal force "
+                                       f"fitted on the apply branch from {BOOST_FIT_BAND_BAR[0]:g} "
+                                       f"to {BOOST_FIT_BAND_BAR[1]:g} bar"),
+    "boost_ratio": ("-", "boost ratio implied by that slope, the pedal ratio and the MC bore"),
+    "knee_pedal_force_N": ("N", f"pedal force where the pressure falls {KNEE_DROP:.0%} below "
+                                "the boost line"),
+    "knee_pressure_bar": ("bar", "pressure at the knee point"),
+    "travel_at_10_bar_mm": ("mm", "pedal travel where the pressure first reaches 10 bar on the "
+                                  "apply branch"),
+    "travel_at_50_bar_mm": ("mm", "pedal travel where the pressure first reaches 50 bar on the "
+                                  "apply branch"),
+    "hysteresis_pressure_force_bar_N": ("bar·N", "area of the pressure-pedal force loop"),
+    "hysteresis_pressure_travel_bar_mm": ("bar·mm", "area of the pressure-pedal travel loop"),
+    "hysteresis_force_travel_J": ("J", "area of the pedal force-travel loop (energy lost)"),
+    "pedal_force_at_0_3g_N": ("N", "pedal force where the deceleration first reaches 0.3 g"),
+    "pedal_travel_at_0_3g_mm": ("mm", "pedal travel where the deceleration first reaches 0.3 g"),
+    "pedal_force_at_0_5g_N": ("N", "pedal force where the deceleration first reaches 0.5 g"),
+    "pedal_travel_at_0_5g_mm": ("mm", "pedal travel where the deceleration first reaches 0.5 g"),
+}
+"""Feature name → (unit, definition). The pressure is the primary circuit's where a record has
+it, else the first pressure channel it has; the loops are closed from the last sample to the
+first and their areas are absolute; a record without a release branch (a static curve) has
+none."""
+
+INPUTS: tuple[str, ...] = ("pedal_force_N", "pedal_travel_mm")
+PRESSURES: tuple[str, ...] = tuple(n for n, c in CHANNELS.items() if c.kind == "pressure")
+
+
+def reference_pressure(columns) -> str | None:
+    """The pressure channel features are read from: the first of :data:`PRESSURES` present."""
+    return next((c for c in PRESSURES if c in columns), None)
+
+
+def _boost_line(F: np.ndarray, p: np.ndarray):
+    """Slope and intercept of the boost line and the samples it was fitted on (None, None
+    when fewer than 3 samples lie in :data:`BOOST_FIT_BAND_BAR`)."""
+    lo, hi = BOOST_FIT_BAND_BAR
+    band = np.isfinite(F) & np.isfinite(p) & (p >= lo) & (p <= hi)
+    if band.sum() < 3 or np.ptp(F[band]) <= 0:
+        return None, None, band
+    slope, intercept = np.polyfit(F[band], p[band], 1)
+    return float(slope), float(intercept), band
+
+
+def extract_features(frame: pd.DataFrame, input_channel: str | None = None,
+                     params=None) -> dict[str, float | None]:
+    """Pedal-feel features of one record, curve or prediction (:data:`FEATURES`).
+
+    Parameters
+    ----------
+    frame : DataFrame
+        Canonical channels in time order (or along an aligned grid), optionally ``branch``
+        (``apply``/``hold``/``release``, else split by the input's peak,
+        :func:`brakecalc.signals.split_branches`); a static curve is an apply branch
+    input_channel : str, optional
+        Channel whose peak splits the branches when ``branch`` is absent; default the travel
+        when the frame has it, else the force
+    params : BrakeSystem, optional
+        Gives the pedal ratio and MC bore that turn the boost slope into a boost ratio
+
+    Returns
+    -------
+    dict
+        Keys of :data:`FEATURES`; None where the record does not reach or hold the quantity.
+    """
+    feats: dict[str, float | None] = dict.fromkeys(FEATURES)
+    if "branch" in frame.columns:
+        branch = frame["branch"].to_numpy(object)
+    else:
+        channel = input_channel or next((c for c in reversed(INPUTS) if c in frame), None)
+        branch = (split_branches(frame[channel].to_numpy(float)) if channel
+                  else np.full(len(frame), "apply", dtype=object))
+    apply = frame[branch == "apply"]
+    p_name = reference_pressure(frame.columns)
+    has = {c: c in frame.columns and frame[c].notna().any() for c in CHANNELS}
+    if p_name and has["pedal_force_N"] and len(apply) > 1:
+        F, p = apply["pedal_force_N"].to_numpy(float), apply[p_name].to_numpy(float)
+        F_th = first_crossing(F, p, APPLIED_PRESSURE_BAR)
+        feats["threshold_force_N"] = F_th
+        if F_th is not None:
+            window = (F >= F_th) & (F <= F_th + JUMP_WINDOW_N)
+            if window.any():
+                feats["jump_in_pressure_bar"] = float(np.nanmax(p[window]))
+        slope, intercept, band = _boost_line(F, p)
+        if slope is not None:
+            feats["boost_slope_bar_per_N"] = slope
+            if params is not None:
+                si = params.to_si()
+                A_mc = np.pi / 4 * si.master_cylinder.bore ** 2
+                feats["boost_ratio"] = float(slope * BAR * A_mc
+                                             / (si.pedal.ratio * si.master_cylinder.efficiency))
+            above = np.isfinite(F) & np.isfinite(p) & (F > np.max(F[band]))
+            drop = above & (p < (1.0 - KNEE_DROP) * (slope * F + intercept))
+            if drop.any():
+                i = int(np.flatnonzero(drop)[0])
+                feats["knee_pedal_force_N"] = float(F[i])
+                feats["knee_pressure_bar"] = float(p[i])
+    if p_name and has["pedal_travel_mm"] and len(apply) > 1:
+        s, p = apply["pedal_travel_mm"].to_numpy(float), apply[p_name].to_numpy(float)
+        for level in TRAVEL_LEVELS_BAR:
+            feats[f"travel_at_{level:g}_bar_mm"] = first_crossing(s, p, level)
+    looped = bool((branch == "release").any())  # an apply branch alone has no loop
+    if looped and p_name and has["pedal_force_N"]:
+        feats["hysteresis_pressure_force_bar_N"] = loop_area(
+            frame["pedal_force_N"].to_numpy(float), frame[p_name].to_numpy(float))
+    if looped and has["pedal_travel_mm"]:
+        s = frame["pedal_travel_mm"].to_numpy(float)
+        if p_name:
+            feats["hysteresis_pressure_travel_bar_mm"] = loop_area(s, frame[p_name].to_numpy(float))
+        if has["pedal_force_N"]:
+            area = loop_area(s, frame["pedal_force_N"].to_numpy(float))
+            feats["hysteresis_force_travel_J"] = None if area is None else area * 1e-3
+    if has["deceleration_mps2"] and len(apply) > 1:
+        a = apply["deceleration_mps2"].to_numpy(float)
+        for g_level in DECELERATION_LEVELS_G:
+            tag = f"{g_level:g}".replace(".", "_")
+            for channel, key, unit in (("pedal_force_N", "pedal_force_at", "N"),
+                                       ("pedal_travel_mm", "pedal_travel_at", "mm")):
+                if has[channel]:
+                    feats[f"{key}_{tag}g_{unit}"] = first_crossing(
+                        apply[channel].to_numpy(float), a, g_level * G)
+    return feats
+
+
+def classify_regions(branch, p_ref, jump_in_bar=None) -> tuple[np.ndarray, np.ndarray]:
+    """Pressure band of every sample, and whether it is in the threshold/jump-in window.
+
+    The window runs on the apply branch from a little (5 % of the branch) before the pressure
+    first reaches 0.5 bar until it reaches 5 bar above the jump-in pressure.
+
+    Parameters
+    ----------
+    branch : array of str
+        ``apply``, ``hold`` or ``release`` per sample, in order along the apply branch
+    p_ref : array
+        Measured reference pressure [bar]
+    jump_in_bar : float, optional
+        Measured jump-in pressure [bar]; the window ends 5 bar above it (5 bar without one)
+
+    Returns
+    -------
+    band : numpy.ndarray of str
+        ``below_10_bar``, ``10_40_bar``, ``above_40_bar`` on the apply branch, else the branch
+    threshold_jump_in : numpy.ndarray of bool
+
+    Examples
+    --------
+    >>> band, window = classify_regions(["apply"] * 4 + ["release"], [0, 5, 20, 50, 10], 12)
+    >>> band.tolist(), window.tolist()
+    (['below_10_bar', 'below_10_bar', '10_40_bar', 'above_40_bar', 'release'], [True, True, True, False, False])
+    """
+    branch = np.asarray(branch, dtype=object)
+    p = np.asarray(p_ref, dtype=float)
+    band = branch.copy()
+    apply = branch == "apply"
+    band[apply & (p < 10.0)] = "below_10_bar"
+    band[apply & (p >= 10.0) & (p <= 40.0)] = "10_40_bar"
+    band[apply & (p > 40.0)] = "above_40_bar"
+    band[apply & ~np.isfinite(p)] = "below_10_bar"
+    window = np.zeros(branch.shape, dtype=bool)
+    idx = np.flatnonzero(apply)
+    if idx.size:
+        p_apply = np.nan_to_num(p[idx], nan=0.0)
+        hits = np.flatnonzero(p_apply >= 0.5)
+        if hits.size:
+            start = int(hits[0])
+            ends = np.flatnonzero(p_apply[start:] >= (jump_in_bar or 0.0) + 5.0)
+            end = idx.size - 1 if not ends.size else start + int(ends[0])
+            lead = max(1, int(0.05 * idx.size))
+            window[idx[max(0, start - lead):end + 1]] = True
+    return band, window
