@@ -256,7 +256,7 @@ def _check_row(raw: dict[str, str], number: int) -> tuple[Row | None, list[tuple
                 and config != "pedal_only":
             bad("config", f"{measure.text!r} reads a run, which configuration {config!r} "
                           "does not have")
-        if expressible and drive is None and measure.needs != "params":
+        if expressible and not raw["drive"] and measure.needs != "params":
             bad("drive", f"{measure.text!r} reads a run: the row needs a drive")
     if raw["model"] in ("static", "both") and config in CONFIGS and expressible \
             and CONFIGS[config].static_mode is None:
