@@ -34,8 +34,10 @@ def test_suite_covers_the_thesis_studies(suite):
     studies = set(suite.studies())
     for study in ("pedal_ratio", "stmc_rig", "mc_seal_friction", "mc_spring_model",
                   "rig_configurations", "seal_deformation_fea", "spreadsheet_model",
-                  "booster_rig", "air_valve_spring", "booster_depression", "amesim_vs_rig",
-                  "reaction_disc_fea", "vehicle_human", "vehicle_robot", "brake_feel_index"):
+                  "booster_rig", "booster_release", "air_valve_spring", "booster_depression",
+                  "reaction_disc_model", "rounded_plunger", "reaction_disc_fea", "vehicle_human",
+                  "vehicle_robot_static", "vehicle_robot_pedal_speed", "vehicle_speed",
+                  "brake_feel_index"):
         assert study in studies
     assert {r.source for r in suite} == set(SOURCES)
     assert len({r.id for r in suite}) == len(suite) >= 100
@@ -196,3 +198,8 @@ def test_wrong_header_and_repeated_ids_are_refused(tmp_path):
         load_suite(path)
     with pytest.raises(SuiteError, match="repeats the id of line 2"):
         load_suite(write(tmp_path, GOOD, GOOD))
+
+
+def test_a_release_level_above_the_peak_is_not_reached():
+    rec = ramp_hold_release()
+    assert parse_measure("pressure_primary_bar@pedal_force_N=120;release").evaluate(rec) is None

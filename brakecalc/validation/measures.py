@@ -112,7 +112,9 @@ class Record:
     def branch(self, name: str = "apply") -> slice:
         """Rows of the apply branch (up to the end of the input's hold at its peak) or of the
         release branch (from there on)."""
-        split = release_start(self.channel(self.input_channel))
+        if "_split" not in self._cache:
+            self._cache["_split"] = release_start(self.channel(self.input_channel))
+        split = self._cache["_split"]
         return slice(0, split + 1) if name == "apply" else slice(split, None)
 
 
@@ -158,6 +160,8 @@ def value_at(record: Record, channel: str, cond: str, level: float,
     rows = record.branch(branch)
     x, y = record.channel(cond)[rows], record.channel(channel)[rows]
     t = record.channel("time_s")[rows]
+    if len(x) == 0 or (branch == "release" and x[0] < level):
+        return None  # the release starts below the level: it never falls to it
     k = first_crossing(x, level, falling=(branch == "release"))
     if k is None:
         return None

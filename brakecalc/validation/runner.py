@@ -171,11 +171,12 @@ class ValidationResult:
         evaluated = [r for r in expressible if r.model_value is not None]
 
         def within_10(selection):
-            with_value = [r for r in selection if r.value not in (None, 0.0)
-                          and r.model_value is not None]
+            valued = [r for r in selection if r.value not in (None, 0.0)]
+            with_value = [r for r in valued if r.model_value is not None]
             k = sum(abs(r.deviation_percent) <= 10.0 for r in with_value)
             return {"n": len(with_value), "within": k,
-                    "share": round(k / len(with_value), 3) if with_value else None}
+                    "share": round(k / len(with_value), 3) if with_value else None,
+                    "not_evaluated": len(valued) - len(with_value)}
 
         measured = [r for r in rows if r.source == "measured"]
         banded = {}
@@ -208,9 +209,6 @@ class ValidationResult:
             "measured_within_10_percent": within_10(measured),
             "measured_within_10_percent_unflagged": within_10([r for r in measured
                                                                if not r.flag]),
-            "measured_within_10_percent_of_all_measured": {
-                "n": sum(r.value not in (None, 0.0) for r in measured),
-                "within": within_10(measured)["within"]},
             "within_band_by_source": banded,
             "static_within_band_of_both_rows": {"n": len(both),
                                                 "within": sum(r.static_within_band
@@ -316,12 +314,13 @@ def _row_result(row: Row, runs: _Runs) -> RowResult:
     if not row.expressible:
         out.status = "not expressible"
         return out
-    kinds = ["static"] if row.measure.needs == "params" or row.config == "pedal_only" else (
-        ["static", "dynamic"] if row.model == "both" else [row.model])
+    kinds = ["static", "dynamic"] if row.model == "both" else [row.model]
+    # a row read from the parameter set alone (or the pedal rig) has one value for every model
+    once = row.measure.needs == "params" or row.config == "pedal_only"
     problems = []
     for kind in kinds:
         try:
-            value = _evaluate(row, kind, runs)
+            value = _evaluate(row, "static" if once else kind, runs)
         except BrakecalcError as exc:
             problems.append(f"{kind} run failed: {exc}")
             continue
