@@ -225,37 +225,3 @@ def test_sample_data_round_trips_through_the_template_writer(tmp_path):
     rig = read_rig_data(SAMPLE_RIG_DATA)
     copy = write_rig_data(rig.data, tmp_path / "copy.csv", meta=rig.meta["metadata"])
     pd.testing.assert_frame_equal(read_rig_data(copy).data, rig.data)
-
-
-def test_app_command_finds_the_app_of_the_checkout():
-    from brakecalc.cli.commands_compare import app_script
-
-    assert app_script().name == "streamlit_app.py" and app_script().is_file()
-
-
-def test_app_command_passes_options_through_and_sends_no_usage_statistics(monkeypatch):
-    import subprocess
-
-    seen = []
-
-    class FakeServer:
-        def __init__(self, command):
-            seen.append(command)
-
-        def wait(self):
-            return 0
-
-        def send_signal(self, signum):  # pragma: no cover - not signalled here
-            pass
-
-    monkeypatch.setattr(subprocess, "Popen", FakeServer)
-    assert main(["app", "--port", "8601", "--server.headless", "true"]) == 0
-    command = seen[-1]
-    assert command[1:4] == ["-m", "streamlit", "run"]
-    assert command[command.index("--server.port") + 1] == "8601"
-    assert command[command.index("--server.headless") + 1] == "true"
-    assert command[command.index("--browser.gatherUsageStats") + 1] == "false"
-    # the user's own choice stands
-    assert main(["app", "--browser.gatherUsageStats", "true"]) == 0
-    assert seen[-1].count("--browser.gatherUsageStats") == 1
-    assert seen[-1][seen[-1].index("--browser.gatherUsageStats") + 1] == "true"

@@ -24,10 +24,11 @@ def cli() -> None:
 
 
 def _register() -> None:
-    from brakecalc.cli import (commands_compare, commands_diagnose, commands_dynamic,
-                               commands_static)
+    from brakecalc.cli import (commands_app, commands_compare, commands_diagnose,
+                               commands_dynamic, commands_static)
 
-    for module in (commands_static, commands_dynamic, commands_compare, commands_diagnose):
+    for module in (commands_static, commands_dynamic, commands_compare, commands_diagnose,
+                   commands_app):
         for command in module.COMMANDS:
             cli.add_command(command)
 
