@@ -7,18 +7,41 @@ Public API::
     result.to_frame(); result.summary(); result.solver
 
 See :mod:`brakecalc.dynamic.solver` for the numerics decision and
-:mod:`brakecalc.dynamic.model` for the equations.
+:mod:`brakecalc.dynamic.model` for the equations. The names below are imported on first use,
+so that ``brakecalc.dynamic.limits`` and ``brakecalc.dynamic.compile`` can be imported without
+numpy and numba.
 """
 
-from brakecalc.dynamic import inputs
-from brakecalc.configs import CONFIGS, Config, get_config
-from brakecalc.dynamic.inputs import Drive, force_ramp, from_frame, from_table, travel_ramp
-from brakecalc.dynamic.model import Model, build_model
-from brakecalc.dynamic.solver import (COLUMNS, DriveLimitError, DynamicResult, SolverInfo,
-                                      quasi_static, simulate, summarize)
+import importlib
+import importlib.util
+
+#: public name → the module that defines it
+_SOURCES = {
+    **dict.fromkeys(["CONFIGS", "Config", "get_config"], "brakecalc.configs"),
+    **dict.fromkeys(["Drive", "force_ramp", "from_frame", "from_table", "travel_ramp"],
+                    "brakecalc.dynamic.inputs"),
+    **dict.fromkeys(["Model", "build_model"], "brakecalc.dynamic.model"),
+    **dict.fromkeys(["COLUMNS", "DriveLimitError", "DynamicResult", "SolverInfo",
+                     "quasi_static", "simulate", "summarize"], "brakecalc.dynamic.solver"),
+}
 
 __all__ = [
     "inputs", "CONFIGS", "Config", "get_config", "Drive", "force_ramp", "travel_ramp",
     "from_table", "from_frame", "Model", "build_model", "COLUMNS", "DynamicResult",
     "SolverInfo", "DriveLimitError", "simulate", "quasi_static", "summarize",
 ]
+
+
+def __getattr__(name):
+    if name in _SOURCES:
+        value = getattr(importlib.import_module(_SOURCES[name]), name)
+    elif not name.startswith("__") and importlib.util.find_spec(f"{__name__}.{name}"):
+        value = importlib.import_module(f"{__name__}.{name}")  # a submodule, such as inputs
+    else:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted({*globals(), *__all__})
