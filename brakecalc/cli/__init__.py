@@ -1,12 +1,16 @@
 """The ``brakecalc`` terminal command: a thin layer over the core package.
 
-Each sub-command lives in its own module of this package and is registered
-below. Every :class:`~brakecalc.errors.BrakecalcError` is printed as a plain
-message on stderr with exit code 2; no traceback reaches the user.
+Each sub-command lives in a module of this package and is listed in :data:`COMMANDS` with its
+one-line help. A module is imported only when its command runs or shows its own ``--help``, and
+imports the core package inside the command, so that ``brakecalc --help`` needs click alone and
+``brakecalc calc`` does not load the dynamic model. Every
+:class:`~brakecalc.errors.BrakecalcError` is printed as a plain message on stderr with exit
+code 2; no traceback reaches the user.
 """
 
 from __future__ import annotations
 
+import importlib
 import sys
 
 import click
@@ -16,24 +20,55 @@ from brakecalc.errors import BrakecalcError
 
 EXIT_USER_ERROR = 2
 
+#: sub-command → ("module:attribute" of its click command, the line ``brakecalc --help`` shows
+#: for it: the first sentence of the command's docstring, which a test holds them to)
+COMMANDS = {
+    "calc": ("brakecalc.cli.commands_static:calc",
+             "Static characteristic and design/regulation checks (default: the thesis car)."),
+    "params": ("brakecalc.cli.commands_static:params_cmd",
+               "Write the default parameter set (or the one given with --params) to a file."),
+    "template": ("brakecalc.cli.commands_static:template",
+                 "Write the parameter workbook and the rig-data workbook templates."),
+    "effects": ("brakecalc.cli.commands_dynamic:effects",
+                "List the physical effects the models can switch off (--without)."),
+    "simulate": ("brakecalc.cli.commands_dynamic:simulate",
+                 "Simulate a pedal apply-hold-release with the dynamic model."),
+    "compare": ("brakecalc.cli.commands_compare:compare",
+                "Compare the static and dynamic models with a rig record."),
+    "diagnose": ("brakecalc.cli.commands_diagnose:diagnose",
+                 "Find the catalogue effect the model is missing to explain a rig record."),
+    "app": ("brakecalc.cli.commands_app:app",
+            "Open the brakecalc web app (Streamlit options such as --server.headless true pass "
+            "through)."),
+}
 
-@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+
+class LazyGroup(click.Group):
+    """A click group that imports a sub-command's module when the sub-command is first asked
+    for, and lists the sub-commands with their help lines from :data:`COMMANDS`."""
+
+    def list_commands(self, ctx: click.Context) -> list[str]:
+        return sorted(COMMANDS)
+
+    def get_command(self, ctx: click.Context, cmd_name: str) -> click.Command | None:
+        if cmd_name not in self.commands and cmd_name in COMMANDS:
+            module, attribute = COMMANDS[cmd_name][0].split(":")
+            self.add_command(getattr(importlib.import_module(module), attribute), cmd_name)
+        return self.commands.get(cmd_name)
+
+    def format_commands(self, ctx: click.Context, formatter: click.HelpFormatter) -> None:
+        limit = formatter.width - 6 - max(len(name) for name in COMMANDS)
+        # a bare command shortens its help line exactly as the real one would
+        rows = [(name, click.Command(name, help=COMMANDS[name][1]).get_short_help_str(limit))
+                for name in self.list_commands(ctx)]
+        with formatter.section("Commands"):
+            formatter.write_dl(rows)
+
+
+@click.group(cls=LazyGroup, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(__version__, prog_name="brakecalc")
 def cli() -> None:
     """Size a passenger-car hydraulic brake system and predict its pedal feel."""
-
-
-def _register() -> None:
-    from brakecalc.cli import (commands_app, commands_compare, commands_diagnose,
-                               commands_dynamic, commands_static)
-
-    for module in (commands_static, commands_dynamic, commands_compare, commands_diagnose,
-                   commands_app):
-        for command in module.COMMANDS:
-            cli.add_command(command)
-
-
-_register()
 
 
 def main(argv: list[str] | None = None) -> int:

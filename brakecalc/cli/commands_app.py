@@ -53,6 +53,3 @@ def app(ctx, port):
             signal.signal(sig, handler)
     if returncode not in (0, -signal.SIGINT, -signal.SIGTERM, 130):
         raise click.exceptions.Exit(returncode)
-
-
-COMMANDS = [app]

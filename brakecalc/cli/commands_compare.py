@@ -8,9 +8,6 @@ from pathlib import Path
 import click
 
 from brakecalc.cli.common import load_params, params_option, without_option
-from brakecalc.effects import REGIONS
-
-REGION_ORDER = ("overall", *REGIONS)
 
 
 def _num(value, digits=2):
@@ -43,6 +40,9 @@ def _source_text(meta, n_rows) -> str:
 
 def comparison_text(result) -> str:
     """The readable report ``brakecalc compare`` prints."""
+    from brakecalc.effects import REGIONS
+
+    region_order = ("overall", *REGIONS)
     meta = result.provenance
     lines = [f"brakecalc comparison: {Path(str(meta.get('file', 'record'))).name}"
              f" ({_source_text(meta, len(result.measured))})",
@@ -59,12 +59,12 @@ def comparison_text(result) -> str:
         for channel, group in part.groupby("channel", sort=False):
             by_region = {r.region: r for r in group.itertuples()}
             cells = [f"{channel} [{group['unit'].iloc[0]}]"]
-            for region in REGION_ORDER:
+            for region in region_order:
                 r = by_region.get(region)
                 cells.append(f"{_num(r.rmse)} / {_num(r.max_error)}" if r is not None and r.n
                              else "—")
             rows.append(cells)
-        lines += _table(["channel", *REGION_ORDER], rows)
+        lines += _table(["channel", *region_order], rows)
     features = result.features_frame()
     rows = [[f"{row.feature} [{row.unit}]", *(_num(getattr(row, s)) for s in result.features)]
             for row in features.itertuples()]
@@ -108,6 +108,3 @@ def compare(data_file, sheet, params_file, config, without, model, align_on, out
         click.echo(comparison_text(result))
         if out:
             click.echo(f"\nreport written to {out}")
-
-
-COMMANDS = [compare]

@@ -56,6 +56,3 @@ def diagnose(data_file, sheet, params_file, config, without, max_steps, workers,
         click.echo(diagnosis_text(result))
         if out:
             click.echo(f"\nreport written to {out}")
-
-
-COMMANDS = [diagnose]

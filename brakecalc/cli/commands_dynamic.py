@@ -8,7 +8,7 @@ import textwrap
 import click
 
 from brakecalc.cli.common import load_params, params_option, without_option
-from brakecalc.dynamic.inputs import MAX_DURATION_S, MAX_PEDAL_FORCE_N, MAX_PEDAL_TRAVEL_MM
+from brakecalc.dynamic.limits import MAX_DURATION_S, MAX_PEDAL_FORCE_N, MAX_PEDAL_TRAVEL_MM
 from brakecalc.errors import ParameterError
 
 DEFAULT_FORCE_PEAK_N = 150.0
@@ -200,6 +200,3 @@ def effects(as_json):
                                initial_indent="    ", subsequent_indent="      ")
         lines.append("")
     click.echo("\n".join(lines).rstrip())
-
-
-COMMANDS = [simulate, effects]

@@ -5,15 +5,14 @@ from __future__ import annotations
 import json
 import math
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import click
 
-from brakecalc.calc import CalcResult, calculate
 from brakecalc.cli.common import load_params, params_option, without_option
-from brakecalc.fileio.params_io import write_params
-from brakecalc.fileio.results_io import write_tables
-from brakecalc.params import default
-from brakecalc.static import STROKES
+
+if TYPE_CHECKING:
+    from brakecalc.calc import CalcResult
 
 #: how the text output writes a check's comparison
 COMPARISON_SIGNS = {">=": "≥", "<=": "≤"}
@@ -32,6 +31,8 @@ def _fmt(value, unit: str = "", digits: int = 1) -> str:
 
 def summary_text(result: CalcResult) -> str:
     """The readable summary ``brakecalc calc`` prints."""
+    from brakecalc.static import STROKES
+
     s = result.summary()
     knee = s["knee_point"]
     lines = [
@@ -77,11 +78,12 @@ def summary_text(result: CalcResult) -> str:
 
 def write_calc_results(result: CalcResult, path, refuse_overwrite_of=None) -> Path:
     """Results as .xlsx (summary, curve, volume_budget, checks, parameters), .json or .csv."""
+    from brakecalc.fileio.params_io import params_to_json_dict
+    from brakecalc.fileio.results_io import write_tables
+
     tables = {"curve": result.normal.curve, "volume_budget": result.normal.volume_budget,
               "checks": result.checks}
     document = result.to_dict()
-    from brakecalc.fileio.params_io import params_to_json_dict
-
     document["parameters"] = params_to_json_dict(result.params)
     return write_tables(path, tables, summary=result.summary(), params=result.params,
                         document=document, csv_table="curve",
@@ -99,6 +101,8 @@ def write_calc_results(result: CalcResult, path, refuse_overwrite_of=None) -> Pa
               help="Points of the characteristic curve.")
 def calc(params_file, without, out, as_json, points):
     """Static characteristic and design/regulation checks (default: the thesis car)."""
+    from brakecalc.calc import calculate
+
     params = load_params(params_file, without)
     result = calculate(params, n_points=points)
     if out:
@@ -117,6 +121,9 @@ def calc(params_file, without, out, as_json, points):
 @params_option
 def params_cmd(out, params_file):
     """Write the default parameter set (or the one given with --params) to a file."""
+    from brakecalc.fileio.params_io import write_params
+    from brakecalc.params import default
+
     params = load_params(params_file, None) if params_file else default()
     write_params(params, out, refuse_overwrite_of=params_file)
     click.echo(f"parameters written to {out}")
@@ -127,13 +134,12 @@ def params_cmd(out, params_file):
               type=click.Path(file_okay=False), help="Folder for the templates (created if needed).")
 def template(out_dir):
     """Write the parameter workbook and the rig-data workbook templates."""
+    from brakecalc.fileio.params_io import write_params
     from brakecalc.fileio.rigtemplate import write_rig_data_template
+    from brakecalc.params import default
 
     folder = Path(out_dir)
     folder.mkdir(parents=True, exist_ok=True)
     write_params(default(), folder / PARAMS_TEMPLATE)
     write_rig_data_template(folder / RIG_TEMPLATE)
     click.echo(f"templates written: {folder / PARAMS_TEMPLATE}, {folder / RIG_TEMPLATE}")
-
-
-COMMANDS = [calc, params_cmd, template]

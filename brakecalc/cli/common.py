@@ -1,11 +1,17 @@
-"""Options and loaders shared by the sub-commands."""
+"""Options and loaders shared by the sub-commands.
+
+The core package is imported inside the functions, so that a command's ``--help`` needs only
+click.
+"""
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import click
 
-from brakecalc.effects import without as remove_effects
-from brakecalc.params import BrakeSystem, default
+if TYPE_CHECKING:
+    from brakecalc.params import BrakeSystem
 
 params_option = click.option(
     "--params", "params_file", type=click.Path(dir_okay=False),
@@ -19,6 +25,9 @@ without_option = click.option(
 
 def load_params(params_file: str | None, without: str | None) -> BrakeSystem:
     """The parameter set of a command: the file (or the default) minus the named effects."""
+    from brakecalc.effects import without as remove_effects
+    from brakecalc.params import default
+
     if params_file:
         from brakecalc.fileio.params_io import read_params
 
@@ -26,3 +35,4 @@ def load_params(params_file: str | None, without: str | None) -> BrakeSystem:
     else:
         params = default()
     return remove_effects(params, without)
+
