@@ -1,4 +1,5 @@
-"""What the ``brakecalc`` command loads: help without the numerical stack, calc without numba."""
+"""What the ``brakecalc`` command loads: help without the numerical stack, calc without numba;
+and the commands that run the dynamic model say so when it is about to be compiled."""
 
 import json
 import subprocess
@@ -8,6 +9,7 @@ import click
 import pytest
 
 from brakecalc.cli import COMMANDS, LazyGroup, cli, main
+from brakecalc.dynamic import compile as compilation
 
 #: the numerical stack and the parameter validation, which help texts must not need
 HEAVY = {"numpy", "pandas", "scipy", "numba", "pydantic"}
@@ -73,3 +75,32 @@ def test_group_help_is_the_same_as_with_every_command_loaded():
 def test_unknown_command_is_a_usage_error(capsys):
     assert main(["calculate"]) == 2
     assert "No such command 'calculate'" in capsys.readouterr().err
+
+
+SIMULATE = ["simulate", "--force-ramp", "100", "--rate", "1000", "--hold", "0", "--json"]
+
+
+@pytest.mark.parametrize("args, announced", [
+    (SIMULATE, True),
+    (["compare", "--model", "dynamic", "--json"], True),
+    (["compare", "--model", "static", "--json"], False),
+    (["diagnose", "--max-steps", "0", "--json"], True),
+    (["calc", "--json"], False),
+])
+def test_a_command_about_to_compile_the_dynamic_model_says_so_on_stderr(monkeypatch, capsys,
+                                                                         args, announced):
+    from brakecalc.synthetic import SAMPLE_RIG_DATA
+
+    if args[0] in ("compare", "diagnose"):
+        args = [*args, "--data", str(SAMPLE_RIG_DATA)]
+    monkeypatch.setattr(compilation, "compilation_pending", lambda: True)
+    assert main(args) == 0
+    out, err = capsys.readouterr()
+    json.loads(out)  # the message stays off stdout
+    assert (compilation.COMPILE_MESSAGE in err) is announced
+
+
+def test_no_message_when_the_kernels_are_in_the_cache(monkeypatch, capsys):
+    monkeypatch.setattr(compilation, "compilation_pending", lambda: False)
+    assert main(SIMULATE) == 0
+    assert compilation.COMPILE_MESSAGE not in capsys.readouterr().err

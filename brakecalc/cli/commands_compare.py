@@ -7,7 +7,7 @@ from pathlib import Path
 
 import click
 
-from brakecalc.cli.common import load_params, params_option, without_option
+from brakecalc.cli.common import announce_compilation, load_params, params_option, without_option
 
 
 def _num(value, digits=2):
@@ -99,6 +99,8 @@ def compare(data_file, sheet, params_file, config, without, model, align_on, out
 
     rig = read_rig_data(data_file, sheet=sheet)
     params = load_params(params_file, without)
+    if model != "static":
+        announce_compilation()
     result = run_compare(rig, params, config=config, model=model, align_on=align_on)
     if out:
         write_report(result, out, refuse_overwrite_of=[p for p in (data_file, params_file) if p])

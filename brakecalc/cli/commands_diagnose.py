@@ -7,7 +7,7 @@ from pathlib import Path
 
 import click
 
-from brakecalc.cli.common import load_params, params_option, without_option
+from brakecalc.cli.common import announce_compilation, load_params, params_option, without_option
 
 
 @click.command("diagnose")
@@ -41,6 +41,7 @@ def diagnose(data_file, sheet, params_file, config, without, max_steps, workers,
         raise InputFileError(f"the report is an .xlsx workbook, not {Path(out).name!r}")
     rig = read_rig_data(data_file, sheet=sheet)
     params = load_params(params_file, without)
+    announce_compilation()
 
     def progress(info):
         if info["stage"] in ("fit", "backward", "start"):

@@ -7,7 +7,7 @@ import textwrap
 
 import click
 
-from brakecalc.cli.common import load_params, params_option, without_option
+from brakecalc.cli.common import announce_compilation, load_params, params_option, without_option
 from brakecalc.dynamic.limits import MAX_DURATION_S, MAX_PEDAL_FORCE_N, MAX_PEDAL_TRAVEL_MM
 from brakecalc.errors import ParameterError
 
@@ -162,6 +162,7 @@ def simulate(params_file, config, force_ramp, rate, travel_ramp, speed, hold, in
 
         config, record_notes = record_context(rig, params, config)
     config = config or "full"
+    announce_compilation()
     if quasi:
         result = quasi_static(params, config, drive, rate_hz=rate_hz)
     else:

@@ -36,3 +36,11 @@ def load_params(params_file: str | None, without: str | None) -> BrakeSystem:
         params = default()
     return remove_effects(params, without)
 
+
+def announce_compilation() -> None:
+    """Say on stderr that the dynamic model is about to be compiled, when it is (a cold numba
+    cache: once per installation)."""
+    from brakecalc.dynamic import compile as compilation
+
+    if compilation.compilation_pending():
+        click.echo(f"{compilation.COMPILE_MESSAGE}…", err=True)
