@@ -11,6 +11,7 @@ from brakecalc.errors import BrakecalcError
 from brakecalc.fileio.reports import report_bytes
 from brakecalc.params import BrakeSystem, default
 from rig_input import Keys, config_select, record_key, rig_record  # app/, next to the router
+from warm_up import warm_up_dynamic_model
 
 #: The record's session keys (tests put a file path under "compare_path").
 KEYS = Keys(path="compare_path", upload="rig_upload", mapping="mapping")
@@ -44,6 +45,8 @@ align_on = right.radio("Align on", ["time", "pedal_force_N", "pedal_travel_mm"],
                             "grid, apply and release branches separately")
 
 rig_key = record_key(KEYS)
+if model != "static":
+    warm_up_dynamic_model()
 try:
     with st.spinner("Running the models and comparing…"):
         result = run_comparison(rig, rig_key, params.model_dump_json(), config, model, align_on)

@@ -18,6 +18,7 @@ from brakecalc.errors import BrakecalcError
 from brakecalc.fileio.reports import report_bytes
 from brakecalc.params import BrakeSystem, default, field_specs
 from rig_input import Keys, config_select, record_key, rig_record  # app/, next to the router
+from warm_up import warm_up_dynamic_model
 
 #: The record's session keys (tests put a file path under "diagnose_path").
 KEYS = Keys(path="diagnose_path", upload="diagnose_upload", mapping="diagnose_mapping")
@@ -84,6 +85,7 @@ def parameter_table(parameters: dict) -> pd.DataFrame:
 
 def run(rig, params: BrakeSystem, config: str, max_steps: int, candidates: list):
     """The diagnosis with its progress shown; None (after a message) when it cannot run."""
+    warm_up_dynamic_model()
     status = st.status("Running the diagnosis…", expanded=True)
     bar = status.progress(0.0, text="Simulating the starting model")
     steps = max(max_steps, 1)

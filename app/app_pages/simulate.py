@@ -9,6 +9,7 @@ from brakecalc.dynamic.inputs import force_ramp, travel_ramp
 from brakecalc.errors import BrakecalcError
 from brakecalc.features import extract_features
 from brakecalc.params import BrakeSystem, default, field_specs
+from warm_up import warm_up_dynamic_model  # app/, next to the router
 
 PROFILES = {"Force ramp (foot or dead weights)": "force",
             "Travel ramp (brake robot)": "travel"}
@@ -51,6 +52,8 @@ with st.form("simulate_setup"):
         hold = st.number_input("Hold at the peak [s]", value=1.0, min_value=0.0)
     st.form_submit_button("Simulate")
 
+if model == "dynamic":
+    warm_up_dynamic_model()
 with st.spinner("Simulating…"):
     try:
         frame = run(params.model_dump_json(), config, model, kind, peak, rate, hold)
