@@ -6,6 +6,8 @@ import pytest
 
 @pytest.fixture(autouse=True, scope="session")
 def _numpy_scalar_repr():
-    # Doctests show numbers as an engineer reads them (0.5, not np.float64(0.5)).
-    np.set_printoptions(legacy="1.25")
+    # Doctests show numbers as an engineer reads them (0.5, not np.float64(0.5)), as numpy 1
+    # prints them anyway.
+    if np.lib.NumpyVersion(np.__version__) >= "2.0.0":
+        np.set_printoptions(legacy="1.25")
     yield
