@@ -297,3 +297,111 @@ def test_corrupt_deflate_stream_in_sheet(tmp_path):
     bad.write_bytes(bytes(data))
     with pytest.raises(InputFileError, match="'garbled.xlsx' is a damaged"):
         check_xlsx_safe(bad)
+
+
+# --- streaming rows whatever the sheet declares -------------------------------------------
+
+
+def _sheet_xml(dimension, rows):
+    """Sheet XML with an optional <dimension> and rows {row number: [numbers]}."""
+    from openpyxl.utils import get_column_letter
+
+    body = b"".join(
+        b'<row r="%d">' % r + b"".join(b'<c r="%s%d"><v>%r</v></c>' % (
+            get_column_letter(c).encode(), r, v) for c, v in enumerate(values, 1)) + b"</row>"
+        for r, values in rows.items())
+    dim = b'<dimension ref="%s"/>' % dimension.encode() if dimension else b""
+    return (b'<?xml version="1.0"?><worksheet xmlns="http://schemas.openxmlformats.org/'
+            b'spreadsheetml/2006/main">' + dim + b"<sheetData>" + body + b"</sheetData></worksheet>")
+
+
+def _workbook_with_sheet(tmp_path, xml):
+    good = _small_workbook(tmp_path / "good.xlsx")
+    return _rezip(good, tmp_path / "crafted.xlsx", {"xl/worksheets/sheet1.xml": lambda fh: fh.write(xml)})
+
+
+def _rows(path, **kwargs):
+    wb = open_workbook_readonly(path)
+    try:
+        return list(excel.sheet_rows(wb["data"], path, **kwargs))
+    finally:
+        wb.close()
+
+
+def test_sheet_rows_stops_at_the_limit_before_a_row_numbered_far_down(tmp_path):
+    # no <dimension>, so check_xlsx_safe has nothing to refuse; openpyxl alone would yield the
+    # 2 * 10^9 empty rows before it (a list of them is gigabytes)
+    path = _workbook_with_sheet(tmp_path, _sheet_xml(None, {1: [1.0], 2_000_000_000: [2.0]}))
+    with pytest.raises(InputFileError,
+                       match=r"sheet 'data' of 'crafted.xlsx' has more than 100 rows; reading "
+                             r"stopped at row 101\. Delete the rows below"):
+        _rows(path, max_rows=100)
+
+
+def test_sheet_rows_reads_past_a_stale_dimension(tmp_path):
+    rows = {1: [1.0, 2.0], 2: [3.0, 4.0], 60: [5.0, 6.0, 7.0]}
+    for dimension in ("A1:B2", "A1"):
+        path = _workbook_with_sheet(tmp_path, _sheet_xml(dimension, rows))
+        read = _rows(path)
+        assert len(read) == 60
+        assert read[0] == (1, (1.0, 2.0)) and read[59] == (60, (5.0, 6.0, 7.0))
+        assert all(row == () for _, row in read[2:59])  # the blank rows between, as openpyxl
+
+
+def test_sheet_rows_max_col_and_hint(tmp_path):
+    path = _workbook_with_sheet(tmp_path, _sheet_xml("A1:C3", {1: [1, 2, 3], 2: [4, 5, 6], 3: [7, 8, 9]}))
+    assert _rows(path, max_col=2) == [(1, (1, 2)), (2, (4, 5)), (3, (7, 8))]
+    with pytest.raises(InputFileError, match="rows; reading stopped at row 3. Keep it short"):
+        _rows(path, max_rows=2, hint="Keep it short")
+
+
+@pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="needs named pipes")
+def test_open_regular_file_refuses_a_pipe_without_blocking(tmp_path):
+    import threading
+
+    fifo = tmp_path / "params.json"
+    os.mkfifo(fifo)
+    outcome = []
+
+    def read():
+        try:
+            with excel.open_regular_file(fifo):
+                outcome.append("opened")
+        except InputFileError as exc:
+            outcome.append(str(exc))
+
+    reader = threading.Thread(target=read, daemon=True)
+    reader.start()
+    reader.join(60)  # a blocking open never returns: the test fails instead of hanging
+    assert outcome == [f"{str(fifo)!r} is a named pipe (FIFO), not a file saved on disk; "
+                       "brakecalc reads only regular files"]
+    with pytest.raises(InputFileError, match="is a named pipe"):
+        excel.require_regular_file(fifo)
+    with pytest.raises(InputFileError, match="is a folder"):
+        excel.open_regular_file(tmp_path)
+    with pytest.raises(InputFileError, match="is a folder"):
+        excel.require_regular_file(tmp_path)
+    with pytest.raises(InputFileError, match="does not exist"):
+        excel.open_regular_file(tmp_path / "nope.csv")
+    with pytest.raises(InputFileError, match="is a named pipe"):
+        check_xlsx_safe(fifo)
+    (tmp_path / "ok.txt").write_text("x")
+    with excel.open_regular_file(tmp_path / "ok.txt", "r", encoding="utf-8") as fh:
+        assert fh.read() == "x"
+
+
+def test_atomic_open_writes_in_pieces_and_leaves_nothing_on_failure(tmp_path):
+    target = tmp_path / "out.csv"
+    with excel.atomic_open(target, "w", encoding="utf-8", newline="") as fh:
+        for i in range(3):
+            fh.write(f"{i}\n")
+    assert target.read_text() == "0\n1\n2\n"
+    with pytest.raises(RuntimeError, match="half way"):
+        with excel.atomic_open(target, "w", encoding="utf-8") as fh:
+            fh.write("new content that must not land\n")
+            raise RuntimeError("half way")
+    assert target.read_text() == "0\n1\n2\n"  # the old file stands
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out.csv"]  # no temporary file
+    with pytest.raises(InputFileError, match="refusing to write"):
+        with excel.atomic_open(target, "w", refuse_overwrite_of=target):
+            pass

@@ -3,9 +3,11 @@
 Reading: :func:`check_xlsx_safe` refuses files that are not workbooks, encrypted or legacy
 workbooks, oversized files, zip bombs and sheets declaring more rows than Excel allows, all
 before any XML is parsed; :func:`open_workbook_readonly` then opens the workbook with
-openpyxl (read-only, cached values) and :func:`workbook_errors` turns whatever openpyxl, zipfile
-or the XML parser raise -- also later, while rows are streamed -- into an
-:class:`~brakecalc.errors.InputFileError` naming the file.
+openpyxl (read-only, cached values), :func:`sheet_rows` streams a sheet's rows up to a row
+limit whatever size the sheet declares, and :func:`workbook_errors` turns whatever openpyxl,
+zipfile or the XML parser raise -- also later, while rows are streamed -- into an
+:class:`~brakecalc.errors.InputFileError` naming the file. :func:`open_regular_file` is how
+every reader opens an input file: only a regular file, never a pipe or a device.
 
 Writing: :func:`write_cell` and :func:`append_row` store strings as text, never as formulas;
 :func:`safe_cell_text` neutralises formula-like text for CSV; the ``atomic_*`` functions write
@@ -18,6 +20,7 @@ from __future__ import annotations
 import contextlib
 import os
 import re
+import stat
 import tempfile
 import zipfile
 import zlib
@@ -28,9 +31,12 @@ from brakecalc.errors import InputFileError
 __all__ = [
     "EXCEL_MAX_ROWS",
     "EXCEL_MAX_COLUMNS",
+    "require_regular_file",
+    "open_regular_file",
     "check_xlsx_safe",
     "open_workbook_readonly",
     "workbook_errors",
+    "sheet_rows",
     "safe_cell_text",
     "write_cell",
     "append_row",
@@ -38,6 +44,7 @@ __all__ = [
     "atomic_save_workbook",
     "atomic_write_text",
     "atomic_write_bytes",
+    "atomic_open",
     "cell_ref",
 ]
 
@@ -65,6 +72,90 @@ def _column_number(letters):
     for letter in letters.upper():
         number = number * 26 + ord(letter) - ord("A") + 1
     return number
+
+
+_FILE_KINDS = ((stat.S_ISDIR, "a folder"), (stat.S_ISFIFO, "a named pipe (FIFO)"),
+               (stat.S_ISCHR, "a device"), (stat.S_ISBLK, "a device"),
+               (stat.S_ISSOCK, "a socket"))
+
+
+def _not_regular(path, mode):
+    kind = next((text for test, text in _FILE_KINDS if test(mode)), "not a regular file")
+    return InputFileError(f"{str(path)!r} is {kind}, not a file saved on disk; brakecalc reads "
+                          "only regular files")
+
+
+def require_regular_file(path):
+    """Refuse a path that does not exist or is not a regular file (a folder, a pipe, a device).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The input file [-]
+
+    Returns
+    -------
+    os.stat_result
+        The file's status (its size is ``st_size``).
+
+    Raises
+    ------
+    InputFileError
+        Saying what the path is instead.
+    """
+    try:
+        status = os.stat(path)
+    except (FileNotFoundError, NotADirectoryError):
+        raise InputFileError(f"{str(path)!r} does not exist or is not a file") from None
+    except OSError as exc:
+        raise InputFileError(f"cannot read {str(path)!r}: {exc.strerror or exc}") from None
+    if not stat.S_ISREG(status.st_mode):
+        raise _not_regular(path, status.st_mode)
+    return status
+
+
+def open_regular_file(path, mode="rb", **kwargs):
+    """Open an input file for reading, refusing anything but a regular file.
+
+    The file is opened without blocking (a named pipe with no writer would block ``open``
+    forever) and checked on the open descriptor, so what is read is what was checked.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The input file [-]
+    mode : {"rb", "r"}
+        Binary or text [-]
+    **kwargs
+        Passed to :func:`open` for text mode (encoding, newline, errors) [-]
+
+    Returns
+    -------
+    file object
+
+    Raises
+    ------
+    InputFileError
+        The path does not exist, cannot be read or is not a regular file.
+    """
+    if mode not in ("rb", "r"):
+        raise ValueError(f"open_regular_file reads only, not mode {mode!r}")
+    try:
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
+    except (FileNotFoundError, NotADirectoryError):
+        raise InputFileError(f"{str(path)!r} does not exist or is not a file") from None
+    except IsADirectoryError:
+        raise InputFileError(f"{str(path)!r} is a folder, not a file") from None
+    except OSError as exc:
+        raise InputFileError(f"cannot read {str(path)!r}: {exc.strerror or exc}") from None
+    try:
+        status = os.fstat(fd)
+        if not stat.S_ISREG(status.st_mode):
+            raise _not_regular(path, status.st_mode)
+        return os.fdopen(fd, mode, **kwargs)
+    except BaseException:
+        os.close(fd)
+        raise
 
 
 def check_xlsx_safe(
@@ -113,15 +204,13 @@ def check_xlsx_safe(
     """
     path = Path(path)
     name = path.name
-    if not path.is_file():
-        raise InputFileError(f"{str(path)!r} does not exist or is not a file")
-    size = path.stat().st_size
+    size = require_regular_file(path).st_size
     if size > max_file_bytes:
         raise InputFileError(
             f"{name!r} is {_size_text(size)}, more than the {_size_text(max_file_bytes)} "
             "allowed for a workbook; split the data or remove unused sheets"
         )
-    with open(path, "rb") as fh:
+    with open_regular_file(path) as fh:
         head = fh.read(8)
     if head.startswith(_CFB_SIGNATURE):
         raise InputFileError(
@@ -303,6 +392,54 @@ def open_workbook_readonly(path, data_only: bool = True, **limits):
         return reader.wb
 
 
+def sheet_rows(ws, path, max_rows=EXCEL_MAX_ROWS, max_col=None, hint=None):
+    """Stream the rows of a read-only sheet as (row number, values), up to a row limit.
+
+    The sheet's declared size is not trusted: a stale ``<dimension>`` would hide the rows
+    below it, so it is reset and every row is read. Rows the file leaves out (blank rows) come
+    as empty tuples, as openpyxl gives them, which is why a row numbered far down (a stray
+    cell at row 2 000 000 000) must stop the reading at the limit instead of being reached.
+
+    Parameters
+    ----------
+    ws : openpyxl ReadOnlyWorksheet
+        Sheet of a workbook from :func:`open_workbook_readonly` [-]
+    path : str or os.PathLike
+        The workbook, named in messages [-]
+    max_rows : int, default 1048576
+        Most rows read; a sheet with anything below that row is refused [-]
+    max_col : int, optional
+        Columns read of each row (default: up to its last cell) [-]
+    hint : str, optional
+        What to do about a sheet that is too long, for the message [-]
+
+    Yields
+    ------
+    tuple of (int, tuple)
+        1-based row number and the row's cell values.
+
+    Raises
+    ------
+    InputFileError
+        The sheet goes on past `max_rows`, or its XML cannot be read.
+    """
+    ws.reset_dimensions()
+    rows = ws.iter_rows(values_only=True, max_col=max_col)
+    number = 0
+    while True:
+        with workbook_errors(path, f"reading sheet {ws.title!r} of"):
+            row = next(rows, None)
+        if row is None:
+            return
+        number += 1
+        if number > max_rows:
+            raise InputFileError(
+                f"sheet {ws.title!r} of {Path(path).name!r} has more than {max_rows} rows; "
+                f"reading stopped at row {number}. "
+                + (hint or "Delete the rows below the data (a stray cell far down is enough)"))
+        yield number, tuple(row)
+
+
 def safe_cell_text(value):
     """Text that a spreadsheet program will not run as a formula (for CSV and plain text).
 
@@ -446,6 +583,38 @@ def _atomic_target(path, refuse_overwrite_of):
         raise
 
 
+@contextlib.contextmanager
+def atomic_open(path, mode="wb", refuse_overwrite_of=None, **kwargs):
+    """Open a temporary file beside `path` to write into; it becomes `path` when the block ends.
+
+    For outputs written in pieces (a long CSV or JSON), so that nothing needs the whole text in
+    memory. If the block raises (a full disk, an interrupt, an error while the pieces are
+    made) the temporary file is removed and `path` is left as it was.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        Destination [-]
+    mode : {"wb", "w"}
+        Binary or text [-]
+    refuse_overwrite_of : path or list of paths, optional
+        Input files that must not be overwritten [-]
+    **kwargs
+        Passed to :func:`open` (encoding, newline) [-]
+
+    Yields
+    ------
+    file object
+    """
+    if mode not in ("wb", "w"):
+        raise ValueError(f"atomic_open writes a new file, not mode {mode!r}")
+    with _atomic_target(path, refuse_overwrite_of) as tmp:
+        with open(tmp, mode, **kwargs) as fh:
+            yield fh
+            fh.flush()
+            os.fsync(fh.fileno())
+
+
 def _cannot_write(path, exc):
     """'cannot write /proc/x.xlsx: No such file or directory' for an OSError while writing."""
     return InputFileError(f"cannot write {str(path)!r}: {exc.strerror or exc}")
@@ -496,11 +665,8 @@ def atomic_write_bytes(path, data, refuse_overwrite_of=None):
     -------
     pathlib.Path
     """
-    with _atomic_target(path, refuse_overwrite_of) as tmp:
-        with open(tmp, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
+    with atomic_open(path, "wb", refuse_overwrite_of) as fh:
+        fh.write(data)
     return Path(path)
 
 
