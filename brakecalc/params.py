@@ -24,7 +24,7 @@ from typing import Any, Literal, Optional
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-from brakecalc.errors import ParameterError
+from brakecalc.errors import ParameterError, shown
 
 # SI factor of each unit used by a parameter field (value_SI = value * factor). The test suite
 # checks every entry against pint through brakecalc.units, so this table cannot drift; it is
@@ -541,6 +541,9 @@ def _split_path(path: str) -> tuple[str, str]:
 
 def unknown_parameter_message(path: str) -> str:
     """'unknown parameter ...; did you mean ...?' with the closest known paths."""
+    if len(path) > 100:  # no parameter path is this long: nothing close to suggest
+        return (f"unknown parameter {shown(path)}; parameters are named group.field, e.g. "
+                "'master_cylinder.bore'")
     name = path.rsplit(".", 1)[-1]
     close = difflib.get_close_matches(path, list(_SPECS), n=3, cutoff=0.6)
     if not close:
@@ -576,10 +579,10 @@ def _describe_error(err: dict[str, Any], locations: dict[str, str]) -> str:
         return str(err.get("msg", "invalid value")).removeprefix("Value error, ")
     unit = "" if spec.unit == "-" else f" {spec.unit}"
     if err.get("type", "").endswith("_parsing") or err.get("type", "").endswith("_type"):
-        problem = (f"{path}{where} = {value!r} is not a "
+        problem = (f"{path}{where} = {shown(value)} is not a "
                    f"{'number' if spec.kind != 'bool' else 'true/false'}")
     else:
-        problem = f"{path}{where} = {value!r}{unit if not isinstance(value, str) else ''} is not allowed"
+        problem = f"{path}{where} = {shown(value)}{unit if not isinstance(value, str) else ''} is not allowed"
     return f"{problem} ({spec.description}); allowed: {spec.allowed}"
 
 

@@ -10,11 +10,15 @@ a brake rig does not). This keeps error messages short and lists of allowed unit
 
 "g" is ambiguous: pint reads it as gram. brakecalc reads "g" as standard gravity
 (9.80665 m/s², the usual unit of vehicle deceleration) unless a mass is expected.
+
+Numbers typed as text are read by :func:`number_from_text`: a decimal point or a decimal comma,
+never a thousands separator ("1,500" could be either, so it is refused).
 """
 
 from __future__ import annotations
 
 import functools
+import re
 from typing import NamedTuple
 
 import numpy as np
@@ -29,6 +33,7 @@ __all__ = [
     "allowed_units",
     "convert",
     "same_dimension",
+    "number_from_text",
 ]
 
 
@@ -300,7 +305,9 @@ def convert(value, from_unit, to_unit):
     Returns
     -------
     float or numpy.ndarray
-        Value(s) in `to_unit`; `value` itself, untouched, when the units are the same [to_unit]
+        Value(s) in `to_unit`; `value` itself, untouched, when the units are the same; a
+        value too large for a float in `to_unit` is infinite, without a warning: the caller
+        refuses it, saying where it came from [to_unit]
 
     Raises
     ------
@@ -333,5 +340,59 @@ def convert(value, from_unit, to_unit):
         result = ureg.Quantity(np.asarray(value, dtype=float), spec_from.pint).to(spec_to.pint)
         magnitude = result.magnitude
     else:
-        magnitude = np.asarray(value, dtype=float) * _factor(spec_from.pint, spec_to.pint)
+        with np.errstate(over="ignore"):
+            magnitude = np.asarray(value, dtype=float) * _factor(spec_from.pint, spec_to.pint)
     return float(magnitude) if np.ndim(magnitude) == 0 else magnitude
+
+
+_DECIMAL_COMMA = re.compile(r"[+-]?\d*,\d+(?:[eE][+-]?\d+)?")
+_GROUPED = re.compile(r"[+-]?[1-9]\d{0,2},\d{3}")
+
+
+def number_from_text(text):
+    """The number a person wrote as text: with a decimal point, or with a decimal comma.
+
+    A comma is read as the decimal separator ("20,64" is 20.64), except where it could as well
+    be a thousands separator: one to three digits (not starting with 0), a comma and exactly
+    three digits ("1,500" is 1.5 in Germany and 1500 in England) is refused, and so is any
+    number with more than one separator ("1,500,000", "1.500,5").
+
+    Parameters
+    ----------
+    text : str
+        The cell's or field's text [-]
+
+    Returns
+    -------
+    float
+        May be infinite or NaN ("inf", "nan"): the caller decides whether those are allowed.
+
+    Raises
+    ------
+    ValueError
+        Not a number, or an ambiguous one; the message says which, in words.
+
+    Examples
+    --------
+    >>> number_from_text(" 20,64 "), number_from_text("0,500"), number_from_text("1.5e3")
+    (20.64, 0.5, 1500.0)
+    >>> number_from_text("1,500")
+    Traceback (most recent call last):
+    ...
+    ValueError: '1,500' is ambiguous: 1.5 with a decimal comma or 1500 with a thousands separator; write 1.5 or 1500, without thousands separators
+    """
+    stripped = str(text).strip()
+    try:
+        return float(stripped)
+    except ValueError:
+        pass
+    if _GROUPED.fullmatch(stripped):
+        decimal, grouped = f"{float(stripped.replace(',', '.')):g}", str(int(stripped.replace(",", "")))
+        raise ValueError(
+            f"{stripped!r} is ambiguous: {decimal} with a decimal comma or {grouped} with a "
+            f"thousands separator; write {decimal} or {grouped}, without thousands separators")
+    if _DECIMAL_COMMA.fullmatch(stripped):
+        return float(stripped.replace(",", "."))
+    hint = ("; write numbers without thousands separators, with one decimal point or comma"
+            if re.fullmatch(r"[+-]?[\d.,' ]*\d[\d.,' ]*", stripped) else "")
+    raise ValueError(f"{stripped!r} is not a number{hint}")

@@ -298,3 +298,207 @@ def test_set_name_row_is_the_row_after_the_header_as_the_readme_says(tmp_path, w
     wb.save(tmp_path / "old.xlsx")
     params = read_params(tmp_path / "old.xlsx")
     assert params.name == "last row" and params.booster.boost_ratio == 4.0
+
+
+# --- hostile and odd files ------------------------------------------------------------------
+
+
+def _rewrite_sheet(src, dst, edit):
+    """Copy a workbook, passing its sheet XML through `edit` (bytes -> bytes)."""
+    import zipfile
+
+    with zipfile.ZipFile(src) as zin, zipfile.ZipFile(dst, "w", zipfile.ZIP_DEFLATED) as zout:
+        for info in zin.infolist():
+            data = zin.read(info)
+            if info.filename == "xl/worksheets/sheet1.xml":
+                data = edit(data)
+            zout.writestr(info, data)
+    return dst
+
+
+def _row_of(path, param_path):
+    group, name = param_path.split(".")
+    return next(i for i, r in enumerate(openpyxl.load_workbook(path)[SHEET].values, start=1)
+                if r[0] == group and r[1] == name)
+
+
+def test_a_row_numbered_far_down_without_dimension_is_refused(tmp_path, workbook):
+    import re
+
+    last = _row_of(workbook, "effects.seal_friction")
+
+    def far_down(xml):
+        xml = re.sub(rb"<dimension[^>]*/>", b"", xml)
+        xml = xml.replace(b'<row r="%d"' % last, b'<row r="2000000000"')
+        return re.sub(rb'r="([A-Z]+)%d"' % last, rb'r="\g<1>2000000000"', xml)
+
+    path = _rewrite_sheet(workbook, tmp_path / "far.xlsx", far_down)
+    assert path.stat().st_size < 20_000
+    with pytest.raises(InputFileError) as err:
+        read_params(path)
+    message = str(err.value)
+    assert "sheet 'parameters' of 'far.xlsx' has more than 10000 rows" in message
+    assert "one row per parameter" in message
+
+
+@pytest.mark.parametrize("dimension", ["A1:H40", "A1"])
+def test_rows_outside_a_stale_dimension_are_read(tmp_path, workbook, dimension):
+    import re
+
+    row = _row_of(workbook, "fluid.bulk_modulus")
+    assert row > 40
+    bad = _edit(workbook, tmp_path / "bad.xlsx", {"fluid.bulk_modulus": {"value": 1e6}})
+    stale = _rewrite_sheet(bad, tmp_path / "stale.xlsx", lambda xml: re.sub(
+        rb'<dimension ref="[^"]*"', b'<dimension ref="%s"' % dimension.encode(), xml))
+    with pytest.raises(ParameterError) as err:
+        read_params(stale)
+    assert f"fluid.bulk_modulus (at parameters!C{row})" in str(err.value)
+    good = _edit(workbook, tmp_path / "good.xlsx", {"fluid.bulk_modulus": {"value": 1.2}})
+    stale = _rewrite_sheet(good, tmp_path / "stale_good.xlsx", lambda xml: re.sub(
+        rb'<dimension ref="[^"]*"', b'<dimension ref="%s"' % dimension.encode(), xml))
+    assert read_params(stale).fluid.bulk_modulus == 1.2
+
+
+def test_deeply_nested_json_is_refused(tmp_path):
+    path = tmp_path / "deep.json"
+    path.write_text('{"parameters": ' + "[" * 100_000 + "]" * 100_000 + "}")
+    with pytest.raises(InputFileError, match="nested far too deeply"):
+        read_params(path)
+    path.write_text('{"parameters": ' + '{"a": ' * 40 + "1" + "}" * 40 + "}")
+    with pytest.raises(InputFileError, match=r"parameters\.a\.a.* is nested 33 levels deep; at most 32"):
+        read_params(path)
+
+
+@pytest.mark.parametrize("digits", [400, 5000])
+def test_an_integer_too_long_for_a_float_is_refused_with_its_place(tmp_path, digits):
+    path = tmp_path / "big.json"
+    path.write_text('{"parameters": {\n  "master_cylinder": {"bore": ' + "9" * digits + "}}}")
+    with pytest.raises(InputFileError) as err:
+        read_params(path)
+    assert f"line 2, column 31: a number of {digits} digits" in str(err.value)
+    assert len(str(err.value)) < 300
+
+
+@pytest.mark.parametrize("value, message", [
+    ("1,500", "'1,500' is ambiguous: 1.5 with a decimal comma or 1500 with a thousands "
+              "separator; write 1.5 or 1500"),
+    ("1,500,000", "'1,500,000' is not a number; write numbers without thousands separators"),
+    ("1.500,5", "'1.500,5' is not a number; write numbers without thousands separators"),
+])
+def test_a_thousands_separator_is_never_read_silently(tmp_path, workbook, value, message):
+    path = _edit(workbook, tmp_path / "sep.xlsx", {"booster.return_spring_preload": {"value": value}})
+    with pytest.raises(ParameterError) as err:
+        read_params(path)
+    assert message in str(err.value)
+    assert f"booster.return_spring_preload at parameters!C{_row_of(path, 'booster.return_spring_preload')}" \
+        in str(err.value)
+    doc = {"parameters": {"booster": {"return_spring_preload": {"value": value, "unit": "N"}}}}
+    (tmp_path / "sep.json").write_text(json.dumps(doc))
+    with pytest.raises(ParameterError, match="parameters.booster.return_spring_preload"):
+        read_params(tmp_path / "sep.json")
+
+
+def test_a_decimal_comma_is_read(tmp_path, workbook):
+    path = _edit(workbook, tmp_path / "comma.xlsx", {"master_cylinder.bore": {"value": "22,2"},
+                                                     "booster.boost_ratio": {"value": "0,5E1"}})
+    params = read_params(path)
+    assert params.master_cylinder.bore == 22.2 and params.booster.boost_ratio == 5.0
+
+
+def test_a_repeated_json_key_is_refused_naming_it(tmp_path):
+    path = tmp_path / "twice.json"
+    path.write_text('{"parameters": {"master_cylinder": {"bore": 22.0, "bore": 20.0}}}')
+    with pytest.raises(InputFileError) as err:
+        read_params(path)
+    assert ("parameters.master_cylinder: the key 'bore' is given more than once in the same "
+            "object") in str(err.value)
+    path.write_text('{"name": "a", "name": "b", "parameters": {}}')
+    with pytest.raises(InputFileError, match="at the top level: the key 'name' is given more"):
+        read_params(path)
+
+
+@pytest.mark.parametrize("name", [[1, 2], {"a": 1}, True])
+def test_the_set_name_must_be_a_text(tmp_path, name):
+    path = tmp_path / "name.json"
+    path.write_text(json.dumps({"name": name, "parameters": {}}))
+    with pytest.raises(ParameterError, match=r"the name of the parameter set at name = .* must be a text"):
+        read_params(path)
+
+
+def test_a_number_as_the_set_name_is_its_text(tmp_path):
+    path = tmp_path / "name.json"
+    path.write_text(json.dumps({"name": 2024, "parameters": {}}))
+    assert read_params(path).name == "2024"
+
+
+@pytest.mark.parametrize("text, message", [
+    ('{"parameters": {"master_cylinder": {"bore": 1e400}}}', "= inf is not a finite number"),
+    ('{"parameters": {"master_cylinder": {"bore": NaN}}}', "= nan is not a finite number"),
+    ('{"parameters": {"front": {"pistons_per_caliper": 1e400}}}', "is not a finite number"),
+    ('{"parameters": {"master_cylinder": {"bore": {"value": 1e307, "unit": "in"}}}}', "too large"),
+])
+def test_non_finite_values_are_refused(tmp_path, text, message):
+    path = tmp_path / "inf.json"
+    path.write_text(text)
+    with pytest.raises(ParameterError, match=message):
+        read_params(path)
+
+
+def test_many_unknown_names_list_the_first_few_and_count_the_rest(tmp_path, monkeypatch):
+    from brakecalc.fileio import params_io
+
+    calls = []
+    real = params_io.unknown_parameter_message
+    monkeypatch.setattr(params_io, "unknown_parameter_message",
+                        lambda path: calls.append(path) or real(path))
+    path = tmp_path / "many.json"
+    path.write_text(json.dumps({"parameters": {f"x{i}": 1 for i in range(20_000)}}))
+    with pytest.raises(ParameterError) as err:
+        read_params(path)
+    message = str(err.value)
+    assert message.startswith(f"{path}: 20000 parameter problems; the first 20:")
+    assert message.count("\n  - ") == 20 and "'x19'" in message and "'x20'" not in message
+    assert message.endswith("... and 19980 more (19980 unknown parameter names); mend these "
+                            "and read the file again")
+    assert len(message) < 10_000
+    assert len(calls) == 20  # the close matches (slow) are looked for only for those shown
+
+
+def test_a_long_unknown_key_is_shown_cut(tmp_path):
+    path = tmp_path / "long.json"
+    path.write_text(json.dumps({"parameters": {"master_cylinder": {"x" * 100_000: 1}}}))
+    with pytest.raises(ParameterError) as err:
+        read_params(path)
+    assert "unknown parameter 'master_cylinder.xxx" in str(err.value)
+    assert len(str(err.value)) < 500
+
+
+@pytest.mark.skipif(not hasattr(__import__("os"), "mkfifo"), reason="needs named pipes")
+def test_a_named_pipe_is_refused_without_blocking(tmp_path):
+    import os
+    import threading
+
+    fifo = tmp_path / "params.json"
+    os.mkfifo(fifo)
+    outcome = []
+
+    def read():
+        try:
+            read_params(fifo)
+        except InputFileError as exc:
+            outcome.append(str(exc))
+
+    reader = threading.Thread(target=read, daemon=True)
+    reader.start()
+    reader.join(60)  # reading a pipe blocks for ever: then the test fails instead of hanging
+    assert len(outcome) == 1 and "is a named pipe (FIFO), not a file saved on disk" in outcome[0]
+
+
+def test_a_parameter_file_over_the_size_limit_is_refused(tmp_path, monkeypatch):
+    from brakecalc.fileio import params_io
+
+    monkeypatch.setattr(params_io, "MAX_FILE_BYTES", 1000)
+    path = tmp_path / "p.json"
+    path.write_text(json.dumps({"parameters": {}, "padding": "x" * 2000}))
+    with pytest.raises(InputFileError, match="larger than the .* allowed for a parameter file"):
+        read_params(path)

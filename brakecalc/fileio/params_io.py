@@ -12,6 +12,13 @@ JSON files hold ``{"format": "brakecalc-parameters/1", "name": ..., "parameters"
 ``brakecalc-parameters/`` version is refused. A results JSON (``brakecalc calc --out
 results.json``, ``simulate --out run.json``) is read through the parameter document it carries
 as its ``parameters`` member.
+
+Both are read as untrusted input (the app reads uploads): only regular files of at most
+:data:`MAX_FILE_BYTES`, a sheet of at most :data:`MAX_SHEET_ROWS` rows whatever size it
+declares, JSON without repeated keys, nested at most :data:`MAX_JSON_DEPTH` deep and with
+numbers a float can hold; a number written as text is read by
+:func:`brakecalc.units.number_from_text`. A message lists the first :data:`MAX_REPORTED`
+problems in full and counts the rest.
 """
 
 from __future__ import annotations
@@ -25,9 +32,10 @@ from typing import Any
 import openpyxl
 
 from brakecalc import units
-from brakecalc.errors import InputFileError, ParameterError, UnitError
-from brakecalc.fileio.excel import (append_row, atomic_save_workbook, atomic_write_text,
-                                    cell_ref, open_workbook_readonly, workbook_errors)
+from brakecalc.errors import InputFileError, ParameterError, UnitError, shown
+from brakecalc.fileio.excel import (MB, append_row, atomic_save_workbook, atomic_write_text,
+                                    cell_ref, open_regular_file, open_workbook_readonly,
+                                    require_regular_file, sheet_rows)
 from brakecalc.params import (GROUPS, BrakeSystem, FieldSpec, field_specs,
                               unknown_parameter_message, validate)
 
@@ -36,6 +44,17 @@ HEADER = ("group", "name", "value", "unit", "allowed_min", "allowed_max", "descr
 JSON_FORMAT = "brakecalc-parameters/1"
 PARAMETERS_FORMAT_PREFIX = "brakecalc-parameters/"
 SET_NAME = "name"  # the row (group left empty) that holds the parameter set's name
+
+MAX_FILE_BYTES = 50 * MB
+"""Largest parameter file read (a parameter set is about 30 KB; a results file carries more)."""
+MAX_SHEET_ROWS = 10_000
+"""Rows read of a parameter sheet (one row per parameter, about 160); a longer one is refused."""
+MAX_JSON_DEPTH = 32
+"""Deepest nesting of a JSON parameter file (a parameter document is 4 deep)."""
+MAX_NUMBER_DIGITS = 308
+"""Most digits of a JSON integer: more cannot be a float (1.8e308 is the largest)."""
+MAX_REPORTED = 20
+"""Problems a message lists in full; the rest are counted."""
 
 
 # ------------------------------------------------------------------------------- writing
@@ -121,7 +140,7 @@ def coerce_value(spec: FieldSpec, value: Any, unit: Any, where: str) -> Any:
     """
     if isinstance(value, Formula):
         raise ParameterError(
-            f"{spec.path} at {where} holds the formula {str(value)!r}, whose result was never "
+            f"{spec.path} at {where} holds the formula {shown(str(value))}, whose result was never "
             "saved (the file was written by a program, not saved by Excel); write the value "
             f"itself there, or open and save the file in Excel; allowed: {spec.allowed}")
     if spec.kind == "bool":
@@ -134,7 +153,7 @@ def coerce_value(spec: FieldSpec, value: Any, unit: Any, where: str) -> Any:
             return True
         if text in ("false", "no", "off", "0"):
             return False
-        raise ParameterError(f"{spec.path} at {where} = {value!r} is not true/false "
+        raise ParameterError(f"{spec.path} at {where} = {shown(value)} is not true/false "
                              f"({spec.description}); allowed: true or false")
     if spec.kind == "choice":
         return value.strip() if isinstance(value, str) else value
@@ -143,26 +162,45 @@ def coerce_value(spec: FieldSpec, value: Any, unit: Any, where: str) -> Any:
             return None
         raise ParameterError(f"{spec.path} at {where} is empty; allowed: {spec.allowed} "
                              "(delete the row to keep the default)")
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
+    if isinstance(value, bool) or not isinstance(value, (int, float, str)):
+        raise ParameterError(f"{spec.path} at {where} = {shown(value)} is not a number "
+                             f"({spec.description}); allowed: {spec.allowed}")
+    if isinstance(value, str):
         try:
-            value = float(str(value).strip().replace(",", "."))
-        except ValueError:
-            raise ParameterError(
-                f"{spec.path} at {where} = {value!r} is not a number ({spec.description}); "
-                f"allowed: {spec.allowed}") from None
+            value = units.number_from_text(value)
+        except ValueError as exc:
+            raise ParameterError(f"{spec.path} at {where}: {exc} ({spec.description}); "
+                                 f"allowed: {spec.allowed}") from None
+    try:
+        number = float(value)
+    except OverflowError:
+        number = math.inf
+    if not math.isfinite(number):
+        raise ParameterError(f"{spec.path} at {where} = {shown(value, 30)} is not a finite "
+                             f"number ({spec.description}); allowed: {spec.allowed}")
     unit_text = "" if unit is None else str(unit).strip()
     if unit_text and unit_text != spec.unit and not (spec.unit == "-" and unit_text in ("", "-")):
         try:
-            value = units.convert(float(value), unit_text, spec.unit)
+            number = units.convert(number, unit_text, spec.unit)
         except UnitError as exc:
-            raise ParameterError(f"{spec.path} at {where}: unit {unit_text!r} cannot be used "
-                                 f"for this parameter ({exc}); its unit is {spec.unit}") from None
+            raise ParameterError(f"{spec.path} at {where}: unit {shown(unit_text)} cannot be "
+                                 f"used for this parameter ({_cut(exc)}); its unit is "
+                                 f"{spec.unit}") from None
+        if not math.isfinite(number):
+            raise ParameterError(f"{spec.path} at {where} = {shown(value, 30)} {unit_text} is "
+                                 f"too large ({spec.description}); allowed: {spec.allowed}")
     if spec.kind == "int":
-        if float(value) != int(value):
-            raise ParameterError(f"{spec.path} at {where} = {value!r} must be a whole number; "
-                                 f"allowed: {spec.allowed}")
-        return int(value)
-    return float(value)
+        if number != int(number):
+            raise ParameterError(f"{spec.path} at {where} = {shown(value, 30)} must be a whole "
+                                 f"number; allowed: {spec.allowed}")
+        return int(number)
+    return number
+
+
+def _cut(exc, limit=300):
+    """An exception's message for another message, cut to `limit` characters."""
+    text = str(exc)
+    return text if len(text) <= limit else text[:limit - 1] + "…"
 
 
 @dataclass
@@ -184,56 +222,81 @@ def _collect(entries: list[Entry], source: str) -> BrakeSystem:
     name = None
     seen: dict[str, str] = {}
     order: dict[str, int] = {}
-    problems: list[tuple[int, str]] = []
+    # (entry position, what kind of problem, the message or a function making it): making
+    # a message can be slow (the close matches of an unknown name), so only the first few are
+    problems: list[tuple[int, str, Any]] = []
     for k, e in enumerate(entries):
         if e.problem is not None:
-            problems.append((k, e.problem))
+            problems.append((k, "structure", e.problem))
             continue
         if e.path in seen:
-            problems.append((k, f"{e.path} is given twice, at {seen[e.path]} and {e.where}; "
-                                "keep one"))
+            problems.append((k, "repeated", f"{e.path} is given twice, at {seen[e.path]} and "
+                                            f"{e.where}; keep one"))
             continue
         seen[e.path], order[e.path] = e.where, k
         if e.path == SET_NAME:
-            name = "" if e.value is None else str(e.value)
+            if e.value is None or isinstance(e.value, str):
+                name = e.value or ""
+            elif isinstance(e.value, (int, float)) and not isinstance(e.value, bool):
+                name = str(e.value)
+            else:
+                problems.append((k, "name", f"the name of the parameter set at {e.where} = "
+                                            f"{shown(e.value)} must be a text"))
             continue
         spec = specs.get(e.path)
         if spec is None:
-            problems.append((k, f"{unknown_parameter_message(e.path)} "
-                                f"(at {e.name_where or e.where})"))
+            problems.append((k, "unknown", lambda e=e: (
+                f"{unknown_parameter_message(e.path)} (at {e.name_where or e.where})")))
             continue
         try:
             data.setdefault(spec.group, {})[spec.name] = coerce_value(spec, e.value, e.unit,
                                                                       e.where)
         except ParameterError as exc:
-            problems.append((k, str(exc)))
+            problems.append((k, "value", str(exc)))
     if name:
         data["name"] = name
     # the range and cross-field rules of the values that were read, reported with the rest
     params, invalid = validate(data, locations=seen)
-    problems += [(order.get(path, len(entries)), message) for path, message in invalid]
+    problems += [(order.get(path, len(entries)), "value", message) for path, message in invalid]
     if problems:
-        raise ParameterError(_join(source, [m for _, m in sorted(problems, key=lambda x: x[0])]))
+        raise ParameterError(_join(source, sorted(problems, key=lambda x: x[0])))
     return params
 
 
-def _join(source: str, problems: list[str]) -> str:
+_PROBLEM_KINDS = {"unknown": "unknown parameter names", "value": "values not allowed",
+                  "repeated": "repeated parameters", "structure": "malformed entries",
+                  "name": "bad set names"}
+
+
+def _join(source: str, problems: list[tuple[int, str, Any]]) -> str:
+    """One message for the problems (in file order): the first MAX_REPORTED, then a count."""
+    shown_ = [text() if callable(text) else text for _, _, text in problems[:MAX_REPORTED]]
     if len(problems) == 1:
-        return f"{source}: {problems[0]}"
-    return f"{source}: {len(problems)} parameter problems:\n  - " + "\n  - ".join(problems)
+        return f"{source}: {shown_[0]}"
+    rest = problems[MAX_REPORTED:]
+    head = (f"{source}: {len(problems)} parameter problems"
+            + (f"; the first {MAX_REPORTED}" if rest else "") + ":\n  - ")
+    text = head + "\n  - ".join(shown_)
+    if rest:
+        counts: dict[str, int] = {}
+        for _, kind, _ in rest:
+            counts[kind] = counts.get(kind, 0) + 1
+        text += (f"\n  ... and {len(rest)} more ("
+                 + ", ".join(f"{n} {_PROBLEM_KINDS[kind]}" for kind, n in counts.items())
+                 + "); mend these and read the file again")
+    return text
 
 
 def read_params_workbook(path, sheet: str = SHEET) -> BrakeSystem:
     """Read a parameter workbook (or a results workbook, which has the same sheet)."""
-    wb = open_workbook_readonly(path)
+    wb = open_workbook_readonly(path, max_file_bytes=MAX_FILE_BYTES)
     try:
         if sheet not in wb.sheetnames:
             raise InputFileError(f"{path}: no sheet {sheet!r} (sheets: {', '.join(wb.sheetnames)}); "
                                  "a parameter workbook has a 'parameters' sheet with columns "
                                  + ", ".join(HEADER))
-        ws = wb[sheet]
-        with workbook_errors(path, "reading"):
-            rows = list(ws.iter_rows(values_only=True, max_col=len(HEADER) + 4))
+        rows = [row for _, row in sheet_rows(wb[sheet], path, MAX_SHEET_ROWS,
+                                             max_col=len(HEADER) + 4, hint=_TOO_LONG)]
     finally:
         wb.close()
     header_row = None
@@ -272,23 +335,28 @@ def read_params_workbook(path, sheet: str = SHEET) -> BrakeSystem:
     return _collect(entries, str(path))
 
 
-def _unsaved_formulas(path, sheet: str, sheet_rows: list[int], column: int) -> dict[int, str]:
+_TOO_LONG = ("A parameter sheet has one row per parameter (about 160): delete the rows below "
+             "the parameters (a stray cell far down is enough)")
+
+
+def _unsaved_formulas(path, sheet: str, rows: list[int], column: int) -> dict[int, str]:
     """Formulas in ``column`` (0-based) of the given rows, which read empty as values.
 
     The workbook is read with cached values; a formula that no spreadsheet program has
     calculated and saved has none, so its text is read here to say so instead of "empty".
     """
-    wanted = set(sheet_rows)
-    wb = open_workbook_readonly(path, data_only=False)
+    wanted, last = set(rows), max(rows)
+    wb = open_workbook_readonly(path, data_only=False, max_file_bytes=MAX_FILE_BYTES)
     try:
-        with workbook_errors(path, "reading"):
-            found = {}
-            for r, row in enumerate(wb[sheet].iter_rows(min_row=min(wanted), max_row=max(wanted),
-                                                        values_only=True), start=min(wanted)):
-                value = row[column] if column < len(row) else None
-                if r in wanted and isinstance(value, str) and value.startswith("="):
-                    found[r] = value
-            return found
+        found = {}
+        for r, row in sheet_rows(wb[sheet], path, MAX_SHEET_ROWS, max_col=column + 1,
+                                 hint=_TOO_LONG):
+            value = row[column] if column < len(row) else None
+            if r in wanted and isinstance(value, str) and value.startswith("="):
+                found[r] = value
+            if r >= last:
+                break
+        return found
     finally:
         wb.close()
 
@@ -325,15 +393,99 @@ def _parameter_document(doc: dict, path, prefix: str = "") -> dict:
         "the results of brakecalc calc --out results.json")
 
 
-def read_params_json(path) -> BrakeSystem:
-    """Read a parameter JSON file, or the parameters of a results JSON (see the module doc)."""
+class _JSONObject(dict):
+    """A JSON object as read, remembering the keys it was given more than once."""
+
+    repeated: tuple[str, ...] = ()
+
+
+def _json_object(pairs: list[tuple[str, Any]]) -> _JSONObject:
+    obj = _JSONObject()
+    repeated = []
+    for key, value in pairs:
+        if key in obj and key not in repeated:
+            repeated.append(key)
+        obj[key] = value
+    if repeated:
+        obj.repeated = tuple(repeated)
+    return obj
+
+
+class _HugeNumber(Exception):
+    def __init__(self, digits: str):
+        super().__init__(digits)
+        self.digits = digits
+
+
+def _json_int(digits: str) -> int:
+    if len(digits.lstrip("-")) > MAX_NUMBER_DIGITS:
+        raise _HugeNumber(digits)
+    return int(digits)
+
+
+def _line_column(text: str, index: int) -> str:
+    line = text.count("\n", 0, index) + 1
+    return f"line {line}, column {index - (text.rfind(chr(10), 0, index) + 1) + 1}"
+
+
+def load_json_document(path, what: str = "a parameter file") -> Any:
+    """Parse a JSON file as untrusted input: a regular file of at most MAX_FILE_BYTES, numbers
+    a float can hold, no key repeated in an object, nested at most MAX_JSON_DEPTH deep.
+
+    Raises InputFileError naming the file and where in it (line and column, or the path of
+    keys) for anything else.
+    """
+    with open_regular_file(path) as fh:
+        raw = fh.read(MAX_FILE_BYTES + 1)
+    if len(raw) > MAX_FILE_BYTES:
+        raise InputFileError(f"{path}: the file is larger than the {MAX_FILE_BYTES // MB} MB "
+                             f"allowed for {what}")
     try:
-        doc = json.loads(Path(path).read_text(encoding="utf-8"))
+        text = raw.decode("utf-8")
     except UnicodeDecodeError:
         raise InputFileError(f"{path}: not a text (JSON) file") from None
+    try:
+        doc = json.loads(text, object_pairs_hook=_json_object, parse_int=_json_int)
     except json.JSONDecodeError as exc:
         raise InputFileError(f"{path}: not valid JSON (line {exc.lineno}, column {exc.colno}: "
                              f"{exc.msg})") from None
+    except _HugeNumber as exc:
+        where = _line_column(text, max(text.find(exc.digits), 0))
+        raise InputFileError(
+            f"{path}: {where}: a number of {len(exc.digits.lstrip('-'))} digits; a value must "
+            f"be a number a float can hold (at most {MAX_NUMBER_DIGITS} digits)") from None
+    except RecursionError:
+        raise InputFileError(f"{path}: the JSON is nested far too deeply (more than "
+                             f"{MAX_JSON_DEPTH} levels are not allowed in {what})") from None
+    _check_structure(doc, path, what)
+    return doc
+
+
+def _check_structure(doc: Any, path, what: str) -> None:
+    """Refuse a repeated key or nesting deeper than MAX_JSON_DEPTH, naming where (iteratively:
+    the check must not itself run out of stack)."""
+    stack = [(doc, "", 1)]
+    while stack:
+        node, where, depth = stack.pop()
+        if depth > MAX_JSON_DEPTH:
+            raise InputFileError(f"{path}: {where or 'the document'} is nested {depth} levels "
+                                 f"deep; at most {MAX_JSON_DEPTH} are allowed in {what}")
+        if isinstance(node, dict):
+            for key in getattr(node, "repeated", ()):
+                place = f"{where}: " if where else "at the top level: "
+                raise InputFileError(
+                    f"{path}: {place}the key {shown(key)} is given more than once in the same "
+                    "object (JSON keeps only the last and drops the others); keep one")
+            stack.extend((value, f"{where}.{key}" if where else str(key), depth + 1)
+                         for key, value in node.items() if isinstance(value, (dict, list)))
+        else:
+            stack.extend((value, f"{where}[{i}]", depth + 1)
+                         for i, value in enumerate(node) if isinstance(value, (dict, list)))
+
+
+def read_params_json(path) -> BrakeSystem:
+    """Read a parameter JSON file, or the parameters of a results JSON (see the module doc)."""
+    doc = load_json_document(path)
     if not isinstance(doc, dict):
         raise InputFileError(f"{path}: a parameter file holds a JSON object, not a {type(doc).__name__}")
     doc = _parameter_document(doc, path)
@@ -344,6 +496,7 @@ def read_params_json(path) -> BrakeSystem:
     if "name" in doc:
         entries.append(Entry(SET_NAME, doc["name"], None, "name"))
     for group, fields in groups.items():
+        group = _key(group)
         group_where = f"parameters.{group}"
         if not isinstance(fields, dict):
             if group in GROUPS:
@@ -355,13 +508,15 @@ def read_params_json(path) -> BrakeSystem:
                 entries.append(Entry(str(group), fields, None, group_where))
             continue
         for name, item in fields.items():
+            name = _key(name)
             where = f"parameters.{group}.{name}"
             if not isinstance(item, dict):
                 entries.append(Entry(f"{group}.{name}", item, None, where))
                 continue
             unknown = [key for key in item if key not in ("value", "unit")]
             if unknown or "value" not in item:
-                problem = (f"{where}: unknown key {', '.join(repr(k) for k in unknown)}"
+                problem = (f"{where}: unknown key {', '.join(shown(k) for k in unknown[:5])}"
+                           + (f" and {len(unknown) - 5} more" if len(unknown) > 5 else "")
                            if unknown else f"{where} has no 'value'")
                 spec = field_specs().get(f"{group}.{name}")
                 example = (json.dumps({"value": default_value(spec), "unit": spec.unit},
@@ -373,6 +528,12 @@ def read_params_json(path) -> BrakeSystem:
                 continue
             entries.append(Entry(f"{group}.{name}", item["value"], item.get("unit"), where))
     return _collect(entries, str(path))
+
+
+def _key(key: str, limit: int = 80) -> str:
+    """A JSON key as a name in paths and messages: no parameter name is longer than `limit`,
+    so a longer key is shortened (it is unknown either way)."""
+    return key if len(key) <= limit else f"{key[:limit - 1]}…"
 
 
 def default_value(spec: FieldSpec) -> Any:
@@ -397,6 +558,7 @@ def read_params(path) -> BrakeSystem:
     path = Path(path)
     if not path.exists():
         raise InputFileError(f"parameter file {str(path)!r} does not exist")
+    require_regular_file(path)
     suffix = path.suffix.lower()
     if suffix in (".xlsx", ".xlsm"):
         return read_params_workbook(path)
