@@ -1,9 +1,13 @@
 """Canonical names of measured and simulated channels, their glossary, and the header map.
 
 Every table brakecalc reads, writes or plots uses the channel names in :data:`CHANNELS`
-(``time_s``, ``pedal_force_N``, ...), each in its canonical unit. :func:`match_header` maps the
-headers found in rig exports ("Pedal force [lbf]", "P1", "Decel (g)") to those names; the rules
-it uses are the data in :data:`HEADER_ALIASES`, so a new spelling is one new row there.
+(``time_s``, ``pedal_force_N``, ...), each in its canonical unit. The dynamic model also writes
+its internal states (:data:`MODEL_STATES`: piston travels, booster force, caliper pressures,
+seal states), so that a simulation export reads back as a record; :data:`ALL_CHANNELS` is both.
+:func:`match_header` maps the headers found in rig exports ("Pedal force [lbf]", "P1", "Decel
+(g)") to those names; the rules it uses are the data in :data:`HEADER_ALIASES`, so a new
+spelling is one new row there. :data:`PLAUSIBLE` says, per kind of quantity, what values a
+record may hold at all; the reader refuses the others.
 """
 
 from __future__ import annotations
@@ -15,8 +19,9 @@ from brakecalc.errors import UnitError
 from brakecalc.units import parse_unit
 
 __all__ = [
-    "Channel", "CHANNELS", "GLOSSARY", "EXAMPLE_HEADERS", "HEADER_ALIASES", "match_header",
-    "split_header_unit", "UNIT_SUFFIX_FORMS", "accepted_headers_text",
+    "Channel", "CHANNELS", "MODEL_STATES", "ALL_CHANNELS", "GLOSSARY", "EXAMPLE_HEADERS",
+    "HEADER_ALIASES", "match_header", "split_header_unit", "UNIT_SUFFIX_FORMS",
+    "accepted_headers_text", "Plausible", "PLAUSIBLE",
 ]
 
 
@@ -49,10 +54,78 @@ CHANNELS: dict[str, Channel] = {
 }
 """Canonical channels in display order."""
 
+MODEL_STATES: dict[str, Channel] = {
+    c.name: c
+    for c in (
+        Channel("primary_piston_travel_mm", "mm", "length",
+                "Travel of the master cylinder's primary (push-rod) piston (model state)"),
+        Channel("secondary_piston_travel_mm", "mm", "length",
+                "Travel of the master cylinder's secondary (floating) piston (model state)"),
+        Channel("booster_output_force_N", "N", "force",
+                "Booster output force on the master-cylinder push rod (model state)"),
+        Channel("booster_assist_pressure_bar", "bar", "pressure",
+                "Pressure difference across the booster diaphragm that makes the assist "
+                "(model state)"),
+        Channel("plunger_stroke_mm", "mm", "length",
+                "Stroke of the booster's input rod (valve plunger) relative to its output rod "
+                "(model state)"),
+        Channel("pressure_primary_front_bar", "bar", "pressure",
+                "Pressure at the front calipers of the primary circuit (model state)"),
+        Channel("pressure_primary_rear_bar", "bar", "pressure",
+                "Pressure at the rear brakes of the primary circuit (model state)"),
+        Channel("pressure_secondary_front_bar", "bar", "pressure",
+                "Pressure at the front calipers of the secondary circuit (model state)"),
+        Channel("pressure_secondary_rear_bar", "bar", "pressure",
+                "Pressure at the rear brakes of the secondary circuit (model state)"),
+        Channel("primary_seal_state", "-", "dimensionless",
+                "Primary piston seal: 0 stuck, 1 sliding forward, -1 sliding back (model state)"),
+        Channel("secondary_seal_state", "-", "dimensionless",
+                "Secondary piston seal: 0 stuck, 1 sliding forward, -1 sliding back "
+                "(model state)"),
+    )
+}
+"""Internal states of the dynamic model, in the order ``brakecalc simulate`` writes them after
+the canonical channels. A record may hold them (a simulation export read back); they are read
+under these names only, and no comparison uses them."""
+
+ALL_CHANNELS: dict[str, Channel] = {**CHANNELS, **MODEL_STATES}
+"""Every channel a brakecalc table may hold: the canonical channels, then the model states."""
+
 GLOSSARY: dict[str, str] = {
-    name: f"{c.description} [{c.unit}]" for name, c in CHANNELS.items()
+    name: f"{c.description} [{c.unit}]" for name, c in ALL_CHANNELS.items()
 }
 """Channel name -> one-line description with unit, for documentation and the app."""
+
+
+class Plausible(NamedTuple):
+    """The values a channel of one kind can hold at all, in its canonical unit, and why; and,
+    optionally, a bound below which a value is physically impossible but a sensor's offset or
+    noise does read there (a pressure a little below -1 bar gauge at rest)."""
+
+    low: float
+    high: float
+    why: str
+    flag_below: float | None = None
+    flag_why: str = ""
+
+
+PLAUSIBLE: dict[str, Plausible] = {
+    "time": Plausible(-1e10, 1e10, "a clock more than 300 years from its zero"),
+    "force": Plausible(-1e3, 1e5, "a pedal, push-rod or booster force of a car stays far "
+                                  "inside -1 … 100 kN (the largest drive is 2.5 kN)"),
+    "length": Plausible(-1e3, 1e3, "a pedal travel or piston stroke is far less than 1 m"),
+    "pressure": Plausible(-10.0, 1e3, "brake hydraulics stay far inside -10 … 1000 bar gauge",
+                          flag_below=-1.0,
+                          flag_why="a gauge pressure below -1 bar is a negative absolute "
+                                   "pressure: a sensor offset or noise"),
+    "acceleration": Plausible(-200.0, 200.0, "a braking car stays far inside ±20 g"),
+    "dimensionless": Plausible(-1.0, 1.0, "a seal state is -1, 0 or 1"),
+}
+"""Kind of quantity -> the plausible range of a recorded value (canonical unit). A value
+outside is a sensor fault, a wrong unit or a typing error, never a measurement: the rig-data
+reader refuses it with the cell named, so that no comparison or noise estimate is built on
+it. A value below ``flag_below`` is read, and noted with its cells."""
+
 
 EXAMPLE_HEADERS: dict[str, tuple[str, ...]] = {
     "time_s": ("Time [ms]", "t (s)"),
@@ -199,10 +272,12 @@ def match_header(text):
     ('pressure_primary_bar', 'xyz')
     >>> match_header("Ambient temperature (°C)")
     (None, '°C')
+    >>> match_header("primary_piston_travel_mm"), match_header("primary_seal_state")
+    (('primary_piston_travel_mm', 'mm'), ('primary_seal_state', '-'))
     """
     if text is None:
         return None, None
-    if str(text).strip() in CHANNELS:
+    if str(text).strip() in ALL_CHANNELS:
         return _match_unbracketed(text)
     name, unit = split_header_unit(text)
     channel = _match_name(name)
@@ -218,8 +293,8 @@ def match_header(text):
 def _match_unbracketed(text):
     """(channel, unit) of a canonical name or a name with an unbracketed unit, else Nones."""
     text = str(text).strip()
-    if text in CHANNELS:
-        return text, CHANNELS[text].unit
+    if text in ALL_CHANNELS:
+        return text, ALL_CHANNELS[text].unit
     for form in _SUFFIX_FORMS:
         match = form.fullmatch(text)
         if match:

@@ -83,9 +83,34 @@ def test_canonical_names_carry_their_unit():
 
 
 def test_every_alias_row_names_a_channel_and_glossary_complete():
+    from brakecalc.channels import ALL_CHANNELS
+
     assert {channel for _, channel in HEADER_ALIASES} == set(CHANNELS)
-    assert set(GLOSSARY) == set(CHANNELS)
+    assert set(GLOSSARY) == set(ALL_CHANNELS)
     assert GLOSSARY["pressure_front_bar"].endswith("[bar]")
+    assert GLOSSARY["primary_seal_state"].endswith("(model state) [-]")
+
+
+def test_every_channel_the_dynamic_model_writes_is_known_in_its_order():
+    from brakecalc.channels import ALL_CHANNELS, MODEL_STATES
+    from brakecalc.dynamic.solver import COLUMNS
+
+    assert tuple(ALL_CHANNELS) == COLUMNS
+    assert not set(MODEL_STATES) & set(CHANNELS)
+    for name, chan in MODEL_STATES.items():
+        assert match_header(name) == (name, chan.unit)  # read under its own name
+        assert match_header(f"{name} [{chan.unit}]") == (name, chan.unit)
+        assert parse_unit(chan.unit, chan.kind) == chan.unit
+
+
+def test_every_kind_of_channel_has_a_plausible_range_holding_zero():
+    from brakecalc.channels import ALL_CHANNELS, PLAUSIBLE
+
+    assert {c.kind for c in ALL_CHANNELS.values()} <= set(PLAUSIBLE)
+    for kind, (low, high, why, flag_below, _) in PLAUSIBLE.items():
+        assert low <= 0.0 < high and why, kind
+        assert flag_below is None or low < flag_below <= 0.0, kind
+    assert PLAUSIBLE["pressure"].flag_below == -1.0  # bar gauge: -1 bar is vacuum
 
 
 def test_trailing_word_must_be_a_unit_of_that_channel():

@@ -677,3 +677,234 @@ def test_an_explicit_configuration_wins_with_a_note_when_the_metadata_says_anoth
     assert config_from_metadata(rig, "no_booster") == ("no_booster", None)
     assert config_from_metadata(_with_metadata(rig_configuration="full rig"), "mc_only") == (
         "mc_only", None)
+
+
+# --- hostile and odd files ------------------------------------------------------------------
+
+
+def _rows(n=50, pressure=lambda i: 0.5 * i, force=lambda i: 10.0 * i):
+    rows = [["time_s", "pedal_force_N", "pressure_primary_bar"]]
+    return rows + [[i * 0.01, force(i), pressure(i)] for i in range(n)]
+
+
+def _rezip_member(src, dst, member, edit):
+    with zipfile.ZipFile(src) as zin, zipfile.ZipFile(dst, "w", zipfile.ZIP_DEFLATED) as zout:
+        for info in zin.infolist():
+            data = zin.read(info)
+            zout.writestr(info, edit(data) if info.filename == member else data)
+    return dst
+
+
+def test_a_metadata_row_numbered_far_down_is_refused(tmp_path):
+    import re
+
+    good = _xlsx(tmp_path / "good.xlsx", {"data": _rows(), "metadata": [["key", "value"],
+                                                                         ["operator", "x"]]})
+
+    def far_down(xml):
+        xml = re.sub(rb"<dimension[^>]*/>", b"", xml)
+        return xml.replace(b"</sheetData>", b'<row r="2000000000"><c r="A2000000000" '
+                                            b't="inlineStr"><is><t>k</t></is></c></row></sheetData>')
+
+    path = _rezip_member(good, tmp_path / "far.xlsx", "xl/worksheets/sheet2.xml", far_down)
+    with pytest.raises(InputFileError, match="sheet 'metadata' of 'far.xlsx' has more than 1000 "
+                                             "rows; reading stopped at row 1001"):
+        read_rig_data(path)
+
+
+def test_a_hidden_first_sheet_is_passed_over_with_a_note(tmp_path):
+    path = _xlsx(tmp_path / "run.xlsx", {"old run": _rows(pressure=lambda i: 99.0), "data": _rows()})
+    wb = openpyxl.load_workbook(path)
+    wb["old run"].sheet_state = "hidden"
+    wb.save(path)
+    rig = read_rig_data(path)
+    assert rig.meta["sheet"] == "data" and rig.meta["hidden_sheets"] == ["old run"]
+    assert rig.data.pressure_primary_bar.iloc[-1] == 0.5 * 49
+    assert rig.notes == ["hidden sheets not read: 'old run'; the record is sheet 'data' (name a "
+                         "hidden sheet to read it, e.g. --sheet)"]
+    assert read_rig_data(path, sheet="old run").data.pressure_primary_bar.iloc[-1] == 99.0
+    wb["data"].sheet_state = "hidden"
+    wb.active = 0
+    wb["old run"].sheet_state = "visible"
+    wb.save(path)
+    assert read_rig_data(path).meta["sheet"] == "old run"
+
+
+def test_formulas_without_a_saved_result_are_noted_with_their_cells(tmp_path):
+    rows = _rows(30)
+    for i in range(1, 8):
+        rows[i][2] = f"=B{i + 1}/20"  # openpyxl saves the formula without a result
+    rows[9] = [None, "=1+1", "=2+2"]  # a whole row of them: it reads as blank
+    path = _xlsx(tmp_path / "formulas.xlsx", {"data": rows})
+    rig = read_rig_data(path)
+    assert rig.meta["unsaved_formulas"] == 9
+    assert rig.meta["missing_values"] == {"pressure_primary_bar": 7}
+    (note,) = [n for n in rig.notes if "formula" in n]
+    assert note.startswith("9 formula cells without a saved result were read as missing values: "
+                           "data!C2, data!C3, data!C4, data!C5, data!C6 and 4 more (in "
+                           "'pressure_primary_bar', 'pedal_force_N')")
+    assert "open and save it in a spreadsheet program" in note
+    # formulas with saved results (as Excel writes them) read as their values, with no note
+    def xml_edit(xml):
+        assert b"<f>B2/20</f><v />" in xml
+        return xml.replace(b"<f>B2/20</f><v />", b"<f>B2/20</f><v>0.5</v>")
+
+    saved = _rezip_member(_xlsx(tmp_path / "one.xlsx", {"data": [rows[0], [0, 1, "=B2/20"], [1, 2, 3]]}),
+                          tmp_path / "saved.xlsx", "xl/worksheets/sheet1.xml", xml_edit)
+    rig = read_rig_data(saved)
+    assert rig.data.pressure_primary_bar.tolist() == [0.5, 3.0] and rig.notes == []
+
+
+def test_a_gap_in_the_input_channel_is_noted(tmp_path):
+    rows = _rows(100)
+    for i in range(11, 91):
+        rows[i][1] = None
+    rig = read_rig_data(_xlsx(tmp_path / "gap.xlsx", {"data": rows}))
+    assert rig.input_channel == "pedal_force_N"
+    assert rig.notes == [
+        "the input channel pedal_force_N ('pedal_force_N'), which drives the models, has no "
+        "value in 80 of 100 rows (80 %); the longest gap, data!B12 to data!B91, spans 0.81 s, "
+        "across which the models take the input as a straight line"]
+    rows = _rows(100)  # a gap in another channel is only counted
+    rows[5][2] = None
+    rig = read_rig_data(_xlsx(tmp_path / "other.xlsx", {"data": rows}))
+    assert rig.notes == [] and rig.meta["missing_values"] == {"pressure_primary_bar": 1}
+
+
+@pytest.mark.parametrize("header, value, message", [
+    ("pressure_primary_bar", 1e30, "'spike.xlsx' data!C19 = 1e+30 bar in 'pressure_primary_bar' "
+                                   "is outside what a pressure can be, -10 … 1000 bar"),
+    ("pressure_primary_bar", -30.0, "data!C19 = -30 bar in 'pressure_primary_bar' is outside "
+                                    "what a pressure can be, -10 … 1000 bar (brake hydraulics"),
+    ("Pressure [GPa]", 1e307, "data!C19 = 1e+307 GPa (inf bar) in 'Pressure [GPa]' is outside"),
+    ("Pressure [psi]", 1e5, "data!C19 = 100000 psi (6894.76 bar) in 'Pressure [psi]' is outside"),
+])
+def test_implausible_values_are_refused_with_the_cell(tmp_path, header, value, message):
+    rows = _rows(pressure=lambda i: value if i == 17 else 0.0)
+    rows[0][2] = header
+    path = _xlsx(tmp_path / "spike.xlsx", {"data": rows})
+    with pytest.raises(InputFileError) as err:
+        read_rig_data(path)
+    assert message in str(err.value)
+    assert "a sensor fault, a wrong unit or a typing error; fix or delete the cell" in str(err.value)
+
+
+def test_many_implausible_values_name_the_first_few_and_count(tmp_path):
+    rows = _rows(force=lambda i: -5000.0 if i >= 10 else 10.0 * i)  # 40 cells
+    with pytest.raises(InputFileError) as err:
+        read_rig_data(_xlsx(tmp_path / "neg.xlsx", {"data": rows}))
+    assert str(err.value).endswith("fix or delete the cell; also data!B13, data!B14, data!B15, "
+                                   "data!B16 and 35 more (40 cells)")
+
+
+def test_values_at_the_plausible_limits_are_read(tmp_path):
+    rows = _rows(pressure=lambda i: -1.0 if i == 0 else (1000.0 if i == 1 else 0.5 * i))
+    rig = read_rig_data(_xlsx(tmp_path / "edge.xlsx", {"data": rows}))
+    assert rig.data.pressure_primary_bar.iloc[:2].tolist() == [-1.0, 1000.0]
+    assert rig.notes == []
+
+
+def test_a_pressure_below_vacuum_is_read_and_noted_with_its_cells(tmp_path):
+    low = {3: -1.5, 4: -2.0, 9: -1.01}
+    rows = _rows(pressure=lambda i: low.get(i, 0.5 * i))
+    rig = read_rig_data(_xlsx(tmp_path / "low.xlsx", {"data": rows}))
+    assert rig.data.pressure_primary_bar.iloc[4] == -2.0
+    assert rig.notes == [
+        "pressure_primary_bar ('pressure_primary_bar') reads below -1 bar in 3 cells: data!C5, "
+        "data!C6, data!C11 (lowest -2 bar); a gauge pressure below -1 bar is a negative "
+        "absolute pressure: a sensor offset or noise? The values are used as they are"]
+
+
+def test_an_integer_too_large_for_a_float_is_refused(tmp_path):
+    good = _xlsx(tmp_path / "good.xlsx", {"data": [["time_s", "P1"], [0, 1], [1, 2]]})
+    path = _rezip_member(good, tmp_path / "big.xlsx", "xl/worksheets/sheet1.xml",
+                         lambda xml: xml.replace(b"<v>2</v>", b"<v>" + b"9" * 400 + b"</v>"))
+    with pytest.raises(InputFileError, match=r"'big.xlsx' data!B3 holds the number 9999.* too large"):
+        read_rig_data(path)
+
+
+def test_a_csv_field_over_the_csv_limit_is_refused_with_its_line(tmp_path):
+    path = tmp_path / "long.csv"
+    path.write_text('time_s,pedal_force_N,pressure_primary_bar\n0,1,2\n1,"' + "x" * 200_000 + '",3\n')
+    with pytest.raises(InputFileError) as err:
+        read_rig_data(path)
+    assert str(err.value).startswith("'long.csv' line 3: cannot be read as delimited text: a "
+                                     "field is longer than the 131072 characters")
+    assert len(str(err.value)) < 400
+    path.write_text('time_s,"' + "x" * 200_000 + '"\n')  # in the lines the delimiter is sniffed from
+    with pytest.raises(InputFileError, match="'long.csv' line 1: cannot be read as delimited text"):
+        read_rig_data(path)
+
+
+def test_a_long_text_cell_is_quoted_short(tmp_path):
+    path = _xlsx(tmp_path / "text.xlsx", {"data": [["time_s", "P1"], [0, 1], [1, "y" * 50_000]]})
+    with pytest.raises(InputFileError) as err:
+        read_rig_data(path)
+    assert "data!B3 holds the text 'yyy" in str(err.value) and len(str(err.value)) < 400
+
+
+def test_a_text_file_mixing_decimal_point_and_comma_is_refused(tmp_path):
+    path = tmp_path / "mixed.csv"
+    path.write_text("time_s;pedal_force_N;pressure_primary_bar\n0;1,5;2\n1;2.5;3\n2;3;1,500\n")
+    with pytest.raises(InputFileError) as err:
+        read_rig_data(path)
+    assert str(err.value).startswith(
+        "'mixed.csv': numbers are written with a decimal point at line 3, column 2 ('2.5') and "
+        "with a decimal comma at line 2, column 2 ('1,5'); one of them must be a thousands "
+        "separator")
+
+
+@pytest.mark.parametrize("delimiter", [";", "\t"])
+def test_a_text_file_with_one_decimal_separator_is_read(tmp_path, delimiter):
+    path = tmp_path / "run.csv"
+    for text, expected in (("1,500", 1.5), ("1.500", 1.5)):
+        lines = [["time_s", "pedal_force_N", "pressure_primary_bar"], ["0", text, "2"],
+                 ["1", "2", text]]
+        path.write_text("\n".join(delimiter.join(line) for line in lines) + "\n")
+        assert read_rig_data(path).data.pedal_force_N.tolist() == [expected, 2.0]
+
+
+def test_a_thousands_separator_in_a_comma_file_is_refused(tmp_path):
+    path = tmp_path / "run.csv"
+    path.write_text('time_s,pedal_force_N,pressure_primary_bar\n0,"1,500",2\n')
+    with pytest.raises(InputFileError, match=r"line 2, column 2 holds the text '1,500' in the "
+                                             r"numeric column 'pedal_force_N'; it must hold a "
+                                             r"number, without thousands separators"):
+        read_rig_data(path)
+
+
+@pytest.mark.skipif(not hasattr(__import__("os"), "mkfifo"), reason="needs named pipes")
+@pytest.mark.parametrize("name", ["rig.csv", "rig.xlsx"])
+def test_a_named_pipe_is_refused(tmp_path, name):
+    import os
+
+    os.mkfifo(tmp_path / name)
+    with pytest.raises(InputFileError, match="is a named pipe"):
+        read_rig_data(tmp_path / name)
+
+
+# --- brakecalc's own output read back -------------------------------------------------------
+
+
+@pytest.mark.parametrize("suffix", [".xlsx", ".csv"])
+def test_a_simulation_export_reads_back_cleanly_with_every_channel(tmp_path, suffix):
+    from brakecalc.channels import ALL_CHANNELS
+    from brakecalc.cli.commands_dynamic import write_simulation
+    from brakecalc.compare import compare
+    from brakecalc.dynamic import quasi_static
+    from brakecalc.dynamic.inputs import force_ramp
+    from brakecalc.params import default
+
+    params = default()
+    result = quasi_static(params, "full", force_ramp(150.0, 300.0, 0.2), rate_hz=200.0)
+    frame = result.to_frame()
+    path = write_simulation(result, params, tmp_path / f"run{suffix}")
+    rig = read_rig_data(path)
+    assert rig.notes == [] and rig.meta["ignored_columns"] == []
+    assert rig.meta["units_assumed"] == {} and rig.meta["unit_conversions"] == []
+    assert list(rig.data.columns) == list(frame.columns) == list(ALL_CHANNELS)
+    assert_allclose(rig.data.to_numpy(), frame.to_numpy(float), rtol=1e-15, atol=0)
+    again = read_rig_data(write_rig_data(rig, tmp_path / f"again{suffix}"))
+    assert_allclose(again.data.to_numpy(), frame.to_numpy(float), rtol=1e-15, atol=0)
+    comparison = compare(rig, params, model="static")
+    assert not [n for n in comparison.notes if n.startswith("import:")]

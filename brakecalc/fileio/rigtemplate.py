@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from brakecalc.channels import CHANNELS, EXAMPLE_HEADERS
+from brakecalc.channels import ALL_CHANNELS, CHANNELS, EXAMPLE_HEADERS
 from brakecalc.errors import ParameterError
 from brakecalc.fileio.excel import (
     append_row,
@@ -149,13 +149,14 @@ def _frame_and_metadata(data, meta):
         data = data.data
     if not isinstance(data, pd.DataFrame):
         raise ParameterError(f"rig data to write must be a DataFrame or RigData, not {type(data).__name__}")
-    unknown = [c for c in data.columns if c not in CHANNELS]
+    unknown = [c for c in data.columns if c not in ALL_CHANNELS]
     if unknown:
         raise ParameterError(
-            f"columns {unknown} are not canonical channels; allowed: {', '.join(CHANNELS)}")
-    if "time_s" not in data.columns or not any(CHANNELS[c].kind == "pressure" for c in data.columns):
+            f"columns {unknown} are not canonical channels; allowed: {', '.join(ALL_CHANNELS)}")
+    if "time_s" not in data.columns or not any(CHANNELS[c].kind == "pressure"
+                                               for c in data.columns if c in CHANNELS):
         raise ParameterError("rig data to write needs a time_s column and at least one pressure column")
-    order = [name for name in CHANNELS if name in data.columns]
+    order = [name for name in ALL_CHANNELS if name in data.columns]
     return data[order].astype(np.float64), dict(meta or {}), source
 
 
@@ -202,7 +203,8 @@ def write_rig_data(data, path, meta=None, note=None, refuse_overwrite_of=None):
     Parameters
     ----------
     data : pandas.DataFrame or RigData
-        Canonical columns in canonical units, with time_s and at least one pressure [-]
+        Canonical columns in canonical units, with time_s and at least one pressure, and
+        model states (:data:`brakecalc.channels.MODEL_STATES`) if any [-]
     path : str or os.PathLike
         Destination, ending in .xlsx or .csv [-]
     meta : dict, optional
