@@ -1,4 +1,5 @@
-"""Tests of brakecalc.fileio.results_io: the summary sheet's units, for every key written."""
+"""Tests of brakecalc.fileio.results_io: the summary sheet's units, for every key written;
+streamed writes give the content the whole-document writes gave, and leave nothing on failure."""
 
 import openpyxl
 import pytest
@@ -96,3 +97,129 @@ def test_every_unit_written_is_made_of_known_units():
             for part in re.split("[/·]", unit):
                 units.parse_unit(part)  # raises for a unit a reader could not convert
     assert [k for k, _ in flatten({"a": {"b_N": 1}})] == ["a.b_N"]
+
+
+
+# --- streaming ---------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def simulation():
+    from brakecalc.dynamic import quasi_static
+    from brakecalc.dynamic.inputs import force_ramp
+
+    params = default()
+    return quasi_static(params, "full", force_ramp(200.0, 400.0, 0.3), rate_hz=500.0), params
+
+
+def _simulation_tables(result):
+    summary = {"config": result.config, "drive": result.drive.description, **result.summary(),
+               "solver": result.solver.to_dict()}
+    return {"channels": result.to_frame()}, summary
+
+
+def _cells(path):
+    wb = openpyxl.load_workbook(path)
+    return {ws.title: {"rows": list(ws.values), "dimension": ws.calculate_dimension(),
+                       "freeze": ws.freeze_panes,
+                       "widths": {k: d.width for k, d in ws.column_dimensions.items() if d.width}}
+            for ws in wb.worksheets}
+
+
+def test_the_streamed_workbook_holds_what_the_whole_workbook_held(tmp_path, simulation):
+    from brakecalc.fileio.results_io import build_workbook, write_tables
+
+    result, params = simulation
+    tables, summary = _simulation_tables(result)
+    whole = tmp_path / "whole.xlsx"
+    build_workbook(tables, summary, params).save(whole)  # every cell in memory, then saved
+    streamed = write_tables(tmp_path / "streamed.xlsx", tables, summary=summary, params=params)
+    expected, got = _cells(whole), _cells(streamed)
+    assert list(got) == ["summary", "channels", "parameters"]
+    assert got == expected
+    assert len(got["channels"]["rows"]) == len(result.to_frame()) + 1
+    # a streamed workbook declares its size, as a whole one does
+    assert got["channels"]["dimension"] == f"A1:T{len(result.to_frame()) + 1}"
+
+
+def test_the_streamed_json_is_the_text_json_dumps_gives(tmp_path, simulation):
+    import json
+
+    from brakecalc.cli.commands_dynamic import write_simulation
+    from brakecalc.fileio.params_io import params_to_json_dict
+    from brakecalc.jsonable import clean
+
+    result, params = simulation
+    frame = result.to_frame()
+    frame.loc[3, "pressure_rear_bar"] = float("nan")  # written null, as clean() makes it
+    document = result.to_dict()
+    document["channels"] = {c: clean(frame[c].tolist()) for c in frame.columns}
+    document["parameters"] = params_to_json_dict(params)
+    expected = json.dumps(document, indent=2, ensure_ascii=False) + "\n"
+    path = write_simulation(result, params, tmp_path / "run.json")
+    assert path.read_text(encoding="utf-8") == expected
+    assert json.loads(expected)["channels"]["pressure_rear_bar"][3] is None
+
+
+def test_the_streamed_csv_is_the_text_to_csv_gives(tmp_path, simulation, monkeypatch):
+    import io
+
+    import numpy as np
+    import pandas as pd
+
+    from brakecalc.fileio import results_io
+    from brakecalc.fileio.excel import safe_cell_text
+
+    monkeypatch.setattr(results_io, "CHUNK_ROWS", 7)  # many chunks of a small table
+    result, _ = simulation
+    mixed = pd.DataFrame({"x": [0.1, np.nan, 1e16, -0.0, 1 / 3, 2.0, 3.0, 4.0, 5.0],
+                          "n": range(9), "text": ["a", "=1+1", None, "-2", "ok", "@x", "b",
+                                                  "c", "d"]})
+    for frame in (result.to_frame(), mixed):
+        expected = io.StringIO()
+        frame.map(safe_cell_text).to_csv(expected, index=False)
+        path = results_io.write_tables(tmp_path / "t.csv", {"t": frame})
+        assert path.read_text(encoding="utf-8") == expected.getvalue()
+
+
+@pytest.fixture
+def system_temp(tmp_path, monkeypatch):
+    """The system's temporary folder for this test only (openpyxl keeps sheet files there)."""
+    import tempfile
+
+    folder = tmp_path / "system_temp"
+    folder.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(folder))
+    return folder
+
+
+@pytest.mark.parametrize("suffix", [".xlsx", ".json", ".csv"])
+def test_a_failure_part_way_leaves_no_file_behind(tmp_path, system_temp, monkeypatch, suffix):
+    import pandas as pd
+
+    from brakecalc.fileio import results_io
+
+    out = tmp_path / "out"
+    out.mkdir()
+    target = out / f"results{suffix}"
+    target.write_text("the previous results")
+    frame = pd.DataFrame({"time_s": [i * 1e-3 for i in range(25_000)],
+                          "note": ["ok"] * 24_999 + [{"not": "writable"}]})
+    document = {"summary": {"a": 1}, "table": results_io.TableColumns(frame[["time_s"]]),
+                "after": object()}  # json cannot write it: fails after the table
+    if suffix == ".csv":  # a full disk while the second chunk is written
+        real = pd.DataFrame.to_csv
+        calls = []
+
+        def failing(self, *args, **kwargs):
+            calls.append(1)
+            if len(calls) == 2:
+                raise OSError(28, "No space left on device")
+            return real(self, *args, **kwargs)
+
+        monkeypatch.setattr(pd.DataFrame, "to_csv", failing)
+    with pytest.raises((ValueError, TypeError, OSError, results_io.InputFileError)):
+        results_io.write_tables(target, {"t": frame}, summary={"a": 1}, document=document)
+    assert target.read_text() == "the previous results"
+    assert sorted(p.name for p in out.iterdir()) == [target.name]
+    assert list(system_temp.iterdir()) == []

@@ -908,3 +908,16 @@ def test_a_simulation_export_reads_back_cleanly_with_every_channel(tmp_path, suf
     assert_allclose(again.data.to_numpy(), frame.to_numpy(float), rtol=1e-15, atol=0)
     comparison = compare(rig, params, model="static")
     assert not [n for n in comparison.notes if n.startswith("import:")]
+
+
+def test_the_chunked_csv_writer_writes_what_one_to_csv_wrote(tmp_path, truth, monkeypatch):
+    from brakecalc.fileio import rigtemplate
+
+    monkeypatch.setattr(rigtemplate, "CSV_CHUNK_ROWS", 7)  # many chunks of a small record
+    frame = truth.copy()
+    frame.loc[5, "pedal_travel_mm"] = np.nan
+    path = write_rig_data(frame, tmp_path / "run.csv", meta={"operator": "A. N. Other",
+                                                             "vacuum_bar": 0.7})
+    expected = ("# operator: A. N. Other\n# vacuum_bar: 0.7\n"
+                + frame.to_csv(index=False, lineterminator="\n"))
+    assert path.read_text(encoding="utf-8") == expected

@@ -92,12 +92,11 @@ def simulate_text(result) -> str:
 def write_simulation(result, params, path, refuse_overwrite_of=None):
     """Write a simulation: .xlsx (summary, channels, parameters), .csv (channels), .json."""
     from brakecalc.fileio.params_io import params_to_json_dict
-    from brakecalc.fileio.results_io import write_tables
-    from brakecalc.jsonable import clean
+    from brakecalc.fileio.results_io import TableColumns, write_tables
 
     frame = result.to_frame()
     document = result.to_dict()
-    document["channels"] = {c: clean(frame[c].tolist()) for c in frame.columns}
+    document["channels"] = TableColumns(frame)  # written column by column, in chunks
     document["parameters"] = params_to_json_dict(params)
     summary = {"config": result.config, "drive": result.drive.description,
                **result.summary(), "solver": result.solver.to_dict()}

@@ -75,13 +75,19 @@ def parameter_rows(params: BrakeSystem) -> list[tuple]:
 
 
 def add_parameter_sheet(wb: openpyxl.Workbook, params: BrakeSystem, title: str = SHEET) -> None:
-    """Add the parameter sheet to a workbook (also used by the results workbook)."""
+    """Add the parameter sheet to a workbook, normal or write-only (also used by the results
+    workbook)."""
     ws = wb.create_sheet(title)
-    for row in parameter_rows(params):
-        append_row(ws, row)
+    # panes and widths first: a write-only sheet (a streamed results workbook) needs them so
     ws.freeze_panes = "A2"
     for column, width in zip("ABCDEFGH", (16, 28, 14, 12, 12, 12, 60, 70)):
         ws.column_dimensions[column].width = width
+    rows = parameter_rows(params)
+    if getattr(wb, "write_only", False):
+        ref = f"A1:H{len(rows)}"  # a write-only sheet declares no size unless told
+        ws.calculate_dimension = lambda: ref
+    for row in rows:
+        append_row(ws, row)
 
 
 def write_params_workbook(params: BrakeSystem, path, refuse_overwrite_of=None) -> Path:

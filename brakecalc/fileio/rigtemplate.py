@@ -20,8 +20,8 @@ from brakecalc.channels import ALL_CHANNELS, CHANNELS, EXAMPLE_HEADERS
 from brakecalc.errors import ParameterError
 from brakecalc.fileio.excel import (
     append_row,
+    atomic_open,
     atomic_save_workbook,
-    atomic_write_text,
     refuse_overwrite,
     write_cell,
 )
@@ -37,6 +37,7 @@ __all__ = [
 ]
 
 DEFAULT_TEMPLATE_PATH = Path("templates") / "rig_data_template.xlsx"
+CSV_CHUNK_ROWS = 10_000  # rows of a CSV formatted at a time
 
 METADATA_KEYS: tuple[tuple[str, str], ...] = (
     ("rig_configuration", "Which set-up was measured, by its configuration name: mc_only, mc_front, "
@@ -190,9 +191,12 @@ def _write_xlsx(frame, metadata, path, refuse):
 
 def _write_csv(frame, metadata, path, refuse):
     lines = [f"# {key}: {' '.join(str(_plain(value)).split())}" for key, value in metadata.items()]
-    body = frame.to_csv(index=False, lineterminator="\n")
-    text = "\n".join(lines) + ("\n" if lines else "") + body
-    return atomic_write_text(path, text, refuse_overwrite_of=refuse)
+    with atomic_open(path, "w", refuse, encoding="utf-8", newline="") as fh:
+        fh.write("\n".join(lines) + ("\n" if lines else ""))
+        for start in range(0, max(len(frame), 1), CSV_CHUNK_ROWS):
+            frame.iloc[start:start + CSV_CHUNK_ROWS].to_csv(
+                fh, index=False, header=start == 0, lineterminator="\n")
+    return Path(path)
 
 
 def write_rig_data(data, path, meta=None, note=None, refuse_overwrite_of=None):
