@@ -7,7 +7,7 @@ import textwrap
 
 import click
 
-from brakecalc.cli.common import load_params, params_option, without_option
+from brakecalc.cli.common import FiniteFloatRange, load_params, params_option, without_option
 from brakecalc.dynamic.inputs import MAX_DURATION_S, MAX_PEDAL_FORCE_N, MAX_PEDAL_TRAVEL_MM
 from brakecalc.errors import ParameterError
 
@@ -117,18 +117,18 @@ def _config_names():
               help="Rig or car configuration (default: with --input the record's "
                    "rig_configuration from its metadata sheet, else full).")
 @click.option("--force-ramp", "force_ramp",
-              type=click.FloatRange(min=0, min_open=True, max=MAX_PEDAL_FORCE_N),
+              type=FiniteFloatRange(min=0, min_open=True, max=MAX_PEDAL_FORCE_N),
               metavar="PEAK_N", help="Pedal force ramp to PEAK_N newton (default 150 N; at most "
                                      f"{MAX_PEDAL_FORCE_N:g} N).")
-@click.option("--rate", "rate", type=click.FloatRange(min=0, min_open=True), metavar="N_PER_S",
+@click.option("--rate", "rate", type=FiniteFloatRange(min=0, min_open=True), metavar="N_PER_S",
               help=f"Force ramp rate (default {DEFAULT_FORCE_RATE:g} N/s).")
 @click.option("--travel-ramp", "travel_ramp",
-              type=click.FloatRange(min=0, min_open=True, max=MAX_PEDAL_TRAVEL_MM),
+              type=FiniteFloatRange(min=0, min_open=True, max=MAX_PEDAL_TRAVEL_MM),
               metavar="PEAK_MM", help="Pedal travel ramp to PEAK_MM (brake robot; at most "
                                       f"{MAX_PEDAL_TRAVEL_MM:g} mm).")
-@click.option("--speed", "speed", type=click.FloatRange(min=0, min_open=True), metavar="MM_PER_S",
+@click.option("--speed", "speed", type=FiniteFloatRange(min=0, min_open=True), metavar="MM_PER_S",
               help=f"Travel ramp speed (default {DEFAULT_TRAVEL_SPEED:g} mm/s).")
-@click.option("--hold", "hold", type=click.FloatRange(min=0, max=MAX_DURATION_S), metavar="S",
+@click.option("--hold", "hold", type=FiniteFloatRange(min=0, max=MAX_DURATION_S), metavar="S",
               help=f"Hold time at the peak (default 1 s; the whole drive lasts at most "
                    f"{MAX_DURATION_S:g} s).")
 @click.option("--input", "input_file", type=click.Path(dir_okay=False), metavar="RIG.xlsx",
@@ -137,7 +137,7 @@ def _config_names():
 @click.option("--sheet", "sheet", default=None, help="Sheet of the --input workbook.")
 @without_option
 @click.option("--rate-hz", "rate_hz", default=1000.0, show_default=True,
-              type=click.FloatRange(min=1, max=100000),
+              type=FiniteFloatRange(min=1, max=100000),
               help="Output sample rate (the integration step stays 1 ms; the summary is "
                    "computed from every step).")
 @click.option("--quasi-static", "quasi", is_flag=True,

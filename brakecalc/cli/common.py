@@ -2,10 +2,25 @@
 
 from __future__ import annotations
 
+import math
+
 import click
 
 from brakecalc.effects import without as remove_effects
 from brakecalc.params import BrakeSystem, default
+
+class FiniteFloatRange(click.FloatRange):
+    """A float option within a range that is also a finite number: ``nan`` compares false with
+    every bound, so a plain FloatRange lets it through (``--hold nan``)."""
+
+    name = "finite float range"
+
+    def convert(self, value, param, ctx):
+        number = super().convert(value, param, ctx)
+        if not math.isfinite(number):
+            self.fail(f"{value!r} is not a finite number", param, ctx)
+        return number
+
 
 params_option = click.option(
     "--params", "params_file", type=click.Path(dir_okay=False),
