@@ -14,11 +14,11 @@ from pathlib import Path
 
 import streamlit as st
 
-from brakecalc.channels import CHANNELS
+from brakecalc.channels import CHANNELS, MODEL_STATES
 from brakecalc.synthetic import SAMPLE_RIG_DATA
 from brakecalc.configs import CONFIGS
-from brakecalc.errors import BrakecalcError
 from brakecalc.fileio.rigdata import RigData, config_from_metadata, read_rig_data
+from failures import error_text  # app/, next to the router
 
 IGNORE = "(ignore this column)"
 
@@ -91,8 +91,9 @@ def rig_record(keys: Keys, purpose: str) -> tuple[RigData, str]:
     try:
         with st.spinner("Reading the record…"):
             rig = load(path, file_key(path), json.dumps(mapping, sort_keys=True))
-    except (BrakecalcError, OSError) as exc:
-        st.error(f"{Path(path).name} could not be read: {exc}")
+    except Exception as exc:  # noqa: BLE001 - every failure is an error box, never a traceback
+        st.error(f"{Path(path).name} could not be read: "
+                 f"{error_text(exc, f'reading {Path(path).name}')}")
         if mapping and st.button("Forget my column mapping"):
             st.session_state.pop(keys.mapping, None)
             st.rerun()
@@ -122,15 +123,23 @@ def _mapping_editor(keys: Keys, meta: dict, mapping: dict) -> None:
         if meta.get("unit_conversions"):
             st.caption("Converted: " + ", ".join(f"{c['column']}: {c['from']} → {c['to']}"
                                                  for c in meta["unit_conversions"]))
+        read_as = {**{h: None for h in meta.get("ignored_columns", [])},
+                   **meta.get("columns", {})}
+        # a simulation export's model states, under their own names, need no choosing
+        states = [h for h, c in read_as.items() if c in MODEL_STATES and h == c]
+        if states:
+            st.caption("Model states of a brakecalc simulation, read under their own names "
+                       "(no comparison uses them): " + ", ".join(states))
         with st.form(f"{keys.mapping}_form"):
             choices = list(CHANNELS) + [IGNORE]
             chosen = {}
-            read_as = {**{h: None for h in meta.get("ignored_columns", [])},
-                       **meta.get("columns", {})}
             for header, channel in read_as.items():
+                if header in states:
+                    continue
                 value = mapping.get(header, channel) or IGNORE
-                chosen[header] = st.selectbox(f"{header!r} is", choices,
-                                              index=choices.index(value),
+                options = choices if value in choices else [value, *choices]
+                chosen[header] = st.selectbox(f"{header!r} is", options,
+                                              index=options.index(value),
                                               key=f"{keys.mapping}_{header}")
             if st.form_submit_button("Apply the mapping"):
                 st.session_state[keys.mapping] = {h: (None if c == IGNORE else c)

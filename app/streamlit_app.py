@@ -6,6 +6,9 @@ Each page is a script in app_pages/; every calculation lives in the brakecalc pa
 import streamlit as st
 
 st.set_page_config(page_title="brakecalc", page_icon=":material/speed:", layout="wide")
+# the pages turn every failure into an error box (app/failures.py); should one slip past them,
+# Streamlit shows a generic message and logs the traceback on the server, never to the user
+st.set_option("client.showErrorDetails", "none")
 
 pages = st.navigation([
     st.Page("app_pages/design.py", title="Design", icon=":material/architecture:", default=True),

@@ -7,9 +7,9 @@ import streamlit as st
 from brakecalc import plots
 from brakecalc.channels import CHANNELS
 from brakecalc.compare import compare
-from brakecalc.errors import BrakecalcError
 from brakecalc.fileio.reports import report_bytes
 from brakecalc.params import BrakeSystem, default
+from failures import error_text  # app/, next to the router
 from rig_input import Keys, config_select, record_key, rig_record  # app/, next to the router
 
 #: The record's session keys (tests put a file path under "compare_path").
@@ -47,8 +47,8 @@ rig_key = record_key(KEYS)
 try:
     with st.spinner("Running the models and comparing…"):
         result = run_comparison(rig, rig_key, params.model_dump_json(), config, model, align_on)
-except BrakecalcError as exc:
-    st.error(str(exc))
+except Exception as exc:  # noqa: BLE001 - an error box, never a traceback
+    st.error(error_text(exc, "comparing the models with the record"))
     st.stop()
 
 for model_name, channel in result.driven_by.items():
@@ -79,9 +79,13 @@ st.dataframe(metrics, hide_index=True, width="stretch",
 st.subheader("Features")
 st.dataframe(result.features_frame(), hide_index=True, width="stretch")
 
-st.download_button("Download the report workbook (.xlsx)",
-                   report(result, f"{rig_key}:{params.model_dump_json()}:{config}:{model}:{align_on}"),
-                   file_name=f"{Path(path).stem}_comparison.xlsx",
-                   mime="application/vnd.openxmlformats-officedocument.spreadsheetml.sheet")
+try:
+    workbook = report(result, f"{rig_key}:{params.model_dump_json()}:{config}:{model}:{align_on}")
+except Exception as exc:  # noqa: BLE001 - an error box, never a traceback
+    st.error(f"The report workbook could not be made: {error_text(exc, 'making the report')}")
+else:
+    st.download_button("Download the report workbook (.xlsx)", workbook,
+                       file_name=f"{Path(path).stem}_comparison.xlsx",
+                       mime="application/vnd.openxmlformats-officedocument.spreadsheetml.sheet")
 with st.expander("Import provenance"):
     st.json({k: v for k, v in meta.items() if k != "metadata"} | {"metadata": meta.get("metadata")})

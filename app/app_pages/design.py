@@ -9,9 +9,9 @@ import streamlit as st
 
 from brakecalc import plots
 from brakecalc.calc import calculate
-from brakecalc.errors import BrakecalcError
 from brakecalc.fileio.params_io import params_to_json_dict, read_params, write_params
 from brakecalc.params import GROUPS, BrakeSystem, default, field_specs
+from failures import error_text  # app/, next to the router
 
 GROUP_TITLES = {"vehicle": "Vehicle", "pedal": "Pedal", "booster": "Booster",
                 "master_cylinder": "Master cylinder", "front": "Front brakes",
@@ -71,9 +71,10 @@ with st.expander("Load, save or reset the parameter set"):
                 try:
                     use_params(read_params(path))
                     st.session_state["params_message"] = f"Loaded {upload.name}."
-                except BrakecalcError as exc:
+                except Exception as exc:  # noqa: BLE001 - an error box, never a traceback
                     st.session_state["params_message"] = None
-                    st.error(f"{upload.name} could not be used: {exc}")
+                    st.error(f"{upload.name} could not be used: "
+                             f"{error_text(exc, f'reading {upload.name}')}")
             if st.session_state.get("params_message"):
                 st.rerun()
         if st.session_state.get("params_message"):
@@ -112,8 +113,8 @@ for group, tab in zip(GROUPS, tabs):
                 changed["name"] = name
             try:
                 new = params.with_values(changed) if changed else params
-            except BrakecalcError as exc:
-                st.error(str(exc))
+            except Exception as exc:  # noqa: BLE001 - an error box, never a traceback
+                st.error(error_text(exc, f"applying the {group} values"))
             else:
                 if changed:
                     st.session_state["params"] = new
@@ -121,7 +122,11 @@ for group, tab in zip(GROUPS, tabs):
                 st.info("Nothing changed.")
 
 with st.spinner("Calculating…"):
-    result = calculation(params.model_dump_json())
+    try:
+        result = calculation(params.model_dump_json())
+    except Exception as exc:  # noqa: BLE001 - an error box, never a traceback
+        st.error(error_text(exc, "calculating the characteristic"))
+        st.stop()
 s = result.summary()
 knee = s["knee_point"]
 

@@ -14,9 +14,9 @@ from brakecalc import plots
 from brakecalc.channels import CHANNELS
 from brakecalc.diagnose import SIGNIFICANCE, diagnose
 from brakecalc.effects import CATALOGUE, active, without
-from brakecalc.errors import BrakecalcError
 from brakecalc.fileio.reports import report_bytes
 from brakecalc.params import BrakeSystem, default, field_specs
+from failures import error_text  # app/, next to the router
 from rig_input import Keys, config_select, record_key, rig_record  # app/, next to the router
 
 #: The record's session keys (tests put a file path under "diagnose_path").
@@ -102,9 +102,9 @@ def run(rig, params: BrakeSystem, config: str, max_steps: int, candidates: list)
     try:
         result = diagnose(rig, params, config=config, max_steps=max_steps, progress=progress,
                           candidates=candidates or None)
-    except BrakecalcError as exc:
+    except Exception as exc:  # noqa: BLE001 - an error box, never a traceback
         status.update(label="The diagnosis could not run", state="error", expanded=False)
-        st.error(f"The diagnosis could not run: {exc}")
+        st.error(f"The diagnosis could not run: {error_text(exc, 'diagnosing the record')}")
         return None
     status.update(label=f"Diagnosis done: {len(result.steps)} step(s), {result.n_evaluations} "
                         f"model evaluations, {result.wall_time_s:.1f} s",
@@ -252,10 +252,14 @@ key = json.dumps([record_key(KEYS), start.model_dump_json(), config, max_steps,
 if st.button("Run diagnosis", type="primary"):
     result = run(rig, start, config, max_steps, candidates)
     if result is not None:
-        st.session_state[RESULT] = {
-            "key": key, "file": Path(path).name, "result": result,
-            "report": report_bytes(result),
-            "json": json.dumps(result.to_dict(), ensure_ascii=False, indent=2)}
+        try:
+            st.session_state[RESULT] = {
+                "key": key, "file": Path(path).name, "result": result,
+                "report": report_bytes(result),
+                "json": json.dumps(result.to_dict(), ensure_ascii=False, indent=2)}
+        except Exception as exc:  # noqa: BLE001 - an error box, never a traceback
+            st.error(f"The diagnosis ran, but its report could not be made: "
+                     f"{error_text(exc, 'making the diagnosis report')}")
 
 entry = st.session_state.get(RESULT)
 if entry is None:

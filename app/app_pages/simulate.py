@@ -6,9 +6,9 @@ from brakecalc import plots
 from brakecalc.compare import simulate_drive
 from brakecalc.configs import CONFIGS
 from brakecalc.dynamic.inputs import force_ramp, travel_ramp
-from brakecalc.errors import BrakecalcError
 from brakecalc.features import extract_features
 from brakecalc.params import BrakeSystem, default, field_specs
+from failures import error_text  # app/, next to the router
 
 PROFILES = {"Force ramp (foot or dead weights)": "force",
             "Travel ramp (brake robot)": "travel"}
@@ -54,8 +54,8 @@ with st.form("simulate_setup"):
 with st.spinner("Simulating…"):
     try:
         frame = run(params.model_dump_json(), config, model, kind, peak, rate, hold)
-    except BrakecalcError as exc:
-        st.error(str(exc))
+    except Exception as exc:  # noqa: BLE001 - an error box, never a traceback
+        st.error(error_text(exc, "simulating"))
         st.stop()
 
 tab_time, tab_loops = st.tabs(["Time series", "Hysteresis loops"])
@@ -82,15 +82,15 @@ value = right.number_input(f"New value [{spec.unit}]", value=float(params.get(pa
                            key=f"changed_value_{path}")
 try:
     changed = params.with_values({path: int(value) if spec.kind == "int" else value})
-except BrakecalcError as exc:
-    st.error(str(exc))
+except Exception as exc:  # noqa: BLE001 - an error box, never a traceback
+    st.error(error_text(exc, f"changing {path}"))
     st.stop()
 
 with st.spinner("Simulating the changed set…"):
     try:
         frame_b = run(changed.model_dump_json(), config, model, kind, peak, rate, hold)
-    except BrakecalcError as exc:
-        st.error(str(exc))
+    except Exception as exc:  # noqa: BLE001 - an error box, never a traceback
+        st.error(error_text(exc, "simulating the changed set"))
         st.stop()
 
 label_a = f"current ({path} = {params.get(path):g})"

@@ -263,3 +263,102 @@ def test_diagnose_page_reports_a_record_the_diagnosis_cannot_use(tmp_path):
     assert "diagnosis" not in at.session_state
     _button(at, "Use the sample data").click().run()  # the page keeps working
     assert not at.exception and "Run diagnosis" in labels(at.button)
+
+
+# --- failures are error boxes, never tracebacks -------------------------------------------
+
+
+def _no_traceback(at):
+    assert not at.exception, at.exception
+    shown = [e.value for e in [*at.error, *at.warning, *at.info, *at.markdown, *at.caption]]
+    assert not any("Traceback" in text or 'File "' in text for text in shown)
+
+
+def test_an_unexpected_failure_reading_a_record_is_an_error_box_and_logged(tmp_path, monkeypatch,
+                                                                           caplog):
+    import logging
+
+    import rig_input
+
+    def broken(*args, **kwargs):
+        raise ValueError("Exceeds the limit (4300 digits) for integer string conversion")
+
+    monkeypatch.setattr(rig_input, "read_rig_data", broken)
+    record = tmp_path / "odd_record.csv"
+    record.write_text("time_s,P1\n0,1\n1,2\n")
+    at = page("compare")
+    at.session_state["compare_path"] = str(record)
+    with caplog.at_level(logging.ERROR, logger="brakecalc.app"):
+        at.run()
+    _no_traceback(at)
+    (box,) = [e.value for e in at.error]
+    assert box.startswith("odd_record.csv could not be read: something unexpected went wrong "
+                          "while reading odd_record.csv (ValueError)")
+    reference = box.split("reference ")[1].split(";")[0]
+    (logged,) = [r for r in caplog.records if r.name == "brakecalc.app"]
+    assert reference in logged.getMessage() and logged.exc_info[0] is ValueError
+
+
+@pytest.mark.parametrize("content, message", [
+    ('{"parameters": ' + "[" * 100_000 + "]" * 100_000 + "}", "nested far too deeply"),
+    ('{"parameters": {"master_cylinder": {"bore": ' + "9" * 5000 + "}}}",
+     "a number of 5000 digits"),
+    ('{"parameters": {"master_cylinder": {"bore": 22.0, "bore": 20.0}}}',
+     "the key 'bore' is given more than once"),
+])
+def test_a_hostile_parameter_upload_is_refused_in_plain_words(content, message):
+    at = page("design").run()
+    at.file_uploader(key="params_upload").set_value(("hostile.json", content.encode(),
+                                                     "application/json"))
+    at.run()
+    _no_traceback(at)
+    assert any(e.value.startswith("hostile.json could not be used: ") and message in e.value
+               for e in at.error)
+    assert at.session_state["params"].master_cylinder.bore == pytest.approx(20.64)  # unchanged
+
+
+def test_an_unexpected_failure_on_the_design_page_is_an_error_box(monkeypatch):
+    from brakecalc.fileio import params_io
+
+    def broken(path):
+        raise RecursionError("maximum recursion depth exceeded")
+
+    monkeypatch.setattr(params_io, "read_params", broken)
+    at = page("design").run()
+    at.file_uploader(key="params_upload").set_value(("p.json", b"{}", "application/json"))
+    at.run()
+    _no_traceback(at)
+    assert any("p.json could not be used: something unexpected went wrong while reading p.json "
+               "(RecursionError)" in e.value for e in at.error)
+
+
+def test_a_hostile_record_upload_is_refused_in_plain_words():
+    at = page("compare").run()
+    rows = "time_s,pedal_force_N,pressure_primary_bar\n" + "".join(
+        f"{0.01 * i},{10 * i},{1e30 if i == 7 else i}\n" for i in range(20))
+    at.file_uploader(key="rig_upload").set_value(("spike.csv", rows.encode(), "text/csv"))
+    at.run()
+    _no_traceback(at)
+    assert any("spike.csv could not be read" in e.value and "line 9, column 3 = 1e+30 bar" in e.value
+               for e in at.error)
+
+
+def test_a_brakecalc_simulation_export_opens_cleanly(tmp_path):
+    from brakecalc.cli.commands_dynamic import write_simulation
+    from brakecalc.dynamic import quasi_static
+    from brakecalc.dynamic.inputs import force_ramp
+    from brakecalc.params import default
+
+    result = quasi_static(default(), "full", force_ramp(150.0, 300.0, 0.2), rate_hz=200.0)
+    export = write_simulation(result, default(), tmp_path / "run.xlsx")
+    at = page("compare")
+    at.session_state["compare_path"] = str(export)
+    at.run()
+    _assert_comparison_shown(at)
+    assert not any("Columns not read" in w.value for w in at.warning)
+    (expander,) = [e for e in at.expander if e.label.startswith("Column mapping")]
+    assert expander.label == "Column mapping"  # not "please check"
+    assert len(at.selectbox(key="mapping_time_s").options) > 1
+    assert not [s for s in at.selectbox if s.key and s.key.startswith("mapping_primary_seal")]
+    assert any("Model states of a brakecalc simulation" in c.value and "primary_seal_state" in c.value
+               for c in at.caption)
