@@ -337,7 +337,7 @@ def test_a_row_numbered_far_down_without_dimension_is_refused(tmp_path, workbook
     with pytest.raises(InputFileError) as err:
         read_params(path)
     message = str(err.value)
-    assert "sheet 'parameters' of 'far.xlsx' has more than 10000 rows" in message
+    assert "sheet 'parameters' of 'far.xlsx' has more than 100000 rows" in message
     assert "one row per parameter" in message
 
 
@@ -502,3 +502,21 @@ def test_a_parameter_file_over_the_size_limit_is_refused(tmp_path, monkeypatch):
     path.write_text(json.dumps({"parameters": {}, "padding": "x" * 2000}))
     with pytest.raises(InputFileError, match="larger than the .* allowed for a parameter file"):
         read_params(path)
+
+
+def test_a_workbook_of_many_unknown_names_lists_the_first_few(tmp_path):
+    wb = openpyxl.Workbook()
+    ws = wb.active
+    ws.title = SHEET
+    ws.append(["group", "name", "value", "unit"])
+    for i in range(20_000):
+        ws.append(["master_cylinder", f"unknown_{i}", 1.0, "mm"])
+    wb.save(tmp_path / "many.xlsx")
+    with pytest.raises(ParameterError) as err:
+        read_params(tmp_path / "many.xlsx")
+    message = str(err.value)
+    assert "20000 parameter problems; the first 20:" in message
+    assert "(at parameters!B2)" in message and "(at parameters!B21)" in message
+    assert "parameters!B22" not in message
+    assert message.endswith("... and 19980 more (19980 unknown parameter names); mend these and "
+                            "read the file again")

@@ -47,7 +47,7 @@ SET_NAME = "name"  # the row (group left empty) that holds the parameter set's n
 
 MAX_FILE_BYTES = 50 * MB
 """Largest parameter file read (a parameter set is about 30 KB; a results file carries more)."""
-MAX_SHEET_ROWS = 10_000
+MAX_SHEET_ROWS = 100_000
 """Rows read of a parameter sheet (one row per parameter, about 160); a longer one is refused."""
 MAX_JSON_DEPTH = 32
 """Deepest nesting of a JSON parameter file (a parameter document is 4 deep)."""
