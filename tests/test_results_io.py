@@ -223,3 +223,17 @@ def test_a_failure_part_way_leaves_no_file_behind(tmp_path, system_temp, monkeyp
     assert target.read_text() == "the previous results"
     assert sorted(p.name for p in out.iterdir()) == [target.name]
     assert list(system_temp.iterdir()) == []
+
+
+def test_the_streamed_calc_json_is_the_text_json_dumps_gives(tmp_path):
+    import json
+
+    from brakecalc.calc import calculate
+    from brakecalc.cli.commands_static import write_calc_results
+    from brakecalc.fileio.params_io import params_to_json_dict
+
+    result = calculate(default(), n_points=21)
+    document = result.to_dict()
+    document["parameters"] = params_to_json_dict(result.params)
+    expected = json.dumps(document, indent=2, ensure_ascii=False) + "\n"
+    assert write_calc_results(result, tmp_path / "r.json").read_text(encoding="utf-8") == expected
