@@ -7,7 +7,8 @@ import textwrap
 
 import click
 
-from brakecalc.cli.common import announce_compilation, load_params, params_option, without_option
+from brakecalc.cli.common import (FiniteFloatRange, announce_compilation, load_params,
+                                  params_option, without_option)
 from brakecalc.dynamic.limits import MAX_DURATION_S, MAX_PEDAL_FORCE_N, MAX_PEDAL_TRAVEL_MM
 from brakecalc.errors import ParameterError
 
@@ -92,12 +93,11 @@ def simulate_text(result) -> str:
 def write_simulation(result, params, path, refuse_overwrite_of=None):
     """Write a simulation: .xlsx (summary, channels, parameters), .csv (channels), .json."""
     from brakecalc.fileio.params_io import params_to_json_dict
-    from brakecalc.fileio.results_io import write_tables
-    from brakecalc.jsonable import clean
+    from brakecalc.fileio.results_io import TableColumns, write_tables
 
     frame = result.to_frame()
     document = result.to_dict()
-    document["channels"] = {c: clean(frame[c].tolist()) for c in frame.columns}
+    document["channels"] = TableColumns(frame)  # written column by column, in chunks
     document["parameters"] = params_to_json_dict(params)
     summary = {"config": result.config, "drive": result.drive.description,
                **result.summary(), "solver": result.solver.to_dict()}
@@ -118,18 +118,18 @@ def _config_names():
               help="Rig or car configuration (default: with --input the record's "
                    "rig_configuration from its metadata sheet, else full).")
 @click.option("--force-ramp", "force_ramp",
-              type=click.FloatRange(min=0, min_open=True, max=MAX_PEDAL_FORCE_N),
+              type=FiniteFloatRange(min=0, min_open=True, max=MAX_PEDAL_FORCE_N),
               metavar="PEAK_N", help="Pedal force ramp to PEAK_N newton (default 150 N; at most "
                                      f"{MAX_PEDAL_FORCE_N:g} N).")
-@click.option("--rate", "rate", type=click.FloatRange(min=0, min_open=True), metavar="N_PER_S",
+@click.option("--rate", "rate", type=FiniteFloatRange(min=0, min_open=True), metavar="N_PER_S",
               help=f"Force ramp rate (default {DEFAULT_FORCE_RATE:g} N/s).")
 @click.option("--travel-ramp", "travel_ramp",
-              type=click.FloatRange(min=0, min_open=True, max=MAX_PEDAL_TRAVEL_MM),
+              type=FiniteFloatRange(min=0, min_open=True, max=MAX_PEDAL_TRAVEL_MM),
               metavar="PEAK_MM", help="Pedal travel ramp to PEAK_MM (brake robot; at most "
                                       f"{MAX_PEDAL_TRAVEL_MM:g} mm).")
-@click.option("--speed", "speed", type=click.FloatRange(min=0, min_open=True), metavar="MM_PER_S",
+@click.option("--speed", "speed", type=FiniteFloatRange(min=0, min_open=True), metavar="MM_PER_S",
               help=f"Travel ramp speed (default {DEFAULT_TRAVEL_SPEED:g} mm/s).")
-@click.option("--hold", "hold", type=click.FloatRange(min=0, max=MAX_DURATION_S), metavar="S",
+@click.option("--hold", "hold", type=FiniteFloatRange(min=0, max=MAX_DURATION_S), metavar="S",
               help=f"Hold time at the peak (default 1 s; the whole drive lasts at most "
                    f"{MAX_DURATION_S:g} s).")
 @click.option("--input", "input_file", type=click.Path(dir_okay=False), metavar="RIG.xlsx",
@@ -138,7 +138,7 @@ def _config_names():
 @click.option("--sheet", "sheet", default=None, help="Sheet of the --input workbook.")
 @without_option
 @click.option("--rate-hz", "rate_hz", default=1000.0, show_default=True,
-              type=click.FloatRange(min=1, max=100000),
+              type=FiniteFloatRange(min=1, max=100000),
               help="Output sample rate (the integration step stays 1 ms; the summary is "
                    "computed from every step).")
 @click.option("--quasi-static", "quasi", is_flag=True,

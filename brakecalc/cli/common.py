@@ -6,12 +6,27 @@ click.
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING
 
 import click
 
 if TYPE_CHECKING:
     from brakecalc.params import BrakeSystem
+
+
+class FiniteFloatRange(click.FloatRange):
+    """A float option within a range that is also a finite number: ``nan`` compares false with
+    every bound, so a plain FloatRange lets it through (``--hold nan``)."""
+
+    name = "finite float range"
+
+    def convert(self, value, param, ctx):
+        number = super().convert(value, param, ctx)
+        if not math.isfinite(number):
+            self.fail(f"{value!r} is not a finite number", param, ctx)
+        return number
+
 
 params_option = click.option(
     "--params", "params_file", type=click.Path(dir_okay=False),

@@ -16,12 +16,12 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from brakecalc.channels import CHANNELS, EXAMPLE_HEADERS
+from brakecalc.channels import ALL_CHANNELS, CHANNELS, EXAMPLE_HEADERS
 from brakecalc.errors import ParameterError
 from brakecalc.fileio.excel import (
     append_row,
+    atomic_open,
     atomic_save_workbook,
-    atomic_write_text,
     refuse_overwrite,
     write_cell,
 )
@@ -37,6 +37,7 @@ __all__ = [
 ]
 
 DEFAULT_TEMPLATE_PATH = Path("templates") / "rig_data_template.xlsx"
+CSV_CHUNK_ROWS = 10_000  # rows of a CSV formatted at a time
 
 METADATA_KEYS: tuple[tuple[str, str], ...] = (
     ("rig_configuration", "Which set-up was measured, by its configuration name: mc_only, mc_front, "
@@ -149,13 +150,14 @@ def _frame_and_metadata(data, meta):
         data = data.data
     if not isinstance(data, pd.DataFrame):
         raise ParameterError(f"rig data to write must be a DataFrame or RigData, not {type(data).__name__}")
-    unknown = [c for c in data.columns if c not in CHANNELS]
+    unknown = [c for c in data.columns if c not in ALL_CHANNELS]
     if unknown:
         raise ParameterError(
-            f"columns {unknown} are not canonical channels; allowed: {', '.join(CHANNELS)}")
-    if "time_s" not in data.columns or not any(CHANNELS[c].kind == "pressure" for c in data.columns):
+            f"columns {unknown} are not canonical channels; allowed: {', '.join(ALL_CHANNELS)}")
+    if "time_s" not in data.columns or not any(CHANNELS[c].kind == "pressure"
+                                               for c in data.columns if c in CHANNELS):
         raise ParameterError("rig data to write needs a time_s column and at least one pressure column")
-    order = [name for name in CHANNELS if name in data.columns]
+    order = [name for name in ALL_CHANNELS if name in data.columns]
     return data[order].astype(np.float64), dict(meta or {}), source
 
 
@@ -189,9 +191,12 @@ def _write_xlsx(frame, metadata, path, refuse):
 
 def _write_csv(frame, metadata, path, refuse):
     lines = [f"# {key}: {' '.join(str(_plain(value)).split())}" for key, value in metadata.items()]
-    body = frame.to_csv(index=False, lineterminator="\n")
-    text = "\n".join(lines) + ("\n" if lines else "") + body
-    return atomic_write_text(path, text, refuse_overwrite_of=refuse)
+    with atomic_open(path, "w", refuse, encoding="utf-8", newline="") as fh:
+        fh.write("\n".join(lines) + ("\n" if lines else ""))
+        for start in range(0, max(len(frame), 1), CSV_CHUNK_ROWS):
+            frame.iloc[start:start + CSV_CHUNK_ROWS].to_csv(
+                fh, index=False, header=start == 0, lineterminator="\n")
+    return Path(path)
 
 
 def write_rig_data(data, path, meta=None, note=None, refuse_overwrite_of=None):
@@ -202,7 +207,8 @@ def write_rig_data(data, path, meta=None, note=None, refuse_overwrite_of=None):
     Parameters
     ----------
     data : pandas.DataFrame or RigData
-        Canonical columns in canonical units, with time_s and at least one pressure [-]
+        Canonical columns in canonical units, with time_s and at least one pressure, and
+        model states (:data:`brakecalc.channels.MODEL_STATES`) if any [-]
     path : str or os.PathLike
         Destination, ending in .xlsx or .csv [-]
     meta : dict, optional
