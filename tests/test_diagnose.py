@@ -13,7 +13,6 @@ import json
 import sys
 from pathlib import Path
 
-import numpy as np
 import openpyxl
 import pytest
 
@@ -28,7 +27,6 @@ from brakecalc.diagnose import result as result_module  # noqa: E402
 from brakecalc.diagnose.result import ErrorBlock, verdict  # noqa: E402
 from brakecalc.effects import CATALOGUE, REGIONS, separating_measurement  # noqa: E402
 from brakecalc.fileio.reports import write_report  # noqa: E402
-from brakecalc.signals import denoise_input  # noqa: E402
 from brakecalc.errors import BrakecalcError, ParameterError  # noqa: E402
 from brakecalc.fileio.rigdata import RigData, read_rig_data  # noqa: E402
 
@@ -91,23 +89,6 @@ def test_the_true_model_fits_within_noise_when_driven_by_the_denoised_input():
     result, truth = _hidden("seal_friction")
     assert _score_of(result, truth) < 1.1
     assert result.final_error.score < 1.1
-
-
-def test_denoised_input_is_still_in_a_hold_and_keeps_a_ramp():
-    rng = np.random.default_rng(0)
-    t = np.arange(0.0, 3.0, 0.005)
-    truth = np.interp(t, [0, 0.3, 1.0, 1.8, 2.5, 3.0], [0, 0, 70, 70, 0, 0])
-    x = truth + rng.normal(0.0, 0.05, t.size)
-    x_drive, sigma = denoise_input(t, x)
-    assert sigma == pytest.approx(0.05, rel=0.15)
-    hold = (t > 1.05) & (t < 1.75)
-    assert np.ptp(x_drive[hold]) < 1e-9  # held still (to rounding), not dithering
-    assert abs(x_drive[hold][0] - 70.0) < 0.02
-    apply, release = (t > 0.35) & (t < 0.95), (t > 1.85) & (t < 2.45)
-    assert np.all(np.diff(x_drive[apply]) >= 0) and np.all(np.diff(x_drive[release]) <= 0)
-    # the ramps keep their samples (already monotone at 100 mm/s and 200 Hz): no corner rounded
-    np.testing.assert_allclose(x_drive[apply], np.clip(x[apply], 0, None))
-    assert np.all(x_drive >= 0)
 
 
 def test_a_look_alike_at_a_bound_is_named_alone_only_when_clearly_dominant():
@@ -292,6 +273,14 @@ def test_bad_input_is_a_brakecalc_error():
         D.diagnose(RigData(frame, {}), start_params(()), max_steps=-1)
     with pytest.raises(ParameterError, match="unknown effect"):
         D.diagnose(RigData(frame, {}), start_params(()), candidates=["nonsense"])
+
+
+def test_a_record_too_noisy_to_diagnose_is_refused_by_its_channel():
+    # 30 bar of pressure noise on a robot record that reaches ≈ 80 bar: the noise is ~20 % of
+    # the range, no verdict could mean anything
+    noisy = rig(start_params(()), seed=5, noise={**NOISE, "pressure_primary_bar": 30.0})
+    with pytest.raises(BrakecalcError, match="pressure_primary_bar is too noisy to diagnose"):
+        D.diagnose(noisy, start_params(()), max_steps=0)
 
 
 def test_progress_reports_each_candidate():

@@ -19,6 +19,10 @@ from brakecalc import __version__
 from brakecalc.errors import BrakecalcError
 
 EXIT_USER_ERROR = 2
+#: exit code of a failure that is brakecalc's own (sysexits.h EX_SOFTWARE)
+EXIT_INTERNAL_ERROR = 70
+#: set to 1 to see the traceback of an unexpected failure
+DEBUG_VARIABLE = "BRAKECALC_DEBUG"
 
 #: sub-command → ("module:attribute" of its click command, the line ``brakecalc --help`` shows
 #: for it: the first sentence of the command's docstring, which a test holds them to)
@@ -89,6 +93,18 @@ def main(argv: list[str] | None = None) -> int:
     except OSError as exc:
         click.echo(f"error: {exc.strerror or exc} ({exc.filename or ''})", err=True)
         return EXIT_USER_ERROR
+    except KeyboardInterrupt:
+        click.echo("interrupted", err=True)
+        return 130
+    except Exception as exc:  # a bug of brakecalc's: one message, the traceback on request
+        import os
+
+        if os.environ.get(DEBUG_VARIABLE, "") not in ("", "0"):
+            raise
+        click.echo(f"error: something unexpected went wrong ({type(exc).__name__}: {exc}); "
+                   f"this is a fault in brakecalc, not in your input — please report it with "
+                   f"the command you ran (set {DEBUG_VARIABLE}=1 to see the traceback)", err=True)
+        return EXIT_INTERNAL_ERROR
     return 0
 
 

@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
+from brakecalc.channels import CHANNELS
 from brakecalc.effects import CATALOGUE, active, describe, separating_measurement
 from brakecalc.errors import BrakecalcError, ParameterError, SolverError
 from brakecalc.params import BrakeSystem
@@ -30,7 +31,11 @@ from .result import DiagnosisResult, ErrorBlock, Removal, Step, verdict
 from .scoring import AT_NOISE, SIGNIFICANCE, Score, alternatives_of, bic, dispersion, n_eff, \
     region_fixed
 
-__all__ = ["diagnose"]
+__all__ = ["diagnose", "NOISE_SHARE_MAX"]
+
+#: A channel whose noise exceeds this share of its range (1st to 99th percentile) is too noisy
+#: for a diagnosis to mean anything [-]
+NOISE_SHARE_MAX = 0.1
 
 
 @dataclass
@@ -71,8 +76,15 @@ def _start(search: Search, params: BrakeSystem) -> Fit:
         raise BrakecalcError(f"the starting model cannot be simulated with this record's input: "
                              f"{exc}") from None
     for c in record.channels:
-        full_scale = float(np.nanmax(np.abs(record.y[c]))) or 1.0
+        # the full scale from the 99th percentile: one spike must not set the noise floor
+        full_scale = float(np.nanpercentile(np.abs(record.y[c]), 99)) or 1.0
         record.sigma[c] = noise_sigma(first[c] - record.y[c], full_scale)
+        span = float(np.nanpercentile(record.y[c], 99) - np.nanpercentile(record.y[c], 1))
+        if span > 0 and record.sigma[c] > NOISE_SHARE_MAX * span:
+            raise BrakecalcError(
+                f"the record's {c} is too noisy to diagnose: its noise ({record.sigma[c]:.3g} "
+                f"{CHANNELS[c].unit}) is {record.sigma[c] / span:.0%} of its range "
+                f"({span:.3g} {CHANNELS[c].unit}); allowed: at most {NOISE_SHARE_MAX:.0%}")
     return search.evaluate((), {})
 
 
