@@ -28,7 +28,9 @@ import pandas as pd
 from brakecalc.channels import CHANNELS
 from brakecalc.signals import first_crossing, loop_area, split_branches
 
-__all__ = ["FEATURES", "extract_features", "classify_regions", "APPLIED_PRESSURE_BAR",
+__all__ = ["FEATURES", "extract_features", "classify_regions", "threshold_force",
+           "jump_in_pressure", "boost_line", "knee_index", "boost_ratio", "non_reaction_stroke",
+           "release_force_drop", "vacuum_valve_reopen_pressure", "APPLIED_PRESSURE_BAR",
            "JUMP_WINDOW_N", "BOOST_FIT_BAND_BAR", "KNEE_DROP", "DECELERATION_LEVELS_G"]
 
 G = 9.80665  # standard gravity [m/s²]
@@ -46,6 +48,13 @@ KNEE_DROP = 0.05
 DECELERATION_LEVELS_G = (0.3, 0.5)
 #: Pressure levels at which the pedal travel is read [bar]
 TRAVEL_LEVELS_BAR = (10.0, 50.0)
+#: The non-reaction stroke ends where the pedal force exceeds the threshold by this [N]
+NON_REACTION_MARGIN_N = 10.0
+#: On release, the force drop is counted until the pressure has fallen this much [bar]
+RELEASE_PRESSURE_FALL_BAR = 1.0
+#: A release step is the vacuum valve re-opening when the pressure falls this many times
+#: faster against the pedal force than the boost line rises [-]
+STEEP_FACTOR = 3.0
 
 FEATURES: dict[str, tuple[str, str]] = {
     "threshold_force_N": ("N", f"pedal force where the pressure first reaches "
@@ -64,6 +73,15 @@ FEATURES: dict[str, tuple[str, str]] = {
                                   "apply branch"),
     "travel_at_50_bar_mm": ("mm", "pedal travel where the pressure first reaches 50 bar on the "
                                   "apply branch"),
+    "non_reaction_stroke_mm": ("mm", "pedal travel where the pedal force first exceeds the "
+                                     f"threshold force by {NON_REACTION_MARGIN_N:g} N: the stroke "
+                                     "taken at the low, non-reaction force"),
+    "release_force_drop_N": ("N", "pedal-force drop on the release branch before the pressure "
+                                  f"has fallen {RELEASE_PRESSURE_FALL_BAR:g} bar below its value "
+                                  "at the end of the hold"),
+    "vacuum_valve_reopen_pressure_bar": ("bar", "pressure on the release branch where it first "
+                                                f"falls {STEEP_FACTOR:g}× steeper against the "
+                                                "pedal force than the boost line rises"),
     "hysteresis_pressure_force_bar_N": ("bar·N", "area of the pressure-pedal force loop"),
     "hysteresis_pressure_travel_bar_mm": ("bar·mm", "area of the pressure-pedal travel loop"),
     "hysteresis_force_travel_J": ("J", "area of the pedal force-travel loop (energy lost)"),
@@ -86,15 +104,82 @@ def reference_pressure(columns) -> str | None:
     return next((c for c in PRESSURES if c in columns), None)
 
 
-def _boost_line(F: np.ndarray, p: np.ndarray):
-    """Slope and intercept of the boost line and the samples it was fitted on (None, None
-    when fewer than 3 samples lie in :data:`BOOST_FIT_BAND_BAR`)."""
+def threshold_force(F, p) -> float | None:
+    """Force where the pressure first reaches :data:`APPLIED_PRESSURE_BAR` [N] (apply branch
+    arrays: force [N], pressure [bar]); None if never."""
+    return first_crossing(F, p, APPLIED_PRESSURE_BAR)
+
+
+def jump_in_pressure(F, p, F_th: float | None) -> float | None:
+    """Highest pressure [bar] while the force is within :data:`JUMP_WINDOW_N` past the
+    threshold force ``F_th`` [N] (apply branch arrays); None without a threshold."""
+    if F_th is None:
+        return None
+    F, p = np.asarray(F, float), np.asarray(p, float)
+    window = (F >= F_th) & (F <= F_th + JUMP_WINDOW_N)
+    return float(np.nanmax(p[window])) if window.any() else None
+
+
+def boost_line(F, p):
+    """Slope [bar/N] and intercept [bar] of pressure against force fitted in
+    :data:`BOOST_FIT_BAND_BAR`, and the mask of the samples fitted; ``(None, None, mask)``
+    with fewer than 3 samples there (apply branch arrays)."""
+    F, p = np.asarray(F, float), np.asarray(p, float)
     lo, hi = BOOST_FIT_BAND_BAR
     band = np.isfinite(F) & np.isfinite(p) & (p >= lo) & (p <= hi)
     if band.sum() < 3 or np.ptp(F[band]) <= 0:
         return None, None, band
     slope, intercept = np.polyfit(F[band], p[band], 1)
     return float(slope), float(intercept), band
+
+
+def knee_index(F, p) -> int | None:
+    """Index of the first sample beyond the boost line's band whose pressure falls
+    :data:`KNEE_DROP` below the line (apply branch arrays); None if none."""
+    F, p = np.asarray(F, float), np.asarray(p, float)
+    slope, intercept, band = boost_line(F, p)
+    if slope is None:
+        return None
+    above = np.isfinite(F) & np.isfinite(p) & (F > np.max(F[band]))
+    drop = above & (p < (1.0 - KNEE_DROP) * (slope * F + intercept))
+    return int(np.flatnonzero(drop)[0]) if drop.any() else None
+
+
+def boost_ratio(slope: float, params) -> float:
+    """Boost ratio implied by a boost line's slope [bar/N of pedal force]:
+    ``slope · A_mc / (L_p η)`` [-]."""
+    si = params.to_si()
+    A_mc = np.pi / 4 * si.master_cylinder.bore ** 2
+    return float(slope * BAR * A_mc / (si.pedal.ratio * si.master_cylinder.efficiency))
+
+
+def non_reaction_stroke(F, s, F_th: float | None) -> float | None:
+    """Pedal travel [mm] where the pedal force [N] first exceeds the threshold force by
+    :data:`NON_REACTION_MARGIN_N` (apply branch arrays); None without a threshold."""
+    return None if F_th is None else first_crossing(s, F, F_th + NON_REACTION_MARGIN_N)
+
+
+def release_force_drop(F, p) -> float | None:
+    """Pedal-force drop [N] on the release branch (arrays from the end of the hold) before the
+    pressure [bar] has fallen :data:`RELEASE_PRESSURE_FALL_BAR` below its first value."""
+    F, p = np.asarray(F, float), np.asarray(p, float)
+    if p.size < 2:
+        return None
+    at = first_crossing(F, -p, -(p[0] - RELEASE_PRESSURE_FALL_BAR))
+    return None if at is None else float(F[0] - at)
+
+
+def vacuum_valve_reopen_pressure(F, p, slope: float | None) -> float | None:
+    """Pressure [bar] on the release branch (arrays from the end of the hold) at the first
+    step whose pressure drop exceeds :data:`STEEP_FACTOR` × the boost line's ``slope`` × its
+    force drop, above the applied level; None without a boost line or such a step."""
+    if slope is None:
+        return None
+    F, p = np.asarray(F, float), np.asarray(p, float)
+    dp, dF = np.diff(p), np.diff(F)
+    steep = ((p[:-1] > APPLIED_PRESSURE_BAR) & (dp < -0.05)
+             & (-dp > STEEP_FACTOR * slope * np.abs(dF)))
+    return float(p[np.flatnonzero(steep)[0]]) if steep.any() else None
 
 
 def extract_features(frame: pd.DataFrame, input_channel: str | None = None,
@@ -130,26 +215,27 @@ def extract_features(frame: pd.DataFrame, input_channel: str | None = None,
     has = {c: c in frame.columns and frame[c].notna().any() for c in CHANNELS}
     if p_name and has["pedal_force_N"] and len(apply) > 1:
         F, p = apply["pedal_force_N"].to_numpy(float), apply[p_name].to_numpy(float)
-        F_th = first_crossing(F, p, APPLIED_PRESSURE_BAR)
+        F_th = threshold_force(F, p)
         feats["threshold_force_N"] = F_th
-        if F_th is not None:
-            window = (F >= F_th) & (F <= F_th + JUMP_WINDOW_N)
-            if window.any():
-                feats["jump_in_pressure_bar"] = float(np.nanmax(p[window]))
-        slope, intercept, band = _boost_line(F, p)
+        feats["jump_in_pressure_bar"] = jump_in_pressure(F, p, F_th)
+        slope, _, _ = boost_line(F, p)
         if slope is not None:
             feats["boost_slope_bar_per_N"] = slope
             if params is not None:
-                si = params.to_si()
-                A_mc = np.pi / 4 * si.master_cylinder.bore ** 2
-                feats["boost_ratio"] = float(slope * BAR * A_mc
-                                             / (si.pedal.ratio * si.master_cylinder.efficiency))
-            above = np.isfinite(F) & np.isfinite(p) & (F > np.max(F[band]))
-            drop = above & (p < (1.0 - KNEE_DROP) * (slope * F + intercept))
-            if drop.any():
-                i = int(np.flatnonzero(drop)[0])
-                feats["knee_pedal_force_N"] = float(F[i])
-                feats["knee_pressure_bar"] = float(p[i])
+                feats["boost_ratio"] = boost_ratio(slope, params)
+            knee = knee_index(F, p)
+            if knee is not None:
+                feats["knee_pedal_force_N"] = float(F[knee])
+                feats["knee_pressure_bar"] = float(p[knee])
+        if has["pedal_travel_mm"]:
+            feats["non_reaction_stroke_mm"] = non_reaction_stroke(
+                F, apply["pedal_travel_mm"].to_numpy(float), F_th)
+        release = frame[branch == "release"]
+        if len(release) > 1:
+            F_r, p_r = release["pedal_force_N"].to_numpy(float), release[p_name].to_numpy(float)
+            feats["release_force_drop_N"] = release_force_drop(F_r, p_r)
+            feats["vacuum_valve_reopen_pressure_bar"] = vacuum_valve_reopen_pressure(F_r, p_r,
+                                                                                   slope)
     if p_name and has["pedal_travel_mm"] and len(apply) > 1:
         s, p = apply["pedal_travel_mm"].to_numpy(float), apply[p_name].to_numpy(float)
         for level in TRAVEL_LEVELS_BAR:

@@ -99,11 +99,11 @@ def test_value_at_reads_the_first_crossing_and_a_settled_hold():
 
 def test_features_follow_their_definitions():
     rec = ramp_hold_release()
-    # the pressure reaches 0.5 bar at 21 N; 3 N later it is 0.5 × 4 = 2 bar
-    assert measures.threshold_force(rec) == pytest.approx(21.0, abs=1e-3)
-    assert measures.jump_in_pressure(rec) == pytest.approx(2.0, abs=1e-2)
-    # threshold + 10 N = 31 N, at a quarter mm per N
-    assert measures.non_reaction_stroke(rec) == pytest.approx(31 / 4, abs=1e-3)
+    # the pressure reaches 1 bar (brakecalc.features) at 22 N; 3 N later it is 0.5 × 5 = 2.5 bar
+    assert measures.threshold_force(rec) == pytest.approx(22.0, abs=1e-3)
+    assert measures.jump_in_pressure(rec) == pytest.approx(2.5, abs=1e-2)
+    # threshold + 10 N = 32 N, at a quarter mm per N
+    assert measures.non_reaction_stroke(rec) == pytest.approx(32 / 4, abs=1e-3)
     # the pressure holds 42 bar until 0.5 (F − 20) + 7 = 41 bar, i.e. F = 88 N: a 12 N drop
     assert measures.release_force_drop(rec) == pytest.approx(12.0, abs=0.05)
 
@@ -189,6 +189,21 @@ def test_a_malformed_row_names_file_line_id_and_column(tmp_path, old, new, colum
     message = str(err.value)
     assert str(path) in message and "line 2 (id a_row)" in message
     assert f"column {column!r}" in message and words in message
+
+
+def test_a_pipe_and_an_over_long_field_are_refused_with_one_message(tmp_path):
+    import csv
+    import os
+
+    fifo = tmp_path / "suite.csv"
+    os.mkfifo(fifo)
+    with pytest.raises(SuiteError, match="named pipe .FIFO., not a file saved on disk"):
+        load_suite(fifo)  # returns at once: a pipe with no writer is not waited for
+    long_field = tmp_path / "long.csv"
+    long_field.write_text(HEADER + "\n" + '"' + "x" * (csv.field_size_limit() + 10) + '"\n',
+                          encoding="utf-8")
+    with pytest.raises(SuiteError, match="line 2: not readable as CSV"):
+        load_suite(long_field)
 
 
 def test_wrong_header_and_repeated_ids_are_refused(tmp_path):

@@ -20,9 +20,9 @@ A measure is a short text (the ``measure`` column of the suite), parsed once by
   ``mc_seal_volume_mm3@pressure_bar=50``, ...
 
 A record is a :class:`Record`: the canonical channels of one simulated (or measured) run and
-the channel its drive controlled. The definitions of threshold, jump-in, release and crossing
-are the small functions below; each is written on plain arrays so that it can be replaced by
-the project's shared signal and feature functions without touching the grammar.
+the channel its drive controlled. The pedal-feel features are those of :mod:`brakecalc.features`
+(one definition each), read on the record's apply and release branches
+(:func:`brakecalc.signals.split_branches`) from the channels a row names.
 """
 
 from __future__ import annotations
@@ -35,25 +35,12 @@ from typing import Callable
 import numpy as np
 import pandas as pd
 
-from brakecalc import static
+from brakecalc import features, static
 from brakecalc.effects import resolve
 from brakecalc.errors import ParameterError
 from brakecalc.params import BrakeSystem, field_specs
+from brakecalc.signals import split_branches
 
-#: Pressure at which the brake counts as applied (threshold force) [bar]
-THRESHOLD_BAR = 0.5
-#: Pedal-force window after the threshold in which the jump-in pressure is the highest [N]
-JUMP_WINDOW_N = 3.0
-#: The non-reaction stroke ends where the pedal force exceeds the threshold by this [N]
-NON_REACTION_MARGIN_N = 10.0
-#: On release, the force drop is counted until the pressure has fallen this much [bar]
-RELEASE_PRESSURE_FALL_BAR = 1.0
-#: Pressure band of the boost-line fit on the apply branch (knee, boost ratio) [bar]
-BOOST_FIT_BAND_BAR = (20.0, 60.0)
-#: The knee is where the pressure falls this share below the fitted boost line [-]
-KNEE_DROP = 0.05
-#: A release step is a steep (vacuum-valve) drop when dp/dF exceeds this × the boost slope [-]
-STEEP_FACTOR = 3.0
 #: A condition that stays at its level this long is a hold: the value is read at its end [s]
 HOLD_MIN_S = 0.1
 
@@ -111,7 +98,7 @@ class Record:
 
     def branch(self, name: str = "apply") -> slice:
         """Rows of the apply branch (up to the end of the input's hold at its peak) or of the
-        release branch (from there on)."""
+        release branch (from there on), split by :func:`brakecalc.signals.split_branches`."""
         if "_split" not in self._cache:
             self._cache["_split"] = release_start(self.channel(self.input_channel))
         split = self._cache["_split"]
@@ -119,11 +106,10 @@ class Record:
 
 
 def release_start(x: np.ndarray) -> int:
-    """Index where the release begins: the last sample at the input's peak (end of its hold)."""
-    x = np.asarray(x, float)
-    peak = np.nanmax(x)
-    tol = max(1e-9, 1e-6 * abs(peak))
-    return int(np.nonzero(x >= peak - tol)[0][-1])
+    """Index where the release begins: the last sample before the first ``release`` of
+    :func:`brakecalc.signals.split_branches` (the end of the hold at the peak)."""
+    released = np.flatnonzero(split_branches(x) == "release")
+    return int(released[0]) - 1 if released.size else len(x) - 1
 
 
 # ---------------------------------------------------------------------------- crossings
@@ -178,103 +164,61 @@ def value_at(record: Record, channel: str, cond: str, level: float,
 # ---------------------------------------------------------------------------- features
 
 
+def _apply(record: Record, x: str, y: str) -> tuple[np.ndarray, np.ndarray]:
+    rows = record.branch("apply")
+    return record.channel(x)[rows], record.channel(y)[rows]
+
+
 def threshold_force(record: Record, force: str = "pedal_force_N",
                     pressure: str = "pressure_primary_bar") -> float | None:
-    """Force where the pressure first reaches :data:`THRESHOLD_BAR` on the apply branch [N]."""
-    return value_at(record, force, pressure, THRESHOLD_BAR)
+    """:func:`brakecalc.features.threshold_force` on the apply branch, by ``force`` [N]."""
+    return features.threshold_force(*_apply(record, force, pressure))
 
 
 def jump_in_pressure(record: Record, pressure: str = "pressure_primary_bar") -> float | None:
-    """Highest pressure while the pedal force is within :data:`JUMP_WINDOW_N` past the
-    threshold force, on the apply branch [bar]."""
-    F_th = threshold_force(record, "pedal_force_N", pressure)
-    if F_th is None:
-        return None
-    rows = record.branch("apply")
-    F, p = record.channel("pedal_force_N")[rows], record.channel(pressure)[rows]
-    k = first_crossing(p, THRESHOLD_BAR)
-    after = np.arange(len(F)) >= math.floor(k)
-    window = after & (F >= F_th - 1e-9) & (F <= F_th + JUMP_WINDOW_N)
-    return float(np.max(p[window])) if window.any() else None
+    """:func:`brakecalc.features.jump_in_pressure` of ``pressure`` on the apply branch [bar]."""
+    F, p = _apply(record, "pedal_force_N", pressure)
+    return features.jump_in_pressure(F, p, features.threshold_force(F, p))
 
 
 def non_reaction_stroke(record: Record, pressure: str = "pressure_primary_bar") -> float | None:
-    """Pedal travel where the pedal force first exceeds the threshold force by
-    :data:`NON_REACTION_MARGIN_N`: the stroke taken at the low 'non-reaction' force [mm]."""
-    F_th = threshold_force(record, "pedal_force_N", pressure)
-    if F_th is None:
-        return None
-    return value_at(record, "pedal_travel_mm", "pedal_force_N", F_th + NON_REACTION_MARGIN_N)
+    """:func:`brakecalc.features.non_reaction_stroke` on the apply branch [mm]."""
+    F, p = _apply(record, "pedal_force_N", pressure)
+    s = record.channel("pedal_travel_mm")[record.branch("apply")]
+    return features.non_reaction_stroke(F, s, features.threshold_force(F, p))
 
 
 def release_force_drop(record: Record, pressure: str = "pressure_primary_bar") -> float | None:
-    """Pedal-force drop on release before the pressure has fallen
-    :data:`RELEASE_PRESSURE_FALL_BAR` below its value at the end of the hold [N]."""
+    """:func:`brakecalc.features.release_force_drop` on the release branch [N]."""
     rows = record.branch("release")
-    F, p = record.channel("pedal_force_N")[rows], record.channel(pressure)[rows]
-    if len(p) < 2:
-        return None
-    k = first_crossing(p, p[0] - RELEASE_PRESSURE_FALL_BAR, falling=True)
-    return None if k is None else float(F[0] - at_index(F, k))
+    return features.release_force_drop(record.channel("pedal_force_N")[rows],
+                                       record.channel(pressure)[rows])
 
 
-def boost_line(record: Record, pressure: str = "pressure_primary_bar"):
-    """Slope [bar/N] and intercept [bar] of pressure against pedal force on the apply branch
-    within :data:`BOOST_FIT_BAND_BAR`, and the band's mask; None if under 3 points."""
-    rows = record.branch("apply")
-    F, p = record.channel("pedal_force_N")[rows], record.channel(pressure)[rows]
-    lo, hi = BOOST_FIT_BAND_BAR
-    band = (p >= lo) & (p <= hi)
-    if band.sum() < 3 or np.ptp(F[band]) <= 0:
-        return None
-    slope, intercept = np.polyfit(F[band], p[band], 1)
-    return float(slope), float(intercept), band
-
-
-def knee_index(record: Record, pressure: str = "pressure_primary_bar") -> int | None:
-    """Index (in the apply branch) where the pressure falls :data:`KNEE_DROP` below the boost
-    line fitted in :data:`BOOST_FIT_BAND_BAR`, beyond the band; None if never."""
-    line = boost_line(record, pressure)
-    if line is None:
-        return None
-    slope, intercept, band = line
-    rows = record.branch("apply")
-    F, p = record.channel("pedal_force_N")[rows], record.channel(pressure)[rows]
-    beyond = F > np.max(F[band])
-    drop = beyond & (p < (1.0 - KNEE_DROP) * (slope * F + intercept))
-    return int(np.flatnonzero(drop)[0]) if drop.any() else None
+def _slope(record: Record, pressure: str) -> float | None:
+    return features.boost_line(*_apply(record, "pedal_force_N", pressure))[0]
 
 
 def knee(record: Record, channel: str, pressure: str = "pressure_primary_bar") -> float | None:
-    """``channel`` (pressure, pedal or pushrod force) at the booster knee point."""
-    i = knee_index(record, pressure)
+    """``channel`` (pressure, pedal or pushrod force) at :func:`brakecalc.features.knee_index`."""
+    i = features.knee_index(*_apply(record, "pedal_force_N", pressure))
     return None if i is None else float(record.channel(channel)[record.branch("apply")][i])
 
 
 def boost_ratio(record: Record, params: BrakeSystem,
                 pressure: str = "pressure_primary_bar") -> float | None:
-    """Boost ratio implied by the boost line's slope: slope · A_mc / (L_p η) [-]."""
-    line = boost_line(record, pressure)
-    if line is None:
-        return None
-    si = params.to_si()
-    A_mc = float(static.piston_area(si.master_cylinder.bore))
-    return line[0] * static.BAR * A_mc / (si.pedal.ratio * si.master_cylinder.efficiency)
+    """:func:`brakecalc.features.boost_ratio` of the boost line's slope [-]."""
+    slope = _slope(record, pressure)
+    return None if slope is None else features.boost_ratio(slope, params)
 
 
 def vacuum_valve_reopen_pressure(record: Record,
                                  pressure: str = "pressure_primary_bar") -> float | None:
-    """Pressure on release where the pressure starts to fall steeply: the first step whose
-    drop exceeds :data:`STEEP_FACTOR` × the boost slope × its force drop [bar]."""
-    line = boost_line(record, pressure)
-    if line is None:
-        return None
-    slope = line[0]
+    """:func:`brakecalc.features.vacuum_valve_reopen_pressure` on the release branch [bar]."""
     rows = record.branch("release")
-    F, p = record.channel("pedal_force_N")[rows], record.channel(pressure)[rows]
-    dp, dF = np.diff(p), np.diff(F)
-    steep = (p[:-1] > THRESHOLD_BAR) & (dp < -0.05) & (-dp > STEEP_FACTOR * slope * np.abs(dF))
-    return float(p[np.flatnonzero(steep)[0]]) if steep.any() else None
+    return features.vacuum_valve_reopen_pressure(record.channel("pedal_force_N")[rows],
+                                                 record.channel(pressure)[rows],
+                                                 _slope(record, pressure))
 
 
 def seal_slip_force(record: Record, seal: str = "primary") -> float | None:
@@ -348,28 +292,21 @@ def _pressure_feature(fn, unit, description):
 FEATURES: dict[str, Feature] = {
     "threshold_pedal_force_N": _pressure_feature(
         lambda r, p: threshold_force(r, "pedal_force_N", p), "N",
-        f"pedal force where the pressure first reaches {THRESHOLD_BAR:g} bar (apply)"),
+        features.FEATURES["threshold_force_N"][1]),
     "threshold_pushrod_force_N": _pressure_feature(
         lambda r, p: threshold_force(r, "pushrod_force_N", p), "N",
-        f"pushrod force where the pressure first reaches {THRESHOLD_BAR:g} bar (apply)"),
+        features.FEATURES["threshold_force_N"][1].replace("pedal force", "pushrod force")),
     "jump_in_pressure_bar": _pressure_feature(
-        jump_in_pressure, "bar",
-        f"highest pressure within {JUMP_WINDOW_N:g} N of pedal force past the threshold"),
+        jump_in_pressure, "bar", features.FEATURES["jump_in_pressure_bar"][1]),
     "non_reaction_stroke_mm": _pressure_feature(
-        non_reaction_stroke, "mm",
-        f"pedal travel where the pedal force first exceeds the threshold by "
-        f"{NON_REACTION_MARGIN_N:g} N"),
+        non_reaction_stroke, "mm", features.FEATURES["non_reaction_stroke_mm"][1]),
     "release_force_drop_N": _pressure_feature(
-        release_force_drop, "N",
-        f"pedal-force drop on release before the pressure falls "
-        f"{RELEASE_PRESSURE_FALL_BAR:g} bar"),
+        release_force_drop, "N", features.FEATURES["release_force_drop_N"][1]),
     "vacuum_valve_reopen_pressure_bar": _pressure_feature(
         vacuum_valve_reopen_pressure, "bar",
-        f"pressure where the release curve first falls {STEEP_FACTOR:g}× steeper than the "
-        "boost line"),
+        features.FEATURES["vacuum_valve_reopen_pressure_bar"][1]),
     "knee_pressure_bar": _pressure_feature(
-        lambda r, p: knee(r, p, p), "bar",
-        f"pressure where the apply curve falls {KNEE_DROP:.0%} below the boost line"),
+        lambda r, p: knee(r, p, p), "bar", features.FEATURES["knee_pressure_bar"][1]),
     "knee_pedal_force_N": _pressure_feature(
         lambda r, p: knee(r, "pedal_force_N", p), "N", "pedal force at the knee point"),
     "knee_pushrod_force_N": _pressure_feature(
@@ -377,8 +314,7 @@ FEATURES: dict[str, Feature] = {
     "boost_ratio": Feature(
         "-", "record+params", "pressure", None,
         lambda m, rec, par: boost_ratio(rec, par, m.argument or "pressure_primary_bar"),
-        f"slope of the boost line ({BOOST_FIT_BAND_BAR[0]:g}-{BOOST_FIT_BAND_BAR[1]:g} bar) "
-        "× A_mc / pedal ratio"),
+        features.FEATURES["boost_ratio"][1]),
     "seal_slip_pushrod_force_N": Feature(
         "N", "record", "seal", None,
         lambda m, rec, par: seal_slip_force(rec, m.argument or "primary"),

@@ -159,6 +159,24 @@ class Suite:
         return list(dict.fromkeys(r.study for r in self.rows))
 
 
+#: Largest suite file read [bytes]
+MAX_SUITE_BYTES = 10 * 10**6
+
+
+def _cells(path: Path, lines: list[str]):
+    """The cells of each line after the header, a csv.Error (an over-long field) refused with
+    its line."""
+    reader = csv.reader(lines)
+    while True:
+        try:
+            yield next(reader)
+        except StopIteration:
+            return
+        except csv.Error as exc:
+            raise SuiteError(f"{path}, line {reader.line_num + 1}: not readable as CSV "
+                             f"({exc})") from None
+
+
 def load_suite(path: str | Path | None = None) -> Suite:
     """Read and check a suite CSV (default: the thesis suite next to this module).
 
@@ -167,19 +185,27 @@ def load_suite(path: str | Path | None = None) -> Suite:
     SuiteError
         Every problem of the file: file, line, row id and column of each.
     """
+    from brakecalc.errors import InputFileError
+    from brakecalc.fileio.excel import open_regular_file
+
     path = Path(path) if path is not None else SUITE_PATH
     try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise SuiteError(f"{path}: no such file") from None
+        with open_regular_file(path, "rb") as f:  # a pipe or a folder is refused, not read
+            text = f.read(MAX_SUITE_BYTES + 1).decode("utf-8")
+    except InputFileError as exc:
+        raise SuiteError(str(exc)) from None
     except UnicodeDecodeError as exc:
         raise SuiteError(f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
-    reader = csv.reader(text.splitlines())
+    if len(text) > MAX_SUITE_BYTES:
+        raise SuiteError(f"{path}: larger than {MAX_SUITE_BYTES // 10**6} MB; a suite is a "
+                         "table of a few hundred rows")
+    lines = text.splitlines()
     try:
-        header = next(reader)
+        header = next(csv.reader(lines[:1]))
     except StopIteration:
         raise SuiteError(f"{path}: empty file; the first line must be the header "
                          f"{','.join(COLUMNS)}") from None
+    reader = _cells(path, lines[1:])
     header = [h.strip() for h in header]
     missing = [c for c in COLUMNS if c not in header]
     extra = [c for c in header if c not in COLUMNS]
