@@ -6,7 +6,7 @@ parameters at the indices below (filled by :func:`brakecalc.dynamic.model.build_
 which holds the same equations as readable, vectorised functions; the test suite checks that
 the two agree.
 
-Formulation (see :mod:`brakecalc.dynamic.solver` for why): massless pistons with viscous
+Formulation (``docs/design/numerics.md`` says why): massless pistons with viscous
 damping, backward (implicit) Euler in time, exact stick/slip by an active set per piston
 (return mapping), the booster assist pressure as a state with the valve openings driving it.
 The same step with ``h = 0`` is the quasi-static (rate-independent) evaluation: no damping, no
@@ -313,8 +313,7 @@ def rod_solve(q, x1, D, mode, target):
         if abs(r) < 1e-12 or (hi - lo) < 1e-10 * (1.0 + hi):
             break
         # Illinois: the end kept twice in a row has its residual halved, so that the secant
-        # does not stall on it. Halved at every step (as before), the secant degraded to a
-        # bisection: 35 residuals per solve where 5-10 do
+        # does not stall on it; halving it at every step would make the secant a bisection
         if r > 0.0:
             hi, r_hi = F, r
             if side == 1:

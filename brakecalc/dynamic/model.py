@@ -32,18 +32,7 @@ calipers and vehicle
     adhesion (``vehicle.road_adhesion``) per axle and braked wheel, with the static module's
     functions (:func:`brakecalc.static.adhesion_limited_forces`).
 
-What is left out, and why
-    * Moving masses (pedal 0.5 kg, MC pistons, caliper pistons 0.3 kg): against the hydraulic
-      stiffness they resonate at 0.3-3 kHz, far above a pedal apply; see the numerics notes in
-      :mod:`brakecalc.dynamic.solver`.
-    * Caliper seal stick/slip (13/12 N in Table 5.2): on a 38-57 mm piston it is 0.05-0.1 bar,
-      below the resolution of the records; the seal's elastic deflection is in the clearance
-      law (the pistons take up the clearance up to the brake's threshold pressure and give it
-      back on release: the rollback), so release returns the fluid.
-    * The vacuum chamber is held at the depression (pump or manifold through the check valve);
-      only the apply chamber fills and empties.
-    * Standard-tandem and centre-valve MCs differ here only in their lost stroke (a parameter):
-      both close after it.
+What the model leaves out, and why, is in ``docs/design/numerics.md``.
 
 The flat vector ``q`` (:func:`build_model`) feeds the compiled kernel
 (:mod:`brakecalc.dynamic._kernels`), which implements the same equations.
@@ -361,7 +350,7 @@ def build_model(params: BrakeSystem, config: str | Config = "full") -> Model:
     q[K.FS2], q[K.FC2] = mc.secondary_stiction, mc.secondary_coulomb
     q[K.C1] = q[K.C2] = mc.damping
     # end stops: the primary piston bottoms on the secondary when its chamber is emptied, the
-    # secondary at the end of the bore (see the end-stop notes in brakecalc.dynamic.solver)
+    # secondary at the end of the bore (docs/design/numerics.md, "End stops")
     q[K.X1MAX] = _get(mc, "primary_stroke", 18e-3)
     q[K.X2MAX] = _get(mc, "secondary_stroke", 18e-3)
     q[K.KSTOP] = STOP_STIFFNESS

@@ -1,57 +1,21 @@
-"""The dynamic simulation orchestrator: :func:`simulate`, :func:`quasi_static`, the result.
+"""The dynamic simulation: :func:`simulate`, :func:`quasi_static`, :func:`trajectory`.
 
-Numerics (issue 3, a design decision)
--------------------------------------
-Production formulation: **massless pistons, fixed-step backward Euler, exact stick/slip by
-return mapping**, compiled with numba when it is installed (pure-Python fallback otherwise).
+Use::
 
-* The moving masses are tiny against the hydraulic stiffness (MC pistons tens of grams, the
-  caliper piston 0.3 kg against 10⁶-10⁷ N/m: natural frequencies of 0.3-3 kHz, far above the
-  ≤ 10 Hz content of a pedal apply). Dropping them removes the stiffest modes without changing
-  anything a pedal-feel record can show; viscous damping then sets the piston speed.
-* With massless pistons a seal is either stuck (its net force within ± stiction) or sliding
-  (net force = ± Coulomb friction, velocity of that sign). Each backward-Euler step solves the
-  algebraic equations for a trial status per piston and switches status until consistent —
-  the return-mapping of plasticity. Breakaway needs the stiction force, sliding continues at
-  the Coulomb force, so the stick/slip hysteresis is exact, with none of the chatter of
-  ``sign(v)`` in an adaptive ODE solver or the lost breakaway of ``tanh`` friction.
-* Backward Euler is L-stable: the stiff fluid (10⁷ N/m), the valve and the line restrictions
-  are integrated at a 1 ms step without instability. Its first-order error is a lag of about
-  h/2 on the slow booster and line states; the test against the event-based reference
-  (:mod:`brakecalc.dynamic.reference`) bounds it.
-* The step is the same whatever output rate is asked for: the output is sampled from the
-  integration (rows of it where the output times lie on its grid, linear interpolation
-  otherwise) and the key figures are computed from every step. A step tied to the output
-  interval made both change with ``rate_hz`` (at 1 Hz a 1 s step: threshold 1.2 N instead
-  of 31 N).
-* The same step with ``h = 0`` is the quasi-static (rate-independent) limit: no damping, no
-  line flow lag, the booster valve exactly at its lap point (with its release dead band) and
-  the seals' stick/slip still exact. :func:`quasi_static` evaluates it at a few hundred drive
-  points, for fits that need thousands of runs.
+    from brakecalc.dynamic import simulate, quasi_static, force_ramp
+    result = simulate(params, "full", force_ramp(150.0, rate_N_per_s=100.0))
+    result.to_frame()   # the channels (COLUMNS) at the output rate
+    result.summary()    # key figures, from every integration step
+    quasi_static(params, "full", drive, n_points=400)  # the rate-independent limit, faster
 
-End stops (a design decision). The primary piston bottoms on the secondary one when its
-chamber is emptied (``master_cylinder.primary_stroke``; the caged spring already keeps the
-two from parting beyond its installed length), the secondary at the end of the bore
-(``secondary_stroke``). Both are contacts of 10⁸ N/m (about 15 times a closed MC's
-hydraulic stiffness at the pushrod), so the stroke is used up where the real one is and the
-pressures hardly rise once the pistons sit on them. What happens then depends on what
-controls the pedal:
-
-* force control — the driver's force beyond that goes into the housing, which is physical:
-  the run goes on and ``notes`` says when each piston bottomed (the secondary one does so
-  by design with a failed secondary circuit);
-* travel control — travel beyond the stop would need an unbounded force in the rigid limit,
-  and the contact stiffness would turn it into an arbitrary one (7 kN at 300 mm before
-  these stops). The run is refused (:class:`DriveLimitError`) with the largest travel the
-  system allows. A travel drive that needs more than the pedal force limit
-  (:data:`~brakecalc.dynamic.inputs.MAX_PEDAL_FORCE_N`) is refused in the same way: a
-  closed master cylinder is nearly rigid too (80 mm asked 16.9 kN and 1308 bar).
-
-Refusing rather than clipping keeps a result what the drive asked for; a fit whose trial
-parameters run a record into the stop sees a failed run, as for a solver failure.
-
-Every run checks its result: a step that does not converge, a NaN, or a negative absolute
-pressure raises :class:`~brakecalc.errors.SolverError`; none is returned as a result.
+:func:`simulate` integrates the massless-piston model with fixed-step backward Euler (1 ms,
+:data:`STEP_S`) and exact seal stick/slip by return mapping (:mod:`brakecalc.dynamic._kernels`);
+:func:`quasi_static` evaluates the same step with zero step size at points along the drive;
+:func:`trajectory` gives either one's channels as arrays for fit loops. Each returns a
+:class:`DynamicResult` (or arrays) and raises :class:`~brakecalc.errors.SolverError` instead
+of returning a step that did not converge, a NaN or a negative absolute pressure, and
+:class:`DriveLimitError` for a travel drive past the master cylinder's end stops. The
+formulation, the end stops and the reasons for both are in ``docs/design/numerics.md``.
 """
 
 from __future__ import annotations
@@ -73,7 +37,7 @@ from brakecalc.params import BrakeSystem
 
 BAR = 1e5
 G = static.G
-#: the production integration step, the longest allowed [s] (see the numerics notes)
+#: the production integration step, the longest allowed [s] (docs/design/numerics.md)
 STEP_S = 1e-3
 #: rows per call of the static adhesion limit (bounds its temporaries on long runs)
 DECELERATION_CHUNK = 50_000

@@ -1,8 +1,8 @@
 """The master cylinder's end stops: the primary piston bottoms on the secondary one when its
 chamber is emptied, the secondary at the end of the bore.
 
-Before, only the secondary had a stop: ``simulate --travel-ramp 300 --speed 50`` gave 616.8 bar,
-7019 N and 82.5 mm of primary piston travel with an 18 + 18 mm stroke.
+With a stop on the secondary piston alone, ``simulate --travel-ramp 300 --speed 50`` would give
+616.8 bar, 7019 N and 82.5 mm of primary piston travel with an 18 + 18 mm stroke.
 """
 
 import json

@@ -1,7 +1,7 @@
 """Bounds on what a drive may ask for: pedal force, pedal travel, duration, samples.
 
-Without them ``simulate --hold 100000`` ran out of memory and was killed without a message and
-``--force-ramp 100000 --rate 100`` ran for half a minute to report 643 m/s².
+Without them ``simulate --hold 100000`` would run out of memory and be killed without a message,
+and ``--force-ramp 100000 --rate 100`` would run for half a minute to report 643 m/s².
 """
 
 import numpy as np

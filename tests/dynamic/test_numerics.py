@@ -124,9 +124,9 @@ def test_pure_python_fallback_gives_the_same_result():
 
 def test_the_pushrod_solve_converges_superlinearly(params, monkeypatch):
     # rod_solve's Illinois step halves the kept end's residual only when that end was kept
-    # twice in a row; halved at every step (before) the secant became a bisection: 35
-    # residuals per solve where 5-10 do. Counted on the plain-Python function, whose calls
-    # to _rod_residual go through the module (the compiled one would bind them).
+    # twice in a row; halved at every step, the secant becomes a bisection: 35 residuals per
+    # solve where 5-10 do. Counted on the plain-Python function, whose calls to
+    # _rod_residual go through the module (the compiled one would bind them).
     from brakecalc.dynamic.model import build_model
 
     model = build_model(params, "full")

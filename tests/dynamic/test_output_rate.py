@@ -1,9 +1,9 @@
 """The output rate is only how often the result is sampled: the integration and the key
 figures do not depend on it.
 
-Before, the step was tied to the output interval and the summary read the output samples: at
-1 kHz the threshold was 31.3 N, the jump-in 11.2 bar and the travel at 10 bar 27.0 mm, at 1 Hz
-1.22 N, 40.9 bar and 11.3 mm, and the step was 2 ms at 100 Hz.
+With the step tied to the output interval and the summary read from the output samples, at
+1 kHz the threshold would be 31.3 N, the jump-in 11.2 bar and the travel at 10 bar 27.0 mm, at
+1 Hz 1.22 N, 40.9 bar and 11.3 mm, and the step 2 ms at 100 Hz.
 """
 
 import json
@@ -37,9 +37,9 @@ def test_summary_and_step_do_not_change_with_the_output_rate(params, kind):
 def test_the_summary_is_that_of_the_full_resolution_run(params):
     coarse = simulate(params, "full", DRIVES["force"], rate_hz=1.0)
     s = coarse.summary()
-    assert 25.0 < s["threshold_force_N"] < 35.0  # 1.22 N from the 1 Hz samples before
-    assert 8.0 < s["jump_in_pressure_bar"] < 15.0  # 40.9 bar before
-    assert 20.0 < s["travel_at_10_bar_mm"] < 35.0  # 11.3 mm before
+    assert 25.0 < s["threshold_force_N"] < 35.0  # 1.22 N from the 1 Hz samples
+    assert 8.0 < s["jump_in_pressure_bar"] < 15.0  # 40.9 bar from them
+    assert 20.0 < s["travel_at_10_bar_mm"] < 35.0  # 11.3 mm from them
     assert s["duration_s"] == pytest.approx(DRIVES["force"].duration)
 
 

@@ -4,9 +4,9 @@ A user (or the diagnosis) removes effects with ``--without``; each then takes it
 which can put several kinks of the laws on one point: with no dead stroke the compensation port
 edge, the piston's rest stop and the caged primary spring coincide, and with no clearance, air
 or seal deformation the circuit is stiff right from the port. The return mapping must still find
-the consistent stick/slip state there (a piston resting on a port edge is a solution of the
-set-valued law, not a failure). Before this was handled, 17 of the 648 runs of this kind
-(one, two or three effects out, or all, several configurations and drives) failed.
+the consistent stick/slip state there: a piston resting on a port edge is a solution of the
+set-valued law, not a failure (taken for one, 17 of the 648 runs of this kind fail: one, two
+or three effects out, or all, several configurations and drives).
 """
 
 import itertools

@@ -110,7 +110,7 @@ def test_quasi_static_travel_is_the_static_travel_within_2_percent(
 
 def test_quasi_static_travel_at_50_bar_by_hand(params):
     # The reviewer's numbers at 50 bar, full system: the dynamic model 51.2 mm, the static
-    # model 40.1 mm before the pushrod-side strokes. Static now: 40.13 mm of volumes
+    # model's volumes alone 40.1 mm. The static model: 40.13 mm of volumes
     # + L_p · 4.000 mm plunger at lap (10.41 mm) + L_p · F_in/k_pr with the primary spring at
     # half the 15.42 mm MC stroke, 70 + 2400 · 7.710e-3 = 88.50 N, so
     # F_in = (50e5 · 334.587e-6 + 88.50)/6.4 = 275.22 N → 0.1376 mm (0.36 mm) = 50.89 mm.

@@ -2,7 +2,7 @@
 
 Every test names the measurement, the configuration used, the tolerance and, where the
 model cannot meet the thesis's number with the one default parameter set, why. The aim is
-±15 %; the numbers the model gives (printed in the issue-3 report) are in the comments.
+±15 %; the numbers the model gives are in the comments.
 
 Rig configurations (:mod:`brakecalc.configs`): the full-system rig had four calipers
 (two front, two rear; thesis 4.5), so ``no_booster`` and ``full`` connect all four; the
