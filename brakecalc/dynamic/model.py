@@ -35,7 +35,7 @@ calipers and vehicle
 What the model leaves out, and why, is in ``docs/design/numerics.md``.
 
 The flat vector ``q`` (:func:`build_model`) feeds the compiled kernel
-(:mod:`brakecalc.dynamic._kernels`), which implements the same equations.
+(:mod:`brakecalc.dynamic._kernels`), which implements the same equations, one function each.
 
 References
 ----------
@@ -343,7 +343,7 @@ def build_model(params: BrakeSystem, config: str | Config = "full") -> Model:
     q[K.A_MC] = A
     # dead stroke: the lost stroke of the primary piston (as in static.py), shared by the two
     # ports / centre valves: each chamber closes after half of it
-    q[K.S0P] = q[K.S0S] = mc.dead_stroke / 2
+    q[K.node_index(0, K.N_S0)] = q[K.node_index(1, K.N_S0)] = mc.dead_stroke / 2
     q[K.K1], q[K.F1] = mc.primary_spring_rate, mc.primary_spring_preload
     q[K.K2], q[K.F2] = mc.secondary_spring_rate, mc.secondary_spring_preload
     q[K.FS1], q[K.FC1] = mc.primary_stiction, mc.primary_coulomb
@@ -395,7 +395,7 @@ def build_model(params: BrakeSystem, config: str | Config = "full") -> Model:
             q[gb + K.G_R] = _get(lines, "front_restriction" if axle == 0 else "rear_restriction",
                                  0.0) / n_cal
     if config.failed_circuit == "secondary":
-        q[K.CFAIL0 + 1] = 1.0
+        q[K.node_index(1, K.N_FAILED)] = 1.0
 
     q[K.L_P] = ped.ratio
     q[K.FPS0], q[K.KPS] = ped.return_spring_preload, ped.return_spring_rate

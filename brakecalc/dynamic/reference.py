@@ -5,8 +5,9 @@ that matters: the seals' stick/slip is handled by **events** and exact mode swit
 (stuck: ``dx/dt = 0`` until ``|N| = F_s``; sliding: ``c dx/dt = N - σ F_c`` until the velocity
 crosses zero), the time integration is adaptive (LSODA by default) instead of fixed-step
 backward Euler, and the booster assist pressure is integrated as a continuous ODE. The
-algebraic component laws (volumes, the pedal/pushrod chain, valve openings) are the same
-functions, so a difference between the two measures the numerics alone.
+algebraic equations are the kernel's own (:func:`brakecalc.dynamic._kernels.evaluate`: the
+volumes, the pedal/pushrod chain, the springs and piston forces, the valve openings), so a
+difference between the two measures the numerics alone.
 
 It needs viscous damping (``dx/dt`` is defined by it) and no line restrictions, and it is
 meant for tests: it is one to two orders of magnitude slower than the production step.
@@ -31,43 +32,30 @@ class _System:
 
     def __init__(self, model: Model, drive: Drive):
         self.q = model.q
-        self.mode = 0 if drive.kind == "force" else 1
         self.drive = drive
-        self.pw = np.zeros(2)
-        self.pw_old = np.zeros(2)
+        # the kernel's equations at h = 0 (no damping: the velocities follow from N / c here)
+        # and from a state with nothing refilled: the volumes are those displaced
+        self.ctx, _, self.z, self.out = K.work_arrays(
+            K.DRIVE_FORCE if drive.kind == "force" else K.DRIVE_TRAVEL)
+        self.s = np.zeros(K.NS)
         self.n_rhs = 0
 
     def algebraic(self, t, y):
-        """Forces, pressures and plunger position at state y = (x1, x2, Δp)."""
-        q = self.q
-        x1, x2, dp = y
-        A = q[K.A_MC]
-        booster = q[K.B_ON] > 0
-        D = dp * q[K.B_AD] - (q[K.B_FR0] + q[K.B_KR] * max(x1, 0.0)) if booster else 0.0
-        F_in, x_rel, x_in = K.rod_solve(q, x1, D, self.mode, float(self.drive.at(t)))
-        F_out = F_in + D
-        s1, s2 = x1 - x2, x2
-        p1 = p2 = 0.0
-        if q[K.CFAIL0] == 0 and s1 >= q[K.S0P]:
-            p1 = K.circuit_pressure(q, 0, A * (s1 - q[K.S0P]), self.pw_old, 0.0, self.pw)[0]
-        if q[K.CFAIL0 + 1] == 0 and s2 >= q[K.S0S]:
-            p2 = K.circuit_pressure(q, 1, A * (s2 - q[K.S0S]), self.pw_old, 0.0, self.pw)[0]
-        ks = q[K.KSTOP]
-        Fk1 = (q[K.F1] + q[K.K1] * s1 - ks * max(-s1, 0.0)
-               + q[K.KEND] * max(s1 - q[K.X1MAX], 0.0))  # the stops of the production kernel
-        Fk2 = q[K.F2] + q[K.K2] * s2
-        N1 = F_out - p1 * A - Fk1 + ks * max(-x1, 0.0)
-        N2 = (p1 * A + Fk1 - p2 * A - Fk2 + ks * max(-x2, 0.0)
-              - q[K.KEND] * max(x2 - q[K.X2MAX], 0.0))
-        u = x_rel - q[K.B_FTH] / q[K.B_KPL] if booster else 0.0
-        return N1, N2, u, F_in, x_rel, x_in, F_out, p1, p2
+        """Forces, pressures and plunger position at state y = (x1, x2, Δp), from the
+        kernel's component chain (:func:`brakecalc.dynamic._kernels.evaluate`)."""
+        self.ctx[K.CTX_TARGET] = float(self.drive.at(t))
+        self.z[:] = y
+        K.evaluate(self.q, self.s, self.ctx, self.z, self.out)
+        out = self.out
+        return (out[K.OUT_N1], out[K.OUT_N2], out[K.OUT_U], out[K.OUT_F_IN], out[K.OUT_X_REL],
+                out[K.OUT_X_IN], out[K.OUT_F_OUT], out[K.OUT_P1], out[K.OUT_P2])
 
     def rhs(self, t, y, s1, s2):
         self.n_rhs += 1
         q = self.q
         N1, N2, u, *_ = self.algebraic(t, y)
-        v1 = 0.0 if s1 == 0 else (N1 - s1 * q[K.FC1]) / q[K.C1]
-        v2 = 0.0 if s2 == 0 else (N2 - s2 * q[K.FC2]) / q[K.C2]
+        v1 = 0.0 if s1 == K.SEAL_STUCK else (N1 - s1 * q[K.FC1]) / q[K.C1]
+        v2 = 0.0 if s2 == K.SEAL_STUCK else (N2 - s2 * q[K.FC2]) / q[K.C2]
         ddp = K.assist_rate(q, u, y[2]) if q[K.B_ON] > 0 else 0.0
         return [v1, v2, ddp]
 
@@ -75,14 +63,14 @@ class _System:
         q = self.q
 
         def piston(i, status, F_s, F_c):
-            if status == 0:
+            if status == K.SEAL_STUCK:
                 def ev(t, y, *_):  # breakaway
                     return abs(self.algebraic(t, y)[i]) - F_s
             else:
                 def ev(t, y, *_):  # velocity reaches zero
                     return status * (self.algebraic(t, y)[i] - status * F_c)
             ev.terminal = True
-            ev.direction = 1 if status == 0 else -1
+            ev.direction = 1 if status == K.SEAL_STUCK else -1
             return ev
 
         return [piston(0, s1, q[K.FS1], q[K.FC1]), piston(1, s2, q[K.FS2], q[K.FC2])]
@@ -92,10 +80,11 @@ def _new_status(system: _System, t, y, status, i) -> int:
     q = system.q
     N = system.algebraic(t, y)[i]
     F_s, F_c = (q[K.FS1], q[K.FC1]) if i == 0 else (q[K.FS2], q[K.FC2])
-    if status == 0:
-        return 1 if N > 0 else -1
+    sliding = K.SEAL_SLIDING_FORWARD if N > 0 else K.SEAL_SLIDING_BACK
+    if status == K.SEAL_STUCK:
+        return sliding
     # a sliding seal stops; if the force still exceeds stiction it slides back at once
-    return 0 if abs(N) <= F_s + 1e-9 else (1 if N > 0 else -1)
+    return K.SEAL_STUCK if abs(N) <= F_s + 1e-9 else sliding
 
 
 def simulate_reference(params, config="no_booster", drive: Drive | None = None,
@@ -128,21 +117,20 @@ def simulate_reference(params, config="no_booster", drive: Drive | None = None,
     q = model.q
     if q[K.C1] <= 0 or q[K.C2] <= 0:
         raise ParameterError("the reference formulation needs viscous damping (dx/dt = N/c)")
-    restricted = [q[K.GRP0 + g * K.GRP_LEN + K.G_R] for g in range(4)]
-    if any(r > 0 for r in restricted):
+    restriction = [K.group_index(g, K.G_R) for g in range(4)]
+    if any(q[i] > 0 for i in restriction):
         q = q.copy()
-        for g in range(4):
-            q[K.GRP0 + g * K.GRP_LEN + K.G_R] = 0.0
+        q[restriction] = 0.0
         model = Model(model.params, model.config, model.si, q, model.effects, model.wheels,
                       ["line restrictions removed for the reference"])
-    mode = 0 if drive.kind == "force" else 1
+    mode = K.DRIVE_FORCE if drive.kind == "force" else K.DRIVE_TRAVEL
     s0 = _rest_state(model, mode)
     system = _System(model, drive)
     n_out = int(np.floor(drive.duration * rate_hz + 1e-9)) + 1
     t_out = np.arange(n_out) / rate_hz
     atol = np.array([1e-10, 1e-10, 1e-2]) if atol is None else atol
     y = np.array([s0[K.S_X1], s0[K.S_X2], s0[K.S_DP]])
-    status = [0, 0]  # at rest both seals are stuck
+    status = [K.SEAL_STUCK, K.SEAL_STUCK]  # at rest
     ts, ys, sts = [], [], []
     t = 0.0
     n_events = 0

@@ -147,19 +147,18 @@ def _result(frame: pd.DataFrame, info: SolverInfo, model: Model, drive: Drive,
 
 
 def _targets(drive: Drive, times: np.ndarray) -> tuple[int, np.ndarray]:
-    mode = 0 if drive.kind == "force" else 1
+    mode = K.DRIVE_FORCE if drive.kind == "force" else K.DRIVE_TRAVEL
     return mode, drive.at(times)
 
 
 def _rest_state(model: Model, mode: int) -> np.ndarray:
     """State at rest (zero drive): pistons against their stops, valves at rest."""
-    s = np.zeros(K.NS)
-    s[K.S_ST1] = s[K.S_ST2] = 0.0
+    s = np.zeros(K.NS)  # both seals stuck (SEAL_STUCK), the valve lapped
     s_new = np.empty_like(s)
     if K.step(model.q, s, s_new, 0.0, mode, 0.0) < 0:
         raise SolverError(f"the model has no rest state in configuration "
                           f"{model.config.name!r}: check the spring preloads and stops")
-    s_new[K.S_VALVE] = 0.0
+    s_new[K.S_VALVE] = K.VALVE_LAPPED
     return s_new
 
 
@@ -204,8 +203,8 @@ def _columns(model: Model, states: np.ndarray, times: np.ndarray, targets,
     # the pressure at a front/rear transducer: the first circuit feeding that axle, else the
     # line pressure upstream of the closed valve (the MC pressure of the primary circuit)
     mc_of = (p1, p1, p2, p2)
-    groups = [pw[:, g] if q[K.GRP0 + g * K.GRP_LEN + K.G_ON] > 0 else mc_of[g] for g in range(4)]
-    on = [q[K.GRP0 + g * K.GRP_LEN + K.G_ON] > 0 for g in range(4)]
+    on = [q[K.group_index(g, K.G_ON)] > 0 for g in range(4)]
+    groups = [pw[:, g] if on[g] else mc_of[g] for g in range(4)]
     front = groups[0] if on[0] else (groups[2] if on[2] else p1)
     rear = groups[1] if on[1] else (groups[3] if on[3] else (p2 if not on[0] else p1))
     decel = _deceleration(model, pw, on)
@@ -251,7 +250,7 @@ def _deceleration(model: Model, pw: np.ndarray, on) -> np.ndarray:
     demand = [np.zeros(len(pw)), np.zeros(len(pw))]  # front, rear axle [N]
     braked = [0.0, 0.0]  # braked wheels per axle (of two)
     for c in range(2):
-        circuit_failed = model.q[K.CFAIL0 + c] > 0
+        circuit_failed = model.q[K.node_index(c, K.N_FAILED)] > 0
         for axle, brake in enumerate((si.front, si.rear)):
             g = 2 * c + axle
             n_cal = model.wheels[c][axle]

@@ -66,13 +66,13 @@ def test_breakaway_needs_stiction_and_sliding_continues_at_coulomb(params):
     loads = np.r_[np.linspace(0.0, 300.0, 61), [300.0] * 3, np.linspace(300.5, 360.0, 120)]
     xs, pushrod = [], []
     for F in loads:
-        assert K.step(q, s, s_new, 0.0, 0, F) >= 0
+        assert K.step(q, s, s_new, 0.0, K.DRIVE_FORCE, F) >= 0
         s[:] = s_new
         xs.append(s[K.S_X1])
         pushrod.append(s[K.S_FIN])
     xs, pushrod = np.array(xs), np.array(pushrod)
     held = 63
-    assert s[K.S_ST1] == 1
+    assert s[K.S_ST1] == K.SEAL_SLIDING_FORWARD
     moved = np.nonzero(np.abs(xs[held + 1:] - xs[held]) > 1e-9)[0]
     first = held + 1 + int(moved[0])
     rise = pushrod[first] - pushrod[held]
