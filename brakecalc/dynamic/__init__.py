@@ -6,10 +6,10 @@ Public API::
     result = simulate(params, "full", inputs.force_ramp(150.0, rate_N_per_s=100.0))
     result.to_frame(); result.summary(); result.solver
 
-See :mod:`brakecalc.dynamic.solver` for the numerics decision and
-:mod:`brakecalc.dynamic.model` for the equations. The names below are imported on first use,
-so that ``brakecalc.dynamic.limits`` and ``brakecalc.dynamic.compile`` can be imported without
-numpy and numba.
+The equations are in :mod:`brakecalc.dynamic._kernels` (one function each), the parameter
+vector in :mod:`brakecalc.dynamic.model`, the numerics decision in ``docs/design/numerics.md``.
+The names below are imported on first use, so that ``brakecalc.dynamic.limits`` and
+``brakecalc.dynamic.compile`` can be imported without numpy and numba.
 """
 
 import importlib
