@@ -60,6 +60,15 @@ def _jit(func):
     return func
 
 
+def _inline(func):
+    """_jit for the small functions of the step's inner loops: numba compiles them into each
+    caller, so that they cost no call (a compiled call passes every array as a struct and
+    counts its references)."""
+    if HAVE_NUMBA:
+        return numba.njit(cache=True, nogil=True, inline="always")(func)
+    return func
+
+
 # ---- the parameter vector q: one block per component --------------------------------------
 #: tandem master cylinder: area; spring rates and preloads; seal stiction and Coulomb force;
 #: damping; the strokes at which the primary bottoms on the secondary and the secondary on the
@@ -134,13 +143,13 @@ JUMP_WIDTH = 1e-12
 JUMP_RESIDUAL = 1e-6
 
 
-@_jit
+@_inline
 def node_index(c, field):
     """Index in ``q`` of ``field`` (``N_*``) of the MC node of circuit c."""
     return NODE0 + c * NODE_LEN + field
 
 
-@_jit
+@_inline
 def group_index(g, field):
     """Index in ``q`` of ``field`` (``G_*``) of caliper group g = 2 circuit + axle."""
     return GRP0 + g * GRP_LEN + field
@@ -274,13 +283,14 @@ def _wheel_pressure(q, g, p_mc, pw_old, h):
 
 
 @_jit
-def circuit_pressure(q, c, D, pw_old, h, pw_out):
+def circuit_pressure(q, c, D, s, h, out):
     """Pressure at the MC node of circuit c for the displaced fluid volume D [m³].
 
     Solves V_node(p) + Σ V_group(p_w(p)) = D with p ≥ 0 (Newton with a bisection guard; all
-    volume laws increase with pressure). Writes the wheel pressures [Pa] into ``pw_out`` and
-    returns ``(p, refill)``: ``refill`` > 0 is the volume [m³] the reservoir must add past the
-    seal lip when the piston retracts faster than the wheels give fluid back (p held at 0).
+    volume laws increase with pressure), the wheels starting from their pressures in the state
+    ``s``. Writes the wheel pressures [Pa] into ``out[OUT_PW + 2 c + k]`` and returns
+    ``(p, refill)``: ``refill`` > 0 is the volume [m³] the reservoir must add past the seal
+    lip when the piston retracts faster than the wheels give fluid back (p held at 0).
     """
     g0 = 2 * c
     # volume taken at p = 0 (wheels draining through their restrictions)
@@ -288,12 +298,12 @@ def circuit_pressure(q, c, D, pw_old, h, pw_out):
     for k in range(2):
         g = g0 + k
         if q[group_index(g, G_ON)] > 0.0:
-            pw, _ = _wheel_pressure(q, g, 0.0, pw_old[k], h)
-            pw_out[k] = pw
+            pw, _ = _wheel_pressure(q, g, 0.0, s[S_PW0 + g], h)
+            out[OUT_PW + g] = pw
             v, _ = group_volume(q, g, pw)
             f0 += v
         else:
-            pw_out[k] = 0.0
+            out[OUT_PW + g] = 0.0
     if f0 >= 0.0:
         return 0.0, f0
     lo, hi = 0.0, -1.0
@@ -305,8 +315,8 @@ def circuit_pressure(q, c, D, pw_old, h, pw_out):
         for k in range(2):
             g = g0 + k
             if q[group_index(g, G_ON)] > 0.0:
-                pw, dpw = _wheel_pressure(q, g, p, pw_old[k], h)
-                pw_out[k] = pw
+                pw, dpw = _wheel_pressure(q, g, p, s[S_PW0 + g], h)
+                out[OUT_PW + g] = pw
                 v, d = group_volume(q, g, pw)
                 f += v
                 dfdp += d * dpw
@@ -329,22 +339,22 @@ def circuit_pressure(q, c, D, pw_old, h, pw_out):
     return p, 0.0
 
 
-@_jit
-def chamber_pressure(q, s, c, stroke, h, pw_out):
+@_inline
+def chamber_pressure(q, s, c, stroke, h, out):
     """Pressure [Pa] in the MC chamber of circuit c at its piston stroke [m] (relative to the
     other piston for the primary): 0 while the compensation port (or centre valve) is open
     and with the circuit failed, else :func:`circuit_pressure` of the volume displaced since
     the port closed plus the fluid the reservoir has added (``s[S_VOFF0 + c]``)."""
     b = node_index(c, 0)
     if q[b + N_FAILED] == 0.0 and stroke >= q[b + N_S0]:
-        p, _ = circuit_pressure(q, c, q[A_MC] * (stroke - q[b + N_S0]) + s[S_VOFF0 + c],
-                                s[S_PW0 + 2 * c:S_PW0 + 2 * c + 2], h, pw_out)
+        p, _ = circuit_pressure(q, c, q[A_MC] * (stroke - q[b + N_S0]) + s[S_VOFF0 + c], s, h,
+                                out)
         return p
     return 0.0
 
 
 # ---- booster (section 3.2.3 of [1]_) -------------------------------------------------------
-@_jit
+@_inline
 def booster_assist_force(q, x, dp):
     r"""Force the booster adds on the output rod besides the input force: the assist less the
     diaphragm return spring (massless valve body and diaphragm).
@@ -507,7 +517,7 @@ def plunger_stroke(q, G):
     return x_stop + (G - k * x_stop) / q[B_KC]
 
 
-@_jit
+@_inline
 def valve_travel(q, x_rel):
     """Plunger position beyond the lap point [m] for the plunger stroke x_rel [m]: above 0
     the air valve opens, below minus the vacuum-valve clearance the vacuum valve."""
@@ -564,7 +574,7 @@ def assist_rate(q, u, dp):
 
 
 # ---- pedal and pushrod (Eq. 3.34 of [1]_) -------------------------------------------------
-@_jit
+@_inline
 def pushrod_force(q, F_pedal, x_in):
     r"""Pushrod force from the pedal force, Eq. 3.34 of [1]_ with the pedal return spring.
 
@@ -669,7 +679,7 @@ def rod_solve(q, x1, D, mode, target):
 
 
 # ---- tandem master cylinder (Eqs. 3.1-3.5, 3.35-3.40 of [1]_) -----------------------------
-@_jit
+@_inline
 def primary_spring_force(q, s1):
     r"""Force of the primary spring between the pistons, at the primary chamber's stroke.
 
@@ -700,21 +710,21 @@ def primary_spring_force(q, s1):
     return q[F1] + q[K1] * s1 - q[KSTOP] * max(-s1, 0.0) + q[KEND] * max(s1 - q[X1MAX], 0.0)
 
 
-@_jit
+@_inline
 def secondary_spring_force(q, s2):
     """Force of the secondary spring [N] at the secondary piston's travel s2 [m]: ``F2 + k2 s2``
     (Eq. 3.4 of [1]_)."""
     return q[F2] + q[K2] * s2
 
 
-@_jit
+@_inline
 def damping_force(c, h, dx):
     """Viscous force [N] of damping c [N·s/m] for the travel dx [m] over the step h [s]
     (backward Euler: velocity dx / h); none in the quasi-static limit (h = 0)."""
     return (c / h if h > 0.0 else 0.0) * dx
 
 
-@_jit
+@_inline
 def primary_piston_force(q, F_out, p1, F_k1, F_d1, x1):
     r"""Net force on the primary piston besides its seal friction, Eq. 3.35 of [1]_ (massless).
 
@@ -752,7 +762,7 @@ def primary_piston_force(q, F_out, p1, F_k1, F_d1, x1):
     return F_out - p1 * q[A_MC] - F_k1 - F_d1 + q[KSTOP] * max(-x1, 0.0)
 
 
-@_jit
+@_inline
 def secondary_piston_force(q, p1, p2, F_k1, F_k2, F_d2, x2):
     r"""Net force on the floating secondary piston besides its seal friction (Eq. 3.38 of
     [1]_, with the primary spring).
@@ -793,7 +803,7 @@ def secondary_piston_force(q, p1, p2, F_k1, F_k2, F_d2, x2):
 
 
 # ---- the equations of one step ------------------------------------------------------------
-@_jit
+@_inline
 def evaluate(q, s, ctx, z, out):
     """The component chain at the trial unknowns z (state s before the step, inputs ctx):
     writes the piston forces, chamber and wheel pressures, pushrod force and travel, plunger
@@ -805,8 +815,8 @@ def evaluate(q, s, ctx, z, out):
     F_in, x_rel, x_in = rod_solve(q, x1, D, ctx[CTX_DRIVE], ctx[CTX_TARGET])
     F_out = F_in + D
     s1, s2 = x1 - x2, x2
-    p1 = chamber_pressure(q, s, 0, s1, h, out[OUT_PW:OUT_PW + 2])
-    p2 = chamber_pressure(q, s, 1, s2, h, out[OUT_PW + 2:OUT_PW + 4])
+    p1 = chamber_pressure(q, s, 0, s1, h, out)
+    p2 = chamber_pressure(q, s, 1, s2, h, out)
     F_k1 = primary_spring_force(q, s1)
     F_k2 = secondary_spring_force(q, s2)
     out[OUT_N1] = primary_piston_force(q, F_out, p1, F_k1,
@@ -818,13 +828,13 @@ def evaluate(q, s, ctx, z, out):
     out[OUT_U] = valve_travel(q, x_rel) if booster else 0.0
 
 
-@_jit
+@_inline
 def _seal_residual(status, dx, N, F_c):
     """A stuck piston does not move; a sliding one carries the Coulomb force [N or m]."""
     return dx if status == SEAL_STUCK else N - status * F_c
 
 
-@_jit
+@_inline
 def _assist_residual(q, s, h, valve, dp, out):
     """Residual of the assist pressure: backward Euler of :func:`assist_rate` in a dynamic
     step; in the quasi-static one, the condition of the valve mode [kPa or N]."""
@@ -861,7 +871,7 @@ def _residual(q, s, ctx, trial, z, out):
         out[OUT_R + Z_DP] = z[Z_DP]
 
 
-@_jit
+@_inline
 def _residual_norm(out):
     return abs(out[OUT_R]) + abs(out[OUT_R + 1]) + abs(out[OUT_R + 2])
 
@@ -1037,7 +1047,7 @@ def _solve_mechanics(q, s, ctx, trial, z, out):
     return code
 
 
-@_jit
+@_inline
 def _mech_ok(code, out):
     """Converged pistons: small force residuals, or a piston resting on a port edge."""
     return code == AT_JUMP or (code > 0 and abs(out[OUT_R]) + abs(out[OUT_R + 1]) < 1e-2)
@@ -1108,7 +1118,7 @@ def _fallback(q, s, ctx, trial, z, out):
 
 
 # ---- the step: return mapping over the trial status ---------------------------------------
-@_jit
+@_inline
 def _seal_status(status, N, F_s, dx):
     """Return mapping of one seal: a stuck seal breaks away once the force on it exceeds the
     stiction force F_s [N]; a sliding one sticks when its travel dx [m] would change sign."""
@@ -1121,7 +1131,7 @@ def _seal_status(status, N, F_s, dx):
     return status
 
 
-@_jit
+@_inline
 def _update_seals(q, s, z, out, trial):
     """The seals' status for the solved trial; True if either changed."""
     st1 = _seal_status(trial[TRIAL_SEAL1], out[OUT_N1], q[FS1], z[Z_X1] - s[S_X1])
@@ -1131,7 +1141,7 @@ def _update_seals(q, s, z, out, trial):
     return changed
 
 
-@_jit
+@_inline
 def _valve_transition(q, s, z, out, valve):
     """The quasi-static booster valve's next mode, from the solved trial in mode ``valve``:
     the plunger position opens a valve, the assist reaching its bound or turning closes it."""
@@ -1170,7 +1180,7 @@ def _valve_transition(q, s, z, out, valve):
     return valve
 
 
-@_jit
+@_inline
 def _relax_status(trial):
     """A trial status without a solution: the next one to try, or False if none is left.
 
@@ -1190,7 +1200,7 @@ def _relax_status(trial):
     return False
 
 
-@_jit
+@_inline
 def _return_mapping(q, s, ctx, trial, z, out):
     """Solve the step for a trial status and switch the status until it is consistent.
 
@@ -1220,7 +1230,7 @@ def _return_mapping(q, s, ctx, trial, z, out):
     return -1
 
 
-@_jit
+@_inline
 def _store_state(s, s_new, trial, z, out, total):
     """The solved step's unknowns, status and outputs into s_new (the rest as in s)."""
     s_new[:] = s
@@ -1233,7 +1243,7 @@ def _store_state(s, s_new, trial, z, out, total):
     s_new[S_NIT] = total
 
 
-@_jit
+@_inline
 def _update_fluid(q, s, s_new, ctx, z, out):
     """The wheel pressures and the fluid content of each circuit after the step.
 
@@ -1251,9 +1261,8 @@ def _update_fluid(q, s, s_new, ctx, z, out):
             continue
         s0 = q[node_index(c, N_S0)]
         if stroke >= s0:
-            _, refill = circuit_pressure(q, c, q[A_MC] * (stroke - s0) + s[voff],
-                                         s[pw:pw + 2], h, out[OUT_PW:OUT_PW + 2])
-            s_new[pw], s_new[pw + 1] = out[OUT_PW], out[OUT_PW + 1]
+            _, refill = circuit_pressure(q, c, q[A_MC] * (stroke - s0) + s[voff], s, h, out)
+            s_new[pw], s_new[pw + 1] = out[OUT_PW + 2 * c], out[OUT_PW + 2 * c + 1]
             s_new[voff] = s[voff] + refill
             continue
         content = 0.0
@@ -1269,7 +1278,7 @@ def _update_fluid(q, s, s_new, ctx, z, out):
         s_new[voff] = content
 
 
-@_jit
+@_inline
 def work_arrays(mode):
     """The step's work arrays ``(ctx, trial, z, out)`` for a drive of kind ``mode``
     (DRIVE_FORCE or DRIVE_TRAVEL); the step size and drive value are set per step."""
@@ -1278,7 +1287,7 @@ def work_arrays(mode):
     return ctx, np.zeros(NTRIAL, dtype=np.int64), np.empty(3), np.empty(NOUT)
 
 
-@_jit
+@_inline
 def _advance(q, s, s_new, ctx, trial, z, out):
     """One step from s into s_new with the inputs ctx; Newton iterations, or -1."""
     trial[TRIAL_SEAL1], trial[TRIAL_SEAL2] = int(s[S_ST1]), int(s[S_ST2])
