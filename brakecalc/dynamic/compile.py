@@ -26,11 +26,14 @@ COMPILE_MESSAGE = "compiling the dynamic model once (about 30 s)"
 
 
 def _kernel_dispatchers() -> list:
+    """The kernels numba compiles and caches on their own: not the small functions compiled
+    into their callers (``inline="always"``), which have no machine code of their own."""
     from numba.core.dispatcher import Dispatcher
 
     from brakecalc.dynamic import _kernels
 
-    return [f for f in vars(_kernels).values() if isinstance(f, Dispatcher)]
+    return [f for f in vars(_kernels).values()
+            if isinstance(f, Dispatcher) and f.targetoptions.get("inline") != "always"]
 
 
 def _cached_for_this_machine(dispatcher) -> bool:
