@@ -27,6 +27,7 @@ import numpy as np
 
 from brakecalc.effects import resolve
 from brakecalc.params import SI_FACTOR, default, field_specs
+from brakecalc.reaction_disc import band_of_jump_in, jump_in_of
 from brakecalc.static import (
     BAR,
     G,
@@ -108,14 +109,20 @@ def at_0_9_g(d: dict, si) -> tuple:
     B, eta, L_p = d["booster.boost_ratio"], mc.efficiency, d["pedal.ratio"]
     F_out = (p * A_mc + spring_force(mc.primary_spring_preload, mc.primary_spring_rate,
                                      0.5 * x_mc)) / eta
-    F_ji = b.jump_in_pressure * A_mc / eta
+    # the jump-in: the output at which the reaction disc's rubber meets the plunger (one
+    # booster in the sweep, so its disc law is evaluated once)
+    start, F_ji = jump_in_of(b)
+    F_band = band_of_jump_in(start, F_ji, b.boost_ratio, b.threshold_force)
     F_ret = spring_force(b.return_spring_preload, b.return_spring_rate, x_mc)
-    F_in = booster_input_force(F_out, B, b.threshold_force, F_ji, b.max_assist_force, F_ret)
+    F_in = booster_input_force(F_out, B, b.threshold_force, F_ji, b.max_assist_force, F_ret,
+                               F_band)
     # strokes at the pushrod: pedal deflection and the booster's input rod (plunger)
-    G = plunger_spring_force(F_out, b.threshold_force, B, F_ji, b.max_assist_force, F_ret)
+    G = plunger_spring_force(F_out, b.threshold_force, B, F_ji, b.max_assist_force, F_ret,
+                             F_band)
     s_rod = (pedal_deflection(F_in, si.pedal.pushrod_stiffness)
-             + plunger_stroke(G, b.air_valve_spring_rate + b.plunger_stiffness,
-                              b.air_valve_clearance, b.threshold_force))
+             + plunger_stroke(G, b.threshold_force, b.vacuum_valve_spring_preload,
+                              b.air_valve_spring_rate, b.vacuum_valve_spring_rate,
+                              b.vacuum_valve_clearance, b.air_valve_clearance))
     S_p = pedal_travel(V, A_mc, s_rod, L_p)
     # the pedal force: the pushrod's over the ratio, and the pedal return spring at the travel
     F_pedal = F_in / L_p + spring_force(si.pedal.return_spring_preload,

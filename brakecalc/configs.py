@@ -80,14 +80,20 @@ EFFECT_PARTS: dict[str, str] = {
 }
 
 
+#: Why the thesis's caliper rigs are taken as one caliper each
+RIG_CALIPERS = ("thesis 4.5.4, Fig 4.17; one caliper: the text lists 'front calipers' and 'rear "
+                "calipers', but Fig 6.11 puts the rig with 1 front and 1 rear caliper above the "
+                "front one in pedal travel, which only one front caliper gives (57² < 57² + 38² "
+                "mm² of piston), and the AMESim rig model has a single caliper (Table 5.2)")
+
 CONFIGS: dict[str, Config] = {c.name: c for c in (
     Config("mc_only", "Master cylinder alone, outlets closed, no booster",
            0, 0, "absent", None, "thesis 4.5.4, Fig 4.17 (≈ 10 mm pedal travel)",
            static_mode=None),
-    Config("mc_front", "Master cylinder with the two front calipers, no booster",
-           2, 0, "absent", None, "thesis 4.5.4, Fig 4.17", static_mode=None),
-    Config("mc_rear", "Master cylinder with the two rear calipers, no booster",
-           0, 2, "absent", None, "thesis 4.5.4, Fig 4.17", static_mode=None),
+    Config("mc_front", "Master cylinder with one front caliper, no booster",
+           1, 0, "absent", None, RIG_CALIPERS, static_mode=None),
+    Config("mc_rear", "Master cylinder with one rear caliper, no booster",
+           0, 1, "absent", None, RIG_CALIPERS, static_mode=None),
     Config("mc_front_rear", "Master cylinder with one front and one rear caliper, no booster",
            1, 1, "absent", None, "thesis 4.5.4, Fig 4.17", one_per_circuit=True,
            static_mode=None),

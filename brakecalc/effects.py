@@ -25,6 +25,7 @@ from typing import Callable, Iterable
 
 from brakecalc.errors import ParameterError
 from brakecalc.params import EFFECT_IDS, SI_FACTOR, BrakeSystem, field_specs
+from brakecalc.reaction_disc import jump_in_band
 
 #: Regions of a pedal-feel record, shared with the comparison and the diagnosis.
 REGIONS: tuple[str, ...] = ("threshold_jump_in", "below_10_bar", "10_40_bar", "above_40_bar",
@@ -148,8 +149,13 @@ def _size_viscous_damping(params: BrakeSystem, config: str) -> str:
 
 
 def _size_booster_jump_in(params: BrakeSystem, config: str) -> str:
-    return (f"the pressure jumps to {params.get('booster.jump_in_pressure'):.3g} bar when the "
-            "booster starts to assist")
+    b = params.booster
+    _, full = jump_in_band(b.reaction_disc_gap, b.reaction_disc_law, b.plunger_end,
+                           b.plunger_rounding)
+    area = math.pi / 4 * (params.master_cylinder.bore * 1e-3) ** 2
+    return (f"the rubber crosses the {b.reaction_disc_gap:.2g} mm gap to the plunger at "
+            f"{full:.0f} N of output (≈ {full * params.master_cylinder.efficiency / area / 1e5:.3g}"
+            " bar): the pressure jumps to it when the booster starts to assist")
 
 
 def _size_booster_knee(params: BrakeSystem, config: str) -> str:
@@ -158,9 +164,9 @@ def _size_booster_knee(params: BrakeSystem, config: str) -> str:
 
 
 def _size_booster_hysteresis(params: BrakeSystem, config: str) -> str:
-    return (f"on release the vacuum valve travels "
-            f"{params.get('booster.vacuum_valve_clearance'):.2g} mm before it re-opens, so the "
-            "release branch lags the apply branch")
+    return (f"on release the pedal side must drop by the poppet spring's "
+            f"{params.get('booster.vacuum_valve_spring_preload'):.3g} N before the vacuum valve "
+            "re-opens, so the release branch lags the apply branch")
 
 
 CATALOGUE: dict[str, Effect] = {e.id: e for e in (
@@ -239,11 +245,11 @@ CATALOGUE: dict[str, Effect] = {e.id: e for e in (
            ("master_cylinder.damping",),
            size=_size_viscous_damping),
     Effect("booster_jump_in", "booster jump-in",
-           "Pressure step when the booster starts to assist, from the air gap between plunger "
-           "and reaction disc.",
+           "Pressure step when the booster starts to assist: the reaction disc's rubber must "
+           "bulge across the air gap to the plunger before it pushes back on it.",
            ("threshold_jump_in",),
-           (_p("booster.jump_in_pressure", 0.0, 0.0, 40.0, 10.0),),
-           ("booster.jump_in_pressure",),
+           (_p("booster.reaction_disc_gap", 0.0, 0.0, 1.5, 0.3),),
+           ("booster.reaction_disc_gap",),
            (_b("booster.threshold_force", "the threshold force sets the pedal force at which "
                "the jump-in pressure appears"),),
            size=_size_booster_jump_in),
@@ -257,11 +263,12 @@ CATALOGUE: dict[str, Effect] = {e.id: e for e in (
                "is reached"),),
            size=_size_booster_knee),
     Effect("booster_hysteresis", "booster valve hysteresis",
-           "On release the vacuum valve must travel its clearance before it re-opens, and the "
-           "return spring force drops the output: the release branch lies below the apply branch.",
+           "On release the force on the plunger must fall by the poppet spring's force before "
+           "the vacuum valve re-opens (both valves closed in between), and the return spring "
+           "force drops the output: the release branch lies below the apply branch.",
            ("hold", "release"),
-           (_p("booster.vacuum_valve_clearance", 0.0, 0.0, 10.0, 3.0),),
-           ("booster.vacuum_valve_clearance",),
+           (_p("booster.vacuum_valve_spring_preload", 0.0, 0.0, 150.0, 30.0),),
+           ("booster.vacuum_valve_spring_preload",),
            size=_size_booster_hysteresis),
 )}
 

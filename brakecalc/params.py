@@ -135,13 +135,39 @@ class Booster(Group):
                            "knee (Eq. 3.15)",
                            f"{THESIS}, sections 4.5.4/6.2.3: the rig's 20 bar at 50 N and 70 bar "
                            "at 150 N pedal force give 0.5 bar/N, B = 6.4 with the 200 N return-"
-                           "spring preload taken off the output (Fig 6.1 compares 4 and 6)")
+                           "spring preload taken off the output (Fig 6.1 compares 4 and 6). The "
+                           "reaction disc's area ratio, (Ø27/Ø10 mm)² = 7.29 (Table 5.3), is the "
+                           "ratio of an ideal, fluid-like rubber; the rig's lower slope is the "
+                           "share of the output the rubber carries in shear at the plunger "
+                           "bore's edge, so the measured ratio is used")
     threshold_force: float = P(70.0, "N", 0, 500,
-                               "Input (pushrod) force at which the booster starts to assist",
+                               "Input (pushrod) force at which the booster starts to assist: the "
+                               "air-valve spring's force when the plunger reaches its lap point",
                                f"{THESIS}, section 4.5.4: 25-30 N at the pedal × ratio 2.6")
-    jump_in_pressure: float = P(15.0, "bar", 0, 60,
-                                "Line pressure jump when the boost starts (plunger air gap)",
-                                f"{THESIS}, sections 4.5.4, 6.2.3: jump-in to 12-18 bar")
+    reaction_disc_gap: float = P(0.5, "mm", 0, 3,
+                                 "Air gap between the plunger and the reaction disc at lap: the "
+                                 "rubber must bulge across it before it pushes back on the "
+                                 "plunger; until then the output jumps (the jump-in)",
+                                 f"chosen: with the flat plunger's FEA law (booster.plunger_end) "
+                                 f"the rubber closes it at ≈ 570 N of output, a jump-in of "
+                                 f"≈ 14.5 bar on the 20.64 mm MC ({THESIS}, 4.5.4 and 6.2.3: "
+                                 "12-18 bar); the thesis gives no gap")
+    reaction_disc_law: Literal["fea", "linear"] = Field(
+        "fea", description="Force-deformation law of the reaction disc's rubber: 'fea' (the "
+        "thesis's ABAQUS data for the plunger end) or 'linear' (a straight line through its "
+        "4000 N point, the AMESim model before the FEA data)",
+        json_schema_extra={"unit": "-", "source": f"{THESIS}, sections 5.7, 6.7, 6.8 (Figs "
+                                                  "6.18-6.22)"})
+    plunger_end: Literal["flat", "rounded"] = Field(
+        "flat", description="Shape of the plunger's end at the reaction disc: 'rounded' meets "
+        "the rubber gradually (a gradual jump-in) and has its own FEA law",
+        json_schema_extra={"unit": "-", "source": f"{THESIS}, sections 5.7.3, 6.7.1, 6.8.1 "
+                                                  "(the rig's booster has a flat plunger)"})
+    plunger_rounding: float = P(0.9, "mm", 0, 5,
+                                "Height of a rounded plunger end (its centre to its rim): the "
+                                "extra bulge over which the rubber's contact grows",
+                                "assumed: a spherical end of radius 15 mm on the Ø10 mm plunger "
+                                f"({THESIS}, Table 5.3); the thesis gives no radius")
     diaphragm_diameter: float = P(255.0, "mm", 100, 400, "Diaphragm diameter",
                                   f"{THESIS}, Table 5.3")
     diaphragm_area_factor: float = P(0.92, "-", 0.5, 1.0,
@@ -156,34 +182,33 @@ class Booster(Group):
                                   f"{THESIS}, Table 5.3")
     return_spring_preload: float = P(200.0, "N", 0, 2000, "Diaphragm return spring preload",
                                      f"{THESIS}, Table 5.3")
-    vacuum_valve_spring_rate: float = P(1000.0, "N/m", 0, 50000, "Vacuum valve spring rate",
+    vacuum_valve_spring_rate: float = P(1000.0, "N/m", 0, 50000,
+                                        "Vacuum valve (poppet) spring rate: while the poppet "
+                                        "follows the plunger to the vacuum seat it pushes the "
+                                        "plunger forward",
                                         f"{THESIS}, Table 5.3")
-    vacuum_valve_clearance: float = P(3.0, "mm", 0, 20, "Vacuum valve travel from open to closed",
+    vacuum_valve_spring_preload: float = P(40.0, "N", 0, 300,
+                                           "Vacuum valve (poppet) spring force with the poppet on "
+                                           "the vacuum seat (at lap): the force the pedal side "
+                                           "must drop by before the plunger lifts the poppet and "
+                                           "the vacuum valve re-opens on release",
+                                           f"chosen: with the seal friction the rig's release "
+                                           f"force drop before the pressure falls ({THESIS} "
+                                           "6.6.1, Fig 6.14: 180 → 120 N); the thesis gives no "
+                                           "preload")
+    vacuum_valve_clearance: float = P(3.0, "mm", 0.1, 20,
+                                      "Poppet travel from the released position to the vacuum "
+                                      "seat: the plunger's stroke to its lap point (pedal travel "
+                                      "the booster takes before it assists)",
                                       f"{THESIS}, Table 5.3")
-    air_valve_spring_rate: float = P(1500.0, "N/m", 0, 50000, "Air valve spring rate",
+    air_valve_spring_rate: float = P(1500.0, "N/m", 0, 50000,
+                                     "Air valve (input-rod return) spring rate: the spring the "
+                                     "plunger compresses, whose force at the lap point is the "
+                                     "threshold force",
                                      f"{THESIS}, Table 5.3; section 6.6.1.1 studies 1000-1800 N/m")
     air_valve_clearance: float = P(5.0, "mm", 0, 20, "Air valve travel from closed to open: "
                                    "the plunger's travel beyond its lap point to its stop on "
                                    "the valve body", f"{THESIS}, Table 5.3")
-    reaction_disc_diameter: float = P(27.0, "mm", 5, 80, "Rubber reaction disc diameter; for reference only: the "
-                                      "models take booster.boost_ratio and jump_in_pressure "
-                                      "directly (the ideal ratio 27²/10² = 7.3 is not the "
-                                      "measured 6.4)",
-                                      f"{THESIS}, Table 5.3")
-    plunger_diameter: float = P(10.0, "mm", 2, 40, "Valve plunger diameter at the reaction disc; for reference "
-                                "only (see reaction_disc_diameter)",
-                                f"{THESIS}, Table 5.3")
-    reaction_disc_stiffness: float = P(2000.0, "N/m", 0, 1e7, "Reaction disc rubber stiffness; for reference only: the "
-                                       "disc's give is in booster.plunger_stiffness",
-                                       f"{THESIS}, Table 5.3")
-    plunger_stiffness: float = P(16000.0, "N/m", 1000, 1e6,
-                                 "Stiffness of the plunger besides the air-valve spring (vacuum "
-                                 "valve spring, rubber under the plunger), in parallel with it; "
-                                 "the stroke at lap is threshold_force / (air_valve_spring_rate + "
-                                 "plunger_stiffness), pedal travel the booster takes",
-                                 f"chosen: 4 mm at lap (≈ 10 mm pedal), {THESIS} Fig 6.2 "
-                                 "(≈ 8 mm to initiate the booster) and the 65 mm at 70 bar of "
-                                 "Fig 6.6 against 52 mm at 58 bar without booster (Fig 4.17)")
     fill_time_constant: float = P(0.035, "s", 0.001, 1.0,
                                   "Apply-chamber filling time constant, air valve fully open "
                                   "(dynamic model)",
@@ -202,10 +227,15 @@ class Booster(Group):
             raise ValueError(
                 f"booster.vacuum = {self.vacuum:g} bar must be below booster.atmospheric_pressure "
                 f"= {self.atmospheric_pressure:g} bar (the depression cannot exceed the atmosphere)")
-        if self.plunger_diameter >= self.reaction_disc_diameter:
+        springs = (self.air_valve_spring_rate + self.vacuum_valve_spring_rate) \
+            * self.vacuum_valve_clearance * 1e-3
+        if self.vacuum_valve_spring_preload + springs > self.threshold_force:
             raise ValueError(
-                f"booster.plunger_diameter = {self.plunger_diameter:g} mm must be smaller than "
-                f"booster.reaction_disc_diameter = {self.reaction_disc_diameter:g} mm")
+                f"booster.vacuum_valve_spring_preload = {self.vacuum_valve_spring_preload:g} N "
+                f"with the valve springs over the {self.vacuum_valve_clearance:g} mm clearance "
+                f"({springs:.3g} N) exceeds booster.threshold_force = {self.threshold_force:g} N: "
+                "the poppet spring would push the plunger open at rest; allowed: at most "
+                f"{max(self.threshold_force - springs, 0.0):.3g} N")
         return self
 
 

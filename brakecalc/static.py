@@ -32,6 +32,7 @@ import pandas as pd
 from brakecalc.effects import resolve
 from brakecalc.jsonable import clean, records
 from brakecalc.params import BrakeSystem
+from brakecalc.reaction_disc import band_of_jump_in, jump_in_of
 
 G = 9.80665  # standard gravity [m/s²]
 BAR = 1e5  # [Pa]
@@ -146,7 +147,57 @@ def max_assist_force(p_vac, D_diaphragm, area_factor=1.0):
     return np.multiply(p_vac, np.pi / 4 * np.square(D_diaphragm) * area_factor)
 
 
-def booster_output_force(F_in, B, F_threshold=0.0, F_jump=0.0, F_max=np.inf, F_return=0.0):
+def lap_input_force(F_out, B, F_threshold=0.0, F_jump=0.0, F_band=0.0):
+    r"""Input force at which the booster's control valve laps, for an output force.
+
+    .. math::
+        F_{lap} = \begin{cases} F_{th} & F_{out} \le F_{jump} - b \\
+            F_{th} + \left(\max(F_{th}, F_{jump}/B) - F_{th}\right)
+                \dfrac{F_{out} - F_{jump} + b}{b} & F_{jump} - b < F_{out} < F_{jump} \\
+            \max(F_{th},\, F_{out}/B) & F_{out} \ge F_{jump} \end{cases}
+
+    The valve springs hold the plunger with the threshold force; the reaction disc returns
+    :math:`F_{out}/B` to it once its rubber has bulged across the air gap, at the jump-in force
+    (:func:`brakecalc.reaction_disc.jump_in_band`; [1]_ section 3.2.3, Fig 3.10). Over the band
+    ``b`` below it the rubber comes into contact gradually: a rounded plunger end ([1]_ section
+    6.8.1), or a narrow band for a flat one. The dynamic model's law
+    (``brakecalc.dynamic._kernels.lap_input_force``).
+
+    Parameters
+    ----------
+    F_out : float or array
+        Booster output force [N]
+    B : float or array
+        Boost ratio [-]
+    F_threshold : float or array
+        Input force at which the boost starts [N]
+    F_jump : float or array
+        Output force at which the rubber bears on all of the plunger (end of the jump-in) [N]
+    F_band : float or array
+        Output-force band over which the rubber's contact grows, ≤ ``F_jump`` [N]
+
+    Returns
+    -------
+    float or array
+        Input force at lap [N]
+
+    Examples
+    --------
+    >>> lap_input_force([300.0, 475.0, 1200.0], 6.0, 70.0, 500.0, 50.0).round(4).tolist()
+    [70.0, 76.6667, 200.0]
+    """
+    F_out = np.asarray(F_out, dtype=float)
+    on_disc = np.maximum(F_threshold, np.divide(F_out, B))
+    at_jump = np.maximum(F_threshold, np.divide(F_jump, B))
+    lo = np.subtract(F_jump, F_band)
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        share = np.clip(np.where(np.greater(F_band, 0.0), (F_out - lo) / F_band, 0.0), 0.0, 1.0)
+    in_band = F_threshold + (at_jump - F_threshold) * share
+    return np.where(F_out > F_jump, on_disc, np.where(F_out > lo, in_band, F_threshold))
+
+
+def booster_output_force(F_in, B, F_threshold=0.0, F_jump=0.0, F_max=np.inf, F_return=0.0,
+                         F_band=0.0):
     r"""Booster output (master-cylinder pushrod) force, with threshold, jump-in, knee and return spring.
 
     .. math::
@@ -157,17 +208,20 @@ def booster_output_force(F_in, B, F_threshold=0.0, F_jump=0.0, F_max=np.inf, F_r
         \end{cases}
 
     Below the threshold the valve springs take the input and nothing reaches the master
-    cylinder; at the threshold the output jumps to ``F_jump`` (the jump-in), then follows the
-    boost ratio (Eq. 3.15): the control valve laps when the reaction disc returns
-    :math:`F_{out}/B` to the plunger, so the assist pressure rises until it has balanced the
-    diaphragm return spring ``F_ret`` as well, and the spring does not show in the output.
-    Once the assist is saturated (the knee, ``F_max``) the output rises only by the input force
-    and the return spring is felt; with the booster failed (B = 1, ``F_max`` = 0) the input
-    must compress it. This is the dynamic model's booster in its quasi-static limit
-    (``brakecalc.dynamic._kernels.lapped_output_force`` and the saturated branch
-    ``F_in + Δp_max A_d − F_ret(x)``). The offset of the rig's line (20 bar at 50 N and
-    70 bar at 150 N pedal force, slope B, not through zero, [1]_ section 4.5.4) comes from
-    the master-cylinder and pedal return springs (:func:`spring_force`,
+    cylinder; at the threshold the output jumps to ``F_jump`` (the jump-in: the output at which
+    the reaction disc's rubber meets the plunger, :func:`brakecalc.reaction_disc.jump_in_band`),
+    then follows the boost ratio (Eq. 3.15): the control valve laps when the reaction disc
+    returns :math:`F_{out}/B` to the plunger, so the assist pressure rises until it has
+    balanced the diaphragm return spring ``F_ret`` as well, and the spring does not show in the
+    output. With a contact band ``F_band`` (a rounded plunger) the output jumps only to
+    ``F_jump - F_band`` and rises to ``F_jump`` as the input grows to ``F_jump / B``
+    (:func:`lap_input_force` inverted). Once the assist is saturated (the knee, ``F_max``) the
+    output rises only by the input force and the return spring is felt; with the booster
+    failed (B = 1, ``F_max`` = 0) the input must compress it. This is the dynamic model's
+    booster in its quasi-static limit (``brakecalc.dynamic._kernels.lapped_output_force`` and
+    the saturated branch ``F_in + Δp_max A_d − F_ret(x)``). The offset of the rig's line
+    (20 bar at 50 N and 70 bar at 150 N pedal force, slope B, not through zero, [1]_ section
+    4.5.4) comes from the master-cylinder and pedal return springs (:func:`spring_force`,
     :meth:`StaticModel.pedal_force_for`).
 
     Parameters
@@ -179,11 +233,13 @@ def booster_output_force(F_in, B, F_threshold=0.0, F_jump=0.0, F_max=np.inf, F_r
     F_threshold : float or array
         Input force at which the boost starts [N]
     F_jump : float or array
-        Output force reached at the threshold (jump-in) [N]
+        Output force at the end of the jump-in [N]
     F_max : float or array
         Maximum assist force, :func:`max_assist_force` [N]
     F_return : float or array
         Diaphragm return-spring preload [N]
+    F_band : float or array
+        Output-force band over which the jump-in is gradual, :func:`lap_input_force` [N]
 
     Returns
     -------
@@ -196,16 +252,25 @@ def booster_output_force(F_in, B, F_threshold=0.0, F_jump=0.0, F_max=np.inf, F_r
     [0.0, 600.0, 4300.0]
     >>> booster_output_force([100.0, 1000.0], 6.0, 70.0, 500.0, 3300.0, 200.0).tolist()
     [600.0, 4100.0]
+    >>> booster_output_force([70.0, 76.6667], 6.0, 70.0, 500.0, F_band=50.0).round(1).tolist()
+    [450.0, 475.0]
     """
     F_in = np.asarray(F_in, dtype=float)
-    boosted = np.minimum(np.maximum(F_jump, np.multiply(B, F_in)), F_in + F_max - F_return)
+    at_jump = np.maximum(F_threshold, np.divide(F_jump, B))
+    lo = np.subtract(F_jump, F_band)
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        share = np.clip((F_in - F_threshold) / (at_jump - F_threshold), 0.0, 1.0)
+    # below at_jump the input is in [F_th, F_jump/B): the jump-in and its band
+    lapped = np.where(F_in >= at_jump, np.multiply(B, F_in), lo + np.multiply(F_band, share))
+    boosted = np.minimum(lapped, F_in + F_max - F_return)
     return np.where(F_in < F_threshold, 0.0, np.maximum(boosted, 0.0))
 
 
-def booster_input_force(F_out, B, F_threshold=0.0, F_jump=0.0, F_max=np.inf, F_return=0.0):
+def booster_input_force(F_out, B, F_threshold=0.0, F_jump=0.0, F_max=np.inf, F_return=0.0,
+                        F_band=0.0):
     """Input force that gives an output force: the inverse of :func:`booster_output_force`.
 
-    Output forces up to the jump-in are all reached at the threshold force.
+    Output forces up to the jump-in (less its band) are all reached at the threshold force.
 
     Parameters
     ----------
@@ -216,11 +281,13 @@ def booster_input_force(F_out, B, F_threshold=0.0, F_jump=0.0, F_max=np.inf, F_r
     F_threshold : float or array
         Input force at which the boost starts [N]
     F_jump : float or array
-        Output force at the threshold (jump-in) [N]
+        Output force at the end of the jump-in [N]
     F_max : float or array
         Maximum assist force [N]
     F_return : float or array
         Diaphragm return-spring preload [N]
+    F_band : float or array
+        Output-force band over which the jump-in is gradual [N]
 
     Returns
     -------
@@ -235,10 +302,9 @@ def booster_input_force(F_out, B, F_threshold=0.0, F_jump=0.0, F_max=np.inf, F_r
     [83.33333333333333, 1000.0]
     """
     F_out = np.asarray(F_out, dtype=float)
-    below_knee = np.divide(F_out, B)
+    below_knee = lap_input_force(F_out, B, F_threshold, F_jump, F_band)
     above_knee = F_out + F_return - F_max
-    F_in = np.where(F_out <= below_knee + F_max - F_return, below_knee, above_knee)
-    F_in = np.where(F_out <= F_jump, F_threshold, np.maximum(F_in, F_threshold))
+    F_in = np.maximum(below_knee, above_knee)
     return np.where(F_out <= 0.0, 0.0, F_in)
 
 
@@ -992,21 +1058,16 @@ def pedal_travel(V_total, A_mc, s0, L_p):
 PLUNGER_CONTACT_STIFFNESS = 1e6
 
 
-def plunger_spring_force(F_out, F_th, B, F_ji, F_max=np.inf, F_return=0.0):
+def plunger_spring_force(F_out, F_th, B, F_ji, F_max=np.inf, F_return=0.0, F_band=0.0):
     r"""Force in the booster plunger's springs at a steady output force (quasi-static).
 
     .. math::
-        F_{lap} = \begin{cases} F_{th} & F_{out} < F_{ji} \\
-                                \max(F_{th},\, F_{out}/B) & F_{out} \ge F_{ji} \end{cases}
-        \qquad
-        G = F_{th} + \max\left(0,\; F_{out} - F_{max} + F_{ret} - F_{lap}\right)
+        G = F_{th} + \max\left(0,\; F_{out} - F_{max} + F_{ret} - F_{lap}(F_{out})\right)
 
     The plunger (the end of the input rod) sits in the valve body, which is fixed to the
-    output rod, on the air-valve spring and the rest of its stiffness; the input force it does
-    not pass on to the reaction disc compresses them: :math:`G = F_{in} - F_{lap} + F_{th}`,
-    :math:`F_{lap}` being the input force at which the control valve laps (the reaction disc
-    returns :math:`F_{out}/B` once its rubber has crossed the plunger air gap, the jump-in;
-    before that only the valve springs act, with the threshold force). While the assist can
+    output rod, on its valve springs; the input force it does not pass on to the reaction disc
+    compresses them: :math:`G = F_{in} - F_{lap} + F_{th}`, :math:`F_{lap}` being the input
+    force at which the control valve laps (:func:`lap_input_force`). While the assist can
     follow, the valve laps (:math:`F_{in} = F_{lap}`) and the springs carry the threshold force;
     once the assist is saturated — above the knee, and from the start with the booster failed
     (:math:`F_{max} = 0`) — the input is :math:`F_{out} - F_{max} + F_{ret}` and the springs
@@ -1014,22 +1075,24 @@ def plunger_spring_force(F_out, F_th, B, F_ji, F_max=np.inf, F_return=0.0):
 
     This is the quasi-static limit of the dynamic model's booster ([1]_ section 3.2.3;
     ``brakecalc.dynamic._kernels.lap_input_force`` and ``_rod_residual``: the plunger force
-    ``G = F_in - lap_input_force(F_out) + F_th``), without its rubber contact band.
+    ``G = F_in - lap_input_force(F_out) + F_th``).
 
     Parameters
     ----------
     F_out : float or array
         Booster output force [N]
     F_th : float or array
-        Threshold input force (valve-spring preload) [N]
+        Threshold input force (valve-spring force at lap) [N]
     B : float or array
-        Boost ratio, reaction-disc area over plunger area [-]
+        Boost ratio [-]
     F_ji : float or array
-        Output force at the jump-in, where the rubber meets the plunger [N]
+        Output force at the end of the jump-in, where the rubber bears on the plunger [N]
     F_max : float or array
         Maximum assist force [N]; 0 with the booster failed, ``inf`` without a knee
     F_return : float or array
         Diaphragm return-spring preload [N]
+    F_band : float or array
+        Output-force band of a gradual jump-in [N]
 
     Returns
     -------
@@ -1044,37 +1107,53 @@ def plunger_spring_force(F_out, F_th, B, F_ji, F_max=np.inf, F_return=0.0):
     534.6
     """
     F_out = np.asarray(F_out, dtype=float)
-    F_lap = np.where(F_out < F_ji, F_th, np.maximum(F_th, np.divide(F_out, B)))
+    F_lap = lap_input_force(F_out, B, F_th, F_ji, F_band)
     with np.errstate(invalid="ignore"):  # inf - inf cannot occur: F_max is finite or F_out is
         saturated_input = F_out - F_max + F_return
     return F_th + np.maximum(saturated_input - F_lap, 0.0)
 
 
-def plunger_stroke(G, k_pl, s_av, F_th, k_contact=PLUNGER_CONTACT_STIFFNESS):
+def plunger_stroke(G, F_th, F_pp, k_av, k_vv, s_vv, s_av, k_contact=PLUNGER_CONTACT_STIFFNESS):
     r"""Stroke of the booster's input rod relative to its output rod: the plunger travel.
 
     .. math::
-        x_{pl} = \begin{cases} G / k_{pl} & G \le k_{pl} x_{stop} \\
-                 x_{stop} + (G - k_{pl} x_{stop}) / k_c & G > k_{pl} x_{stop} \end{cases},
-        \qquad x_{stop} = F_{th}/k_{pl} + s_{av}
+        x_{pl}(G) = \begin{cases}
+            0 & G \le G_0 \\
+            (G - G_0) / (k_{av} + k_{vv}) & G_0 < G < F_{th} - F_{pp} \\
+            s_{vv} & F_{th} - F_{pp} \le G \le F_{th} \\
+            s_{vv} + (G - F_{th}) / k_{av} & F_{th} < G \le G_{stop} \\
+            s_{vv} + s_{av} + (G - G_{stop}) / k_c & G > G_{stop}
+        \end{cases}
 
-    At lap the stroke is :math:`F_{th}/k_{pl}`: the air gap and the valve travel that the pedal
-    covers before the boost starts ([1]_ Fig 6.2, ≈ 8 mm of pedal travel to initiate the
-    booster). The plunger bottoms on the valve body (its key) after the air-valve clearance
-    :math:`s_{av}` beyond the lap point; from there the input force goes on mechanically through
-    the contact stiffness :math:`k_c`. The dynamic model's law
+    with :math:`G_0 = F_{th} - F_{pp} - (k_{av} + k_{vv}) s_{vv}` (the springs' net force at
+    rest) and :math:`G_{stop} = F_{th} + k_{av} s_{av}`. The valve chain of [1]_ section
+    3.2.3.1: the plunger compresses the air-valve spring, helped forward by the poppet
+    (vacuum-valve) spring while the poppet follows it to the vacuum seat; after the vacuum-valve
+    clearance :math:`s_{vv}` the poppet seats, its force :math:`F_{pp}` moves to the valve body
+    and the plunger stands at its lap point while the force rises by :math:`F_{pp}` to the
+    threshold (both valves closed: the booster's dead band). Beyond it the air valve opens,
+    until the plunger stops on the valve body after the air-valve clearance :math:`s_{av}`; from
+    there the input goes on mechanically through the contact stiffness :math:`k_c`. At lap the
+    stroke is :math:`s_{vv}`: pedal travel the booster takes before it assists ([1]_ Fig 6.2,
+    ≈ 8 mm of pedal travel to initiate the booster). The dynamic model's law
     (``brakecalc.dynamic._kernels.plunger_stroke``).
 
     Parameters
     ----------
     G : float or array
         Force in the plunger springs, :func:`plunger_spring_force` [N]
-    k_pl : float or array
-        Plunger stiffness: air-valve spring and plunger stiffness in parallel [N/m]
+    F_th : float or array
+        Threshold force (the springs' force at the lap point) [N]
+    F_pp : float or array
+        Poppet spring force at lap (the dead band) [N]
+    k_av : float or array
+        Air-valve spring rate [N/m]
+    k_vv : float or array
+        Vacuum-valve (poppet) spring rate [N/m]
+    s_vv : float or array
+        Vacuum-valve clearance: plunger stroke from rest to the lap point [m]
     s_av : float or array
         Air-valve clearance, plunger travel from the lap point to the stop [m]
-    F_th : float or array
-        Threshold force (the springs' force at lap) [N]
     k_contact : float or array
         Contact stiffness at the stop [N/m]
 
@@ -1085,15 +1164,21 @@ def plunger_stroke(G, k_pl, s_av, F_th, k_contact=PLUNGER_CONTACT_STIFFNESS):
 
     Examples
     --------
-    >>> round(float(plunger_stroke(70.0, 17500.0, 5e-3, 70.0)) * 1e3, 3)  # at lap: 4 mm
-    4.0
-    >>> round(float(plunger_stroke(534.6, 17500.0, 5e-3, 70.0)) * 1e3, 3)  # on the stop
-    9.377
+    >>> [round(float(plunger_stroke(G, 70.0, 40.0, 1500.0, 1000.0, 3e-3, 5e-3)) * 1e3, 3)
+    ...  for G in (10.0, 26.25, 50.0, 70.0, 77.5)]  # at rest, half-way, lap, lap, stop
+    [0.0, 1.5, 3.0, 3.0, 8.0]
     """
-    G = np.maximum(np.asarray(G, dtype=float), 0.0)
-    x_stop = np.divide(F_th, k_pl) + s_av
-    G_stop = np.multiply(k_pl, x_stop)
-    return np.where(G <= G_stop, np.divide(G, k_pl), x_stop + (G - G_stop) / k_contact)
+    G = np.asarray(G, dtype=float)
+    k_app = np.add(k_av, k_vv)
+    seat = np.subtract(F_th, F_pp)
+    G_0 = seat - k_app * s_vv
+    G_stop = F_th + np.multiply(k_av, s_av)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        x = np.where(G < seat, (G - G_0) / k_app,
+                     np.where(G <= F_th, s_vv,
+                              np.where(G <= G_stop, s_vv + (G - F_th) / k_av,
+                                       np.add(s_vv, s_av) + (G - G_stop) / k_contact)))
+    return np.where(G <= G_0, 0.0, x)
 
 
 def pedal_deflection(F_in, k_pr):
@@ -1287,12 +1372,15 @@ class StaticModel:
         self.boosted = mode != "booster_failed"
         self.B = b.boost_ratio if self.boosted else 1.0
         self.F_th = b.threshold_force if self.boosted else 0.0
-        self.F_jump = b.jump_in_pressure * self.A_mc / self.eta if self.boosted else 0.0
+        # the output at which the reaction disc's rubber meets the plunger (the jump-in); the
+        # plunger's springs and the disc stay with the booster failed too
+        start, full = jump_in_of(b)
+        self.F_ji_rubber = full
+        self.F_band_rubber = band_of_jump_in(start, full, b.boost_ratio, b.threshold_force)
+        self.F_jump = full if self.boosted else 0.0
+        self.F_band = self.F_band_rubber if self.boosted else 0.0
         self.F_max = b.max_assist_force if self.boosted else 0.0
         self.F_return = b.return_spring_preload  # also to be compressed with the booster failed
-        # the plunger's springs and reaction disc stay, with the booster failed too
-        self.F_ji_rubber = b.jump_in_pressure * self.A_mc / self.eta
-        self.k_plunger = b.air_valve_spring_rate + b.plunger_stiffness
         # With a circuit failed its chamber gives no pressure: the piston first travels freely
         # until it bottoms (secondary) or meets the secondary piston (primary).
         self.free_stroke = {"primary_failed": mc.primary_stroke,
@@ -1343,7 +1431,7 @@ class StaticModel:
     def pushrod_force_for(self, p):
         """Pushrod (booster input) force [N] that gives line pressure [Pa]."""
         return booster_input_force(self.output_force_for(p), self.B, self.F_th, self.F_jump,
-                                   self.F_max, self.return_spring_force(p))
+                                   self.F_max, self.return_spring_force(p), self.F_band)
 
     # forward: pedal force → everything
     def pressure(self, F_pedal):
@@ -1403,12 +1491,19 @@ class StaticModel:
         b = self.si.booster
         F_in = self.pushrod_force_for(p)
         G = plunger_spring_force(self.output_force_for(p), b.threshold_force, b.boost_ratio,
-                                 self.F_ji_rubber, self.F_max, self.return_spring_force(p))
+                                 self.F_ji_rubber, self.F_max, self.return_spring_force(p),
+                                 self.F_band_rubber)
         return {
             "pedal_deflection": pedal_deflection(F_in, self.si.pedal.pushrod_stiffness),
-            "booster_plunger": plunger_stroke(G, self.k_plunger, b.air_valve_clearance,
-                                              b.threshold_force),
+            "booster_plunger": self.plunger_stroke(G),
         }
+
+    def plunger_stroke(self, G):
+        """:func:`plunger_stroke` of this booster's valve chain [m] at plunger-spring force [N]."""
+        b = self.si.booster
+        return plunger_stroke(G, b.threshold_force, b.vacuum_valve_spring_preload,
+                              b.air_valve_spring_rate, b.vacuum_valve_spring_rate,
+                              b.vacuum_valve_clearance, b.air_valve_clearance)
 
     # inverse: what it takes to reach a deceleration
     def pressure_to_reach(self, a):
@@ -1453,20 +1548,24 @@ class StaticModel:
     def boost_start_pedal_force(self) -> float:
         """Pedal force [N] at which the booster starts: the threshold force at the pushrod
         and the pedal return spring at the travel to the lap point (plunger stroke
-        ``F_th / k_pl`` and the pedal deflection; the master cylinder has not moved)."""
-        b = self.si.booster
-        s_lap = (plunger_stroke(self.F_th, self.k_plunger, b.air_valve_clearance, self.F_th)
+        to its lap point and the pedal deflection; the master cylinder has not moved)."""
+        s_lap = (self.plunger_stroke(self.F_th)
                  + pedal_deflection(self.F_th, self.si.pedal.pushrod_stiffness))
         return float(self.F_th / self.L_p + spring_force(self.F_ps0, self.k_ps,
                                                          self.L_p * s_lap))
 
     def jump_in_pressure(self) -> float:
-        """Line pressure [Pa] the jump-in reaches: the output ``F_jump`` less the MC spring."""
-        p = 0.0
-        for _ in range(8):  # contraction: the spring changes by k dx/dp ≪ A_mc per pascal
-            p = max(float(line_pressure(self.F_jump, self.A_mc, self.eta,
-                                        self.mc_spring_force(p))), 0.0)
-        return p
+        """Line pressure [Pa] the jump-in reaches: :func:`brakecalc.features.jump_in_pressure`
+        of this model's curve: the pressure :data:`~brakecalc.features.JUMP_WINDOW_N` past
+        the threshold force (where the pressure reaches
+        :data:`~brakecalc.features.APPLIED_PRESSURE_BAR`; the curve rises monotonically); 0
+        without a jump-in."""
+        from brakecalc.features import APPLIED_PRESSURE_BAR, JUMP_WINDOW_N
+
+        if self.F_jump <= 0.0:
+            return 0.0
+        F_th = float(self.pedal_force_for(APPLIED_PRESSURE_BAR * BAR))
+        return float(self.pressure(F_th + JUMP_WINDOW_N))
 
     def knee(self) -> dict:
         """Knee point: pushrod and pedal force [N], pressure [bar], deceleration [m/s²]."""

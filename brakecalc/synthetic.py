@@ -27,8 +27,9 @@ SAMPLE_NOTE = ("SIMULATED DATA, not a measurement: made by brakecalc.synthetic.s
                "and Gaussian sensor noise, for trying the comparison. Regenerate with "
                "`python -m brakecalc.synthetic --write-sample`.")
 
-#: How the sample's "rig" differs from the default set, so that the comparison shows errors.
-SAMPLE_CHANGES = {"fluid.entrained_air": 0.4, "booster.jump_in_pressure": 12.0}
+#: How the sample's "rig" differs from the default set, so that the comparison shows errors
+#: (a 0.4 mm reaction-disc gap: a jump-in ≈ 4 bar below the default's)
+SAMPLE_CHANGES = {"fluid.entrained_air": 0.4, "booster.reaction_disc_gap": 0.4}
 
 #: Sensor noise of the sample (standard deviation, canonical units)
 SAMPLE_NOISE = {"pedal_force_N": 1.0, "pedal_travel_mm": 0.2, "pressure_primary_bar": 0.3,

@@ -51,14 +51,14 @@ REALISTIC = {
                                 # 0.04 cm³/bar in all
     "seal_friction": 55.0,      # N Coulomb friction at the primary piston
     "viscous_damping": 600.0,   # N·s/m at the pushrod / primary piston
-    "booster_jump_in": 20.0,    # bar: the top of the realistic range. effect_visibility on
-                                # the robot drive (0.1 bar, 1 N): χ² 1227 at 20 bar, 0.2 at
-                                # 15 bar, 0.0 at 5-12 bar, where the booster's own output at
-                                # its threshold force is above the jump-in: invisible
+    "booster_jump_in": 0.6,     # mm reaction-disc gap: ≈ 715 N of output, ≈ 19 bar, the top
+                                # of the realistic range; below ≈ 0.4 mm (≈ 450 N) the
+                                # booster's own output at its threshold force (B · F_th) is
+                                # above the jump-in: invisible
     "booster_knee": 0.6,        # bar depression
-    "booster_hysteresis": 1.5,  # mm vacuum-valve clearance: half the thesis's 3 mm, so that
-                                # the hidden size is none of the fit's starting points
-                                # (3, 0.9 and 9 mm)
+    "booster_hysteresis": 20.0,  # N poppet-spring preload: half the default 40 N, so that the
+                                 # hidden size is none of the fit's starting points (30, 9 and
+                                 # 90 N)
 }
 
 

@@ -144,15 +144,15 @@ def test_small_effects_are_not_detected_or_ambiguous_never_wrong(effect):
 
 
 def test_not_identifiable_effect_is_reported_not_tested_inflated():
-    # booster jump-in below threshold force × boost ratio (≈ 11 bar for the thesis car) changes
-    # nothing a record can show: the visibility is nil, and a diagnosis must not name anything
+    # a jump-in below threshold force × boost ratio (448 N of output for the thesis car; a
+    # 0.3 mm gap gives ≈ 300 N) changes nothing a record can show: the visibility is nil, and a diagnosis must not name anything
     off = LOOK_ALIKES["booster_jump_in"]
     noise = {k: v for k, v in NOISE.items() if k != "pedal_travel_mm"}
     chi2 = D.effect_visibility(start_params(off), "booster_jump_in",
-                               {"booster.jump_in_pressure": 10.0}, "full", robot_drive(), noise)
+                               {"booster.reaction_disc_gap": 0.3}, "full", robot_drive(), noise)
     assert chi2 < D.SIGNIFICANCE
     truth = start_params(off).with_values({"effects.booster_jump_in": True,
-                                           "booster.jump_in_pressure": 10.0})
+                                           "booster.reaction_disc_gap": 0.3})
     result = D.diagnose(rig(truth, seed=2), start_params(off))
     assert result.found == []
     assert result.verdict.startswith("Nothing significant is missing")
@@ -162,7 +162,7 @@ def test_not_identifiable_effect_is_reported_not_tested_inflated():
     assert set(unresolved) == {"booster_jump_in"}, result.not_identifiable
     jump_in = unresolved["booster_jump_in"]
     assert jump_in.visibility < jump_in.needed
-    assert jump_in.parameters["booster.jump_in_pressure"][1] == "bar"
+    assert jump_in.parameters["booster.reaction_disc_gap"][1] == "mm"
     assert "Not identifiable from this record" in result.verdict and "booster_jump_in" in \
         result.verdict
     doc = json.loads(json.dumps(result.to_dict()))

@@ -52,13 +52,14 @@ def test_features_of_the_default_static_curve():
     f = extract_features(frame, "pedal_force_N", default())
     s = default()
     # threshold (1 bar reached): 70 N pushrod / pedal ratio 2.602 = 26.9 N, plus the pedal
-    # return spring 222 N/m over the 24.45 mm of travel taken by then (plunger to lap, dead
-    # stroke, pad clearance, seals' first bar): 32.3 N (StaticModel.pedal_force_for(1 bar))
+    # return spring 222 N/m over the 21.85 mm of travel taken by then (plunger to lap, dead
+    # stroke, pad clearance, seals' first bar): 31.75 N (StaticModel.pedal_force_for(1 bar))
     assert f["threshold_force_N"] == pytest.approx(
         float(StaticModel(s).pedal_force_for(1e5)), abs=0.2)
-    assert f["threshold_force_N"] == pytest.approx(32.33, abs=0.2)
-    # jump-in: 15 bar of output force less the primary spring, 12.62 bar (calc summary)
-    assert f["jump_in_pressure_bar"] == pytest.approx(12.62, abs=0.01)
+    assert f["threshold_force_N"] == pytest.approx(31.75, abs=0.2)
+    # jump-in: the pressure 3 N past it, inside the reaction disc's contact band: 13.18 bar
+    # (calc summary), within the sampling of the curve
+    assert f["jump_in_pressure_bar"] == pytest.approx(13.18, abs=0.1)
     # the boost ratio read off the slope (20-60 bar) is 6.4 less what the pedal return spring
     # takes: dF/dp = 33.4587/(6.4 · 2.60234) + 0.222 N/mm · 0.516 mm/bar + the primary
     # spring's 0.014 = 2.0089 + 0.1146 + 0.0143 = 2.1378 N/bar → 6.4 · 2.0089/2.1378 = 6.014
@@ -90,7 +91,7 @@ def test_calc_simulate_and_compare_read_the_same_features():
         assert calc[name] == pytest.approx(compared[name], rel=2e-3), name
     # the static model's own jump-in figure is the feature of its curve
     assert calculate(params).summary()["jump_in_pressure_bar"] == pytest.approx(
-        calc["jump_in_pressure_bar"], abs=0.01)
+        calc["jump_in_pressure_bar"], abs=0.1)
     # simulate: the summary's features are extract_features of the run, every key of FEATURES
     result = simulate(params, "full", force_ramp(200.0, 200.0, 0.3))
     summary = result.summary()

@@ -223,7 +223,8 @@ def test_where_prefix_names_the_file():
     ("lines.hose_expansion", 1.5e-13),  # 15 mm³/(bar·m) = 15e-9 m³/(1e5 Pa·m) = 1.5e-13
     ("front.pad_compressibility", 1.8e-11),  # 1.8 µm/bar = 1.8e-6 m / 1e5 Pa = 1.8e-11 m/Pa
     ("master_cylinder.compliance", 1e-14),  # 1 mm³/bar = 1e-9 m³ / 1e5 Pa
-    ("booster.jump_in_pressure", 1.5e6),  # 15 bar = 15 · 1e5 Pa
+    ("booster.reaction_disc_gap", 5e-4),  # 0.5 mm
+    ("booster.vacuum_valve_spring_preload", 40.0),  # N is SI
     ("lines.pipe_modulus", 2.07e11),  # 207 GPa
     ("fluid.volume", 6e-5),  # 60 cm³ = 60e-6 m³
     ("master_cylinder.seal_volume_initial", 8.42e-9),  # 8.42 mm³

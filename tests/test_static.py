@@ -257,10 +257,13 @@ def test_pedal_travel_eq_3_28_fig_6_2():
 # Strokes at the pushrod: booster input rod (plunger) and pedal deflection
 # ------------------------------------------------------------------------------------------
 # Thesis booster (Table 5.3 and params.py): threshold F_th = 70 N, B = 6.4, air-valve spring
-# 1500 N/m + plunger stiffness 16 000 N/m = k_pl = 17 500 N/m, air-valve clearance 5 mm,
-# jump-in 15 bar · 334.587 mm² = F_ji = 501.88 N, F_max = 3289 N, return spring 200 N.
-# Stop at x_stop = 70/17 500 + 5 mm = 9 mm, i.e. G_stop = 17 500 · 9e-3 = 157.5 N.
-K_PL, S_AV, F_TH, F_JI, F_MAX = 17500.0, 5e-3, 70.0, 501.88, 3289.0
+# k_av = 1500 N/m, vacuum-valve (poppet) spring k_vv = 1000 N/m with 40 N at lap, vacuum-valve
+# clearance (stroke to lap) 3 mm, air-valve clearance 5 mm, F_max = 3289 N, return spring
+# 200 N; a jump-in output F_ji = 501.88 N (15 bar · 334.587 mm²) for the spring-force branches.
+# Springs at rest G_0 = 70 − 40 − 2500 · 3e-3 = 22.5 N; the poppet seats at 70 − 40 = 30 N;
+# stop after 3 + 5 = 8 mm at G_stop = 70 + 1500 · 5e-3 = 77.5 N.
+F_TH, F_PP, K_AV, K_VV, S_VV, S_AV, F_JI, F_MAX = 70.0, 40.0, 1500.0, 1000.0, 3e-3, 5e-3, \
+    501.88, 3289.0
 
 
 def test_plunger_spring_force_branches():
@@ -280,12 +283,21 @@ def test_plunger_spring_force_branches():
     assert float(f(1e5, F_TH, 6.4, F_JI, np.inf, 200.0)) == 70.0
 
 
-def test_plunger_stroke_lap_and_stop():
-    assert float(static.plunger_stroke(70.0, K_PL, S_AV, F_TH)) == pytest.approx(4e-3)
-    assert float(static.plunger_stroke(157.5, K_PL, S_AV, F_TH)) == pytest.approx(9e-3)
-    # on the stop: 9 mm + (534.6 − 157.5) N / 1e6 N/m = 9.3771 mm
-    assert float(static.plunger_stroke(534.6, K_PL, S_AV, F_TH)) == pytest.approx(9.3771e-3)
-    assert float(static.plunger_stroke(-5.0, K_PL, S_AV, F_TH)) == 0.0
+def test_plunger_stroke_rest_lap_and_stop():
+    def x(G):
+        return float(static.plunger_stroke(G, F_TH, F_PP, K_AV, K_VV, S_VV, S_AV))
+
+    assert x(-5.0) == 0.0 and x(22.5) == 0.0  # the springs' preload holds the plunger
+    # on both springs: (26.25 − 22.5) N / 2500 N/m = 1.5 mm
+    assert x(26.25) == pytest.approx(1.5e-3)
+    # at lap from the poppet seating (30 N) to the threshold (70 N): the 40 N dead band
+    assert x(30.0) == pytest.approx(3e-3) and x(50.0) == pytest.approx(3e-3)
+    assert x(70.0) == pytest.approx(3e-3)
+    # on the air-valve spring alone: 3 mm + (73.75 − 70)/1500 = 5.5 mm; stop at 8 mm
+    assert x(73.75) == pytest.approx(5.5e-3)
+    assert x(77.5) == pytest.approx(8e-3)
+    # on the stop: 8 mm + (534.6 − 77.5) N / 1e6 N/m = 8.4571 mm
+    assert x(534.6) == pytest.approx(8.4571e-3)
 
 
 def test_pedal_deflection():
@@ -305,7 +317,7 @@ def test_booster_failed_travel_by_hand():
     #   F_out = 10e5 · 334.587e-6 + 79.098 = 413.685 N
     #   return spring at the MC stroke: 200 + 3456 · 7.5813e-3 = 226.201 N
     #   F_in = 413.685 + 226.201 = 639.886 N
-    #   plunger on its stop: 9 mm + (639.886 − 157.5)/1e6 = 9.4824 mm
+    #   plunger on its stop: 8 mm + (639.886 − 77.5)/1e6 = 8.5624 mm
     #   pedal deflection 639.886/2e6 = 0.31994 mm
     m = StaticModel(default(), "booster_failed")
     assert float(m.mc_stroke(10e5)) == pytest.approx(7.5813e-3, rel=1e-4)
@@ -313,13 +325,13 @@ def test_booster_failed_travel_by_hand():
     assert float(m.return_spring_force(10e5)) == pytest.approx(226.201, abs=1e-3)
     assert float(m.pushrod_force_for(10e5)) == pytest.approx(639.886, abs=1e-3)
     strokes = {k: float(v) for k, v in m.strokes(10e5).items()}
-    assert strokes["booster_plunger"] == pytest.approx(9.4824e-3, rel=1e-5)
+    assert strokes["booster_plunger"] == pytest.approx(8.5624e-3, rel=1e-5)
     assert strokes["pedal_deflection"] == pytest.approx(0.31994e-3, rel=1e-4)
-    # against normal operation (plunger at lap, 4 mm; F_out = 413.685 N is below the jump-in
-    # 501.88 N, so F_in = F_th = 70 N, 0.035 mm):
-    # 2.60234 · (9.4824 − 4.0 + 0.31994 − 0.035) mm = 2.60234 · 5.7673 = 15.01 mm more pedal
+    # against normal operation (plunger at lap, 3 mm; F_out = 413.685 N is below the jump-in
+    # 566.77 N less its 56.68 N contact band, so F_in = F_th = 70 N, 0.035 mm):
+    # 2.60234 · (8.5624 − 3.0 + 0.31994 − 0.035) mm = 2.60234 · 5.8473 = 15.217 mm more pedal
     normal = StaticModel(default())
-    assert float(m.travel(10e5) - normal.travel(10e5)) * 1e3 == pytest.approx(15.01, abs=0.01)
+    assert float(m.travel(10e5) - normal.travel(10e5)) * 1e3 == pytest.approx(15.217, abs=0.01)
 
 
 
@@ -358,7 +370,7 @@ def test_volume_losses_thesis_car_by_hand():
 
 
 # ------------------------------------------------------------------------------------------
-# The thesis's sound numbers and the issue-2 "done when"
+# The thesis's sound numbers and the design goals of the default car
 # ------------------------------------------------------------------------------------------
 
 #: the thesis's spreadsheet force chain: no spring between pedal force and line pressure
@@ -381,7 +393,8 @@ def test_default_knee_point_by_hand(normal):
     assert knee["pushrod_force_N"] == pytest.approx(F_in, rel=1e-6)
     assert p == pytest.approx((m.B * F_in - float(m.mc_spring_force(p))) / m.A_mc, rel=1e-6)
     assert knee["pressure_bar"] == pytest.approx(103.24, abs=0.01)  # 110.52 without springs
-    assert knee["pedal_force_N"] == pytest.approx(230.85, abs=0.01)
+    # pedal: 555.50/2.60234 = 213.46 N + the pedal return spring 222 N/m · 75.74 mm = 16.81 N
+    assert knee["pedal_force_N"] == pytest.approx(230.27, abs=0.01)
 
 
 @pytest.mark.parametrize("B, p_knee_bar, F_knee_N", [(4.0, 130.0, 1100.0), (6.0, 120.0, 650.0)])
@@ -428,7 +441,7 @@ def test_rig_pressures_with_booster(F_pedal, p_measured_bar):
     assert p == pytest.approx(p_measured_bar, rel=0.15)
 
 
-def test_done_when_issue_2(normal):
+def test_default_car_meets_the_design_goals(normal):
     s = normal.summary
     assert s["pedal_ratio"] == pytest.approx(2.6, abs=0.05)
     assert 50.0 <= s["pressure_bar_at_0_9g"] <= 60.0
@@ -442,38 +455,45 @@ def test_pedal_force_at_0_9_g_by_hand(normal):
     # 56.374 bar · 334.587 mm² = 1886.2 N on the MC piston, plus the primary spring (Eq. 3.1)
     # at half the 16.666 mm MC stroke: 70 + 2400 · 8.333e-3 = 90.0 N → F_out = 1976.2 N;
     # below the knee the assist balances the return spring: F_in = 1976.2/6.4 = 308.78 N;
-    # pedal 308.78/2.60234 = 118.66 N + pedal return spring 222 N/m · 54.18 mm = 12.03 N
-    # = 130.68 N (125.26 N before the springs were counted: F_in = (1886.2 + 200)/6.4)
-    assert normal.summary["pedal_force_N_at_0_9g"] == pytest.approx(130.68, abs=0.02)
+    # pedal 308.78/2.60234 = 118.66 N + pedal return spring 222 N/m · 51.58 mm = 11.45 N
+    # = 130.11 N (125.26 N without the springs: F_in = (1886.2 + 200)/6.4)
+    assert normal.summary["pedal_force_N_at_0_9g"] == pytest.approx(130.11, abs=0.02)
 
 
 def test_boost_start_and_jump_in(normal):
     # threshold 70 N pushrod / 2.60234 = 26.90 N, plus the pedal return spring over the travel
-    # to the lap point, 222 N/m · 2.60234 · (4.000 mm plunger + 0.035 mm deflection) = 2.33 N:
-    # 29.23 N at the pedal (thesis: 25-30 N)
-    assert normal.summary["boost_start_pedal_force_N"] == pytest.approx(29.23, abs=0.01)
+    # to the lap point, 222 N/m · 2.60234 · (3.000 mm plunger + 0.035 mm deflection) = 1.75 N:
+    # 28.65 N at the pedal (thesis: 25-30 N)
+    assert normal.summary["boost_start_pedal_force_N"] == pytest.approx(28.65, abs=0.01)
     m = StaticModel(default())
-    # the pressure rises once the pedal has also taken the dead stroke (travel 15.70 mm, the
-    # return spring 3.49 N more): from 30.39 N
+    # the pressure rises once the pedal has also taken the dead stroke (travel 13.10 mm, the
+    # return spring 1.16 N more): from 29.81 N
     F_0 = float(m.pedal_force_for(0.0))
-    assert F_0 == pytest.approx(30.39, abs=0.01)
+    assert F_0 == pytest.approx(29.81, abs=0.01)
     assert float(m.pressure(F_0 - 0.01)) == 0.0
-    # the jump-in output 15 bar · 334.587 mm² = 501.88 N less the primary spring at half the
-    # 8.098 mm MC stroke there, 70 + 2400 · 4.049e-3 = 79.72 N: (501.88 − 79.72)/334.587 mm²
-    # = 12.62 bar, reached at 33.91 N (the pedal return spring over the pad clearance etc.)
-    assert normal.summary["jump_in_pressure_bar"] == pytest.approx(12.617, abs=1e-3)
-    assert float(m.pedal_force_for(12.617 * BAR)) == pytest.approx(33.91, abs=0.01)
-    assert float(m.pressure(33.91)) / BAR == pytest.approx(12.617, abs=0.01)
-    # the jump-in is a line pressure: with η = 0.8 the output is 15 bar · A_mc / 0.8, so
-    # η F_jump is the same and so is the jump-in pressure; at 100 N (33.54 bar: MC stroke
-    # 12.20 mm, travel 42.46 mm) F_in = (100 − 222 · 42.46e-3) · 2.60234 = 235.70 N,
-    # F_out = 6.4 · 235.70 = 1508.49 N, p = (0.8 · 1508.49 − (70 + 2400 · 6.10e-3)) / 334.587 mm²
-    # = (1206.79 − 84.64)/334.587 = 33.54 bar
+    # the jump-in: the rubber crosses the 0.5 mm gap at 566.77 N of output (flat plunger, FEA
+    # law; its contact grows over the 10 % below it, from 510.09 N); less the primary spring at
+    # half the 8.477 mm MC stroke there, 70 + 2400 · 4.239e-3 = 80.17 N: (566.77 − 80.17)/
+    # 334.587 mm² = 14.54 bar at the end of the contact band
+    assert m.F_jump == pytest.approx(566.77, abs=0.01)
+    assert m.F_band == pytest.approx(56.68, abs=0.01)
+    # the jump-in pressure is the feature's (brakecalc.features.jump_in_pressure): the pressure
+    # 3 N past the threshold force (1 bar, 31.75 N), 13.18 bar, inside the band
+    assert float(m.pedal_force_for(BAR)) == pytest.approx(31.75, abs=0.01)
+    assert normal.summary["jump_in_pressure_bar"] == pytest.approx(13.18, abs=0.01)
+    assert float(m.pressure(31.75 + 3.0)) / BAR == pytest.approx(13.18, abs=0.01)
+    # the jump-in is an output force: with η = 0.8 the same 566.77 N gives less pressure
+    # (10.15 bar), and so does a bigger bore (23.81 mm: 10.08 bar)
+    eta = static_characteristics(default().with_values({"master_cylinder.efficiency": 0.8}))
+    assert eta.summary["jump_in_pressure_bar"] == pytest.approx(10.15, abs=0.01)
+    bigger = static_characteristics(default().with_values({"master_cylinder.bore": 23.81}))
+    assert bigger.summary["jump_in_pressure_bar"] == pytest.approx(10.08, abs=0.01)
+    # at 100 N with η = 0.8 (33.76 bar: MC stroke 12.24 mm, travel 39.97 mm)
+    # F_in = (100 − 222 · 39.97e-3) · 2.60234 = 237.14 N, F_out = 6.4 · 237.14 = 1517.70 N,
+    # p = (0.8 · 1517.70 − (70 + 2400 · 6.12e-3)) / 334.587 mm² = (1214.16 − 84.69)/334.587
+    # = 33.76 bar
     m = StaticModel(default().with_values({"master_cylinder.efficiency": 0.8}))
-    assert float(m.pressure(100.0)) / BAR == pytest.approx(33.54, abs=0.01)
-    assert static_characteristics(default().with_values(
-        {"master_cylinder.efficiency": 0.8})).summary["jump_in_pressure_bar"] == pytest.approx(
-        12.617, abs=1e-3)
+    assert float(m.pressure(100.0)) / BAR == pytest.approx(33.76, abs=0.01)
 
 
 def test_curve_columns_and_ranges():
@@ -485,11 +505,11 @@ def test_curve_columns_and_ranges():
     assert len(c) == 11
     assert c["pedal_force_N"].iloc[-1] == 200.0
     assert_allclose(c["pushrod_force_N"], c["pedal_force_N"] * L_P, rtol=1e-5)
-    # at 88.80 bar (below the 103.2 bar knee): travel 70.90 mm, MC stroke 23.00 mm, so
-    # F_in = (200 − 222 · 70.90e-3) · 2.60234 = 479.51 N, F_out = 6.4 · 479.51 = 3068.85 N,
-    # p = (3068.85 − (70 + 2400 · 11.50e-3)) N / 334.587 mm² = 2971.25/334.587 = 88.80 bar
-    # (93.58 bar before the springs: (6.4 · 200 · 2.60234 − 200)/334.587 mm²)
-    assert c["pressure_bar"].iloc[-1] == pytest.approx(88.80, abs=0.01)
+    # at 89.07 bar (below the 103.2 bar knee): travel 68.44 mm, MC stroke 23.06 mm, so
+    # F_in = (200 − 222 · 68.44e-3) · 2.60234 = 480.97 N, F_out = 6.4 · 480.97 = 3078.19 N,
+    # p = (3078.19 − (70 + 2400 · 11.53e-3)) N / 334.587 mm² = 2980.52/334.587 = 89.08 bar
+    # (93.58 bar without the springs: (6.4 · 200 · 2.60234 − 200)/334.587 mm²)
+    assert c["pressure_bar"].iloc[-1] == pytest.approx(89.07, abs=0.01)
 
 
 def test_unknown_mode_is_refused():
@@ -505,12 +525,12 @@ def test_booster_failed_has_no_assist():
     r = static_characteristics(default(), mode="booster_failed")
     m = StaticModel(default(), "booster_failed")
     # p = (L_p·(F_app − F_ps) − F_ret − F_k1)/A_mc: the input still compresses the return
-    # spring; at 500 N (28.28 bar): travel 56.80 mm, MC stroke 11.17 mm, so
-    # F_in = (500 − 222 · 56.80e-3) · 2.60234 = 1268.36 N, F_ret = 200 + 3456 · 11.17e-3
-    # = 238.61 N, F_k1 = 70 + 2400 · 5.586e-3 = 83.41 N:
-    # (1268.36 − 238.61 − 83.41) N / 334.587 mm² = 946.34/334.587 = 28.28 bar
-    # (32.91 bar before the springs: (500 · 2.60234 − 200)/334.587 mm²)
-    assert float(m.pressure(500.0)) / BAR == pytest.approx(28.28, abs=0.01)
+    # spring; at 500 N (28.32 bar): travel 54.43 mm, MC stroke 11.18 mm, so
+    # F_in = (500 − 222 · 54.43e-3) · 2.60234 = 1269.73 N, F_ret = 200 + 3456 · 11.18e-3
+    # = 238.63 N, F_k1 = 70 + 2400 · 5.589e-3 = 83.41 N:
+    # (1269.73 − 238.63 − 83.41) N / 334.587 mm² = 947.69/334.587 = 28.32 bar
+    # (32.91 bar without the springs: (500 · 2.60234 − 200)/334.587 mm²)
+    assert float(m.pressure(500.0)) / BAR == pytest.approx(28.32, abs=0.01)
     c = r.curve
     on = c["pressure_bar"] > 0
     assert_allclose(m.pedal_force_for(c["pressure_bar"][on].to_numpy() * BAR),
@@ -520,7 +540,7 @@ def test_booster_failed_has_no_assist():
     # 0.9 g still needs 56.37 bar, now (1886.2 N + F_k1 90.00 N + F_ret 257.60 N)/2.60234
     # + 222 N/m · 74.48 mm = 858.39 + 16.53 = 874.92 N (801.7 N before the springs)
     assert r.summary["pressure_bar_at_0_9g"] == pytest.approx(56.37, abs=0.02)
-    assert r.summary["pedal_force_N_at_0_9g"] == pytest.approx(874.92, abs=0.2)
+    assert r.summary["pedal_force_N_at_0_9g"] == pytest.approx(874.39, abs=0.2)
 
 
 # Adhesion ceilings of the failed modes on μ = 1, h/L = 0.45/2.754 = 0.163399, W = 16 780 N:
@@ -737,19 +757,18 @@ def test_volume_budget_rows_sum_to_total_and_travel(normal):
     assert b["share_percent"].sum() == pytest.approx(100.0, rel=1e-12)
     # budget at the 0.9 g pressure, 56.3745 bar, where the travel is L_p·(ΣV/A_mc + strokes):
     #   volumes   ΣV/A_mc = 5576.1 mm³ / 334.587 mm² = 16.666 mm of MC stroke
-    #   plunger   at lap the valve springs hold the threshold force: 70 N / (1500 + 16 000) N/m
-    #             = 4.000 mm
+    #   plunger   at lap, after the vacuum-valve clearance (the poppet on its seat): 3.000 mm
     #   pedal     F_in = (56.3745 bar · 334.587 mm² + F_k1)/6.4, the primary spring at half
     #             the MC stroke 70 + 2400 · 8.333e-3 = 90.00 N: (1886.2 + 90.0)/6.4
     #             = 308.78 N, / 2e6 N/m = 0.154 mm
-    #   travel    2.60234 · (16.666 + 4.000 + 0.154) = 2.60234 · 20.820 mm = 54.18 mm
+    #   travel    2.60234 · (16.666 + 3.000 + 0.154) = 2.60234 · 19.820 mm = 51.58 mm
     # (43.37 mm before the two strokes were counted)
     assert s["volume_budget_pressure_bar"] == pytest.approx(s["pressure_bar_at_0_9g"])
     assert b["pedal_travel_mm"].sum() == pytest.approx(s["pedal_travel_mm_at_0_9g"], rel=1e-12)
     assert s["total_volume_cm3"] == pytest.approx(5.5761, abs=2e-4)
-    assert s["pedal_travel_mm_at_0_9g"] == pytest.approx(54.18, abs=0.01)
+    assert s["pedal_travel_mm_at_0_9g"] == pytest.approx(51.58, abs=0.01)
     rows = b.set_index("loss")
-    assert rows.loc["booster_plunger", "pedal_travel_mm"] == pytest.approx(L_P * 4.0, rel=1e-5)
+    assert rows.loc["booster_plunger", "pedal_travel_mm"] == pytest.approx(L_P * 3.0, rel=1e-5)
     assert rows.loc["pedal_deflection", "pedal_travel_mm"] == pytest.approx(
         L_P * 0.15439, rel=1e-4)
     # the strokes take travel, not fluid: their volume and MC stroke are 0
@@ -757,8 +776,8 @@ def test_volume_budget_rows_sum_to_total_and_travel(normal):
     volumes = rows.drop(index=list(static.STROKES))
     assert_allclose(volumes["pedal_travel_mm"], volumes["mc_stroke_mm"] * L_P, rtol=1e-5)
     assert_allclose(volumes["mc_stroke_mm"], volumes["volume_cm3"] * 1e3 / 334.587, rtol=1e-5)
-    # the share is of the pedal travel: 10.409 mm of 54.181 mm = 19.21 %
-    assert rows.loc["booster_plunger", "share_percent"] == pytest.approx(19.21, abs=0.01)
+    # the share is of the pedal travel: 7.807 mm of 51.578 mm = 15.14 %
+    assert rows.loc["booster_plunger", "share_percent"] == pytest.approx(15.14, abs=0.01)
 
 
 def test_volume_budget_at_a_given_pressure():
@@ -809,21 +828,21 @@ def test_dynamic_only_effects_leave_the_static_curve_alone(normal, effect):
 
 def test_without_booster_knee_the_assist_never_saturates():
     m = StaticModel(without(default(), "booster_knee"))
-    # 1000 N at the pedal (463.08 bar, no knee): travel 263.81 mm, MC stroke 96.15 mm, so
-    # F_in = (1000 − 222 · 263.81e-3) · 2.60234 = 2449.93 N, F_out = 6.4 · 2449.93
-    # = 15 679.57 N, p = (15 679.57 − (70 + 2400 · 48.07e-3)) N / 334.587 mm² = 463.08 bar
-    # (491.80 bar before the springs: (6.4 · 2602.34 − 200)/334.587 mm²)
-    assert float(m.pressure(1000.0)) / BAR == pytest.approx(463.08, abs=0.01)
+    # 1000 N at the pedal (463.35 bar, no knee): travel 261.34 mm, MC stroke 96.20 mm, so
+    # F_in = (1000 − 222 · 261.34e-3) · 2.60234 = 2451.35 N, F_out = 6.4 · 2451.35
+    # = 15 688.64 N, p = (15 688.64 − (70 + 2400 · 48.10e-3)) N / 334.587 mm² = 463.35 bar
+    # (491.80 bar without the springs: (6.4 · 2602.34 − 200)/334.587 mm²)
+    assert float(m.pressure(1000.0)) / BAR == pytest.approx(463.35, abs=0.01)
     assert m.knee()["pressure_bar"] is None
 
 
 def test_without_jump_in_the_boost_starts_at_b_times_threshold():
     m = StaticModel(without(default(), "booster_jump_in"))
-    # at 35 N (11.61 bar, not the 12.6 bar jump-in; travel 31.06 mm, MC stroke 7.90 mm):
-    # F_in = (35 − 222 · 31.06e-3) · 2.60234 = 73.14 N, just above the 70 N threshold,
-    # p = (6.4 · 73.14 − (70 + 2400 · 3.95e-3)) N / 334.587 mm² = (468.07 − 79.48)/334.587
-    # = 11.61 bar
-    assert float(m.pressure(35.0)) / BAR == pytest.approx(11.61, abs=0.01)
+    # at 35 N (11.88 bar, not the 14.5 bar jump-in; travel 28.60 mm, MC stroke 7.95 mm):
+    # F_in = (35 − 222 · 28.60e-3) · 2.60234 = 74.56 N, just above the 70 N threshold,
+    # p = (6.4 · 74.56 − (70 + 2400 · 3.977e-3)) N / 334.587 mm² = (477.18 − 79.54)/334.587
+    # = 11.88 bar
+    assert float(m.pressure(35.0)) / BAR == pytest.approx(11.88, abs=0.01)
     assert m.jump_in_pressure() == 0.0
 
 
@@ -831,19 +850,26 @@ def test_without_jump_in_the_boost_starts_at_b_times_threshold():
 # Properties
 # ------------------------------------------------------------------------------------------
 
-designs = st.fixed_dictionaries({
-    "booster.boost_ratio": st.floats(1.5, 10.0),
-    "master_cylinder.bore": st.floats(15.0, 30.0),
-    "master_cylinder.efficiency": st.floats(0.7, 1.0),
-    "booster.threshold_force": st.floats(0.0, 200.0),
-    "booster.jump_in_pressure": st.floats(0.0, 30.0),
-    "booster.vacuum": st.floats(0.3, 0.9),
-    "pedal.ratio": st.floats(2.0, 5.0),
-})
+@st.composite
+def designs(draw):
+    """In-range booster/MC designs; the poppet spring's preload at most the threshold force less
+    the valve springs over the vacuum-valve clearance (2500 N/m · 3 mm = 7.5 N)."""
+    threshold = draw(st.floats(7.5, 200.0))
+    return {
+        "booster.boost_ratio": draw(st.floats(1.5, 10.0)),
+        "master_cylinder.bore": draw(st.floats(15.0, 30.0)),
+        "master_cylinder.efficiency": draw(st.floats(0.7, 1.0)),
+        "booster.threshold_force": threshold,
+        "booster.vacuum_valve_spring_preload": draw(st.floats(0.0, 1.0)) * (threshold - 7.5),
+        "booster.reaction_disc_gap": draw(st.floats(0.0, 1.2)),
+        "booster.plunger_end": draw(st.sampled_from(["flat", "rounded"])),
+        "booster.vacuum": draw(st.floats(0.3, 0.9)),
+        "pedal.ratio": draw(st.floats(2.0, 5.0)),
+    }
 
 
 @SETTINGS
-@given(values=designs, u=st.floats(0.0, 1.0), v=st.floats(0.0, 1.0))
+@given(values=designs(), u=st.floats(0.0, 1.0), v=st.floats(0.0, 1.0))
 def test_pressure_linear_between_jump_in_and_knee(values, u, v):
     # the spreadsheet's chain (no springs): p linear in F between the jump-in and the knee
     m = StaticModel(default().with_values({**values, **SPRINGLESS}))
@@ -860,7 +886,7 @@ def test_pressure_linear_between_jump_in_and_knee(values, u, v):
 
 
 @SETTINGS
-@given(values=designs, forces=st.lists(st.floats(0.0, 3000.0), min_size=2, max_size=50),
+@given(values=designs(), forces=st.lists(st.floats(0.0, 3000.0), min_size=2, max_size=50),
        mode=st.sampled_from(static.MODES))
 def test_pressure_monotonic_in_force(values, forces, mode):
     m = StaticModel(default().with_values(values), mode)
@@ -917,7 +943,7 @@ def test_travel_monotonic_in_pressure(pressures):
 
 
 @SETTINGS
-@given(values=designs, p_bar=st.floats(0.0, 200.0),
+@given(values=designs(), p_bar=st.floats(0.0, 200.0),
        mode=st.sampled_from(static.MODES), split=st.sampled_from(["diagonal", "front_rear"]))
 def test_volume_budget_sums_to_total(values, p_bar, mode, split):
     params = default().with_values({**values, "lines.split": split})
@@ -938,21 +964,25 @@ def test_volume_budget_sums_to_total(values, p_bar, mode, split):
 
 @SETTINGS
 @given(B=st.floats(1.0, 15.0), F_th=st.floats(0.0, 300.0), F_jump=st.floats(0.0, 3000.0),
+       band_share=st.floats(0.0, 1.0),
        F_max=st.one_of(st.floats(0.0, 8000.0), st.just(np.inf)), F_in=st.floats(0.0, 5000.0))
-def test_booster_input_force_inverts_output_above_jump_in(B, F_th, F_jump, F_max, F_in):
-    F_out = float(booster_output_force(F_in, B, F_th, F_jump, F_max))
-    back = float(booster_input_force(F_out, B, F_th, F_jump, F_max))
-    if F_in >= F_th and F_out > F_jump * (1 + 1e-9) and F_out > B * F_th * (1 + 1e-9):
-        # strictly above the jump-in the output is one-to-one: the input comes back
-        assert back == pytest.approx(F_in, rel=1e-9, abs=1e-9)
-    # and in any case the force found reproduces the output (up to the jump-in)
-    again = float(booster_output_force(back, B, F_th, F_jump, F_max))
-    if F_out > F_jump:
-        assert again == pytest.approx(F_out, rel=1e-9, abs=1e-9)
+def test_booster_input_force_inverts_output_above_jump_in(B, F_th, F_jump, band_share, F_max,
+                                                          F_in):
+    F_band = band_share * F_jump
+    F_out = float(booster_output_force(F_in, B, F_th, F_jump, F_max, F_band=F_band))
+    back = float(booster_input_force(F_out, B, F_th, F_jump, F_max, F_band=F_band))
+    step = max(F_jump - F_band, B * F_th)  # the output reached at the threshold
+    if F_in >= F_th and F_out > step * (1 + 1e-9) and F_out > B * F_th * (1 + 1e-9):
+        # above the step the output is one-to-one (in a contact band too): the input comes back
+        assert back == pytest.approx(F_in, rel=1e-9, abs=1e-6)
+    # and in any case the force found reproduces the output (above the step)
+    again = float(booster_output_force(back, B, F_th, F_jump, F_max, F_band=F_band))
+    if F_out > step:
+        assert again == pytest.approx(F_out, rel=1e-9, abs=1e-6)
 
 
 @SETTINGS
-@given(values=designs, a=st.floats(0.5, 10.0))
+@given(values=designs(), a=st.floats(0.5, 10.0))
 def test_pedal_force_for_inverts_pressure(values, a):
     m = StaticModel(default().with_values(values))
     p = float(m.pressure_for(a))
@@ -962,10 +992,12 @@ def test_pedal_force_for_inverts_pressure(values, a):
     # with the pedal return spring the pedal force rises with every pressure (the travel
     # does), so the inverse is exact everywhere, the jump-in included
     assert float(m.pressure(F)) == pytest.approx(p, rel=1e-9)
-    # without springs pressures up to the jump-in are all reached at the threshold force
+    # without springs pressures up to the jump-in's step (the jump-in less its contact band)
+    # are all reached at the threshold force
     m = StaticModel(default().with_values({**values, **SPRINGLESS}))
     F = float(m.pedal_force_for(p))
-    p_jump = max(m.F_jump, m.B * m.F_th) * m.eta / m.A_mc
+    step = m.F_jump - m.F_band if m.F_jump > m.B * m.F_th else m.B * m.F_th  # at F_th
+    p_jump = step * m.eta / m.A_mc
     if p > p_jump * (1 + 1e-9):
         assert float(m.pressure(F)) == pytest.approx(p, rel=1e-9)
     else:
@@ -1003,8 +1035,9 @@ def test_vectorised_equals_elementwise(x, data):
         (pushrod_force, (F, col(1.5, 6.0))),
         (booster_assist_force, (F, B)),
         (max_assist_force, (col(0.0, 1e5), col(0.1, 0.4), col(0.5, 1.0))),
-        (booster_output_force, (F, B, th, jump, fmax)),
-        (booster_input_force, (F * 10, B, th, jump, fmax)),
+        (booster_output_force, (F, B, th, jump, fmax, col(0.0, 300.0), jump * 0.3)),
+        (booster_input_force, (F * 10, B, th, jump, fmax, col(0.0, 300.0), jump * 0.3)),
+        (static.lap_input_force, (F * 10, B, th, jump, jump * 0.3)),
         (line_pressure, (F, d, col(0.5, 1.0))),
         (piston_area, (d,)),
         (brake_torque, (p, p_th, d, col(1, 4), mu, r)),
@@ -1021,8 +1054,9 @@ def test_vectorised_equals_elementwise(x, data):
         (seal_deformation_loss, (col(0.0, 1e-8), C, p, col(0, 4))),
         (clearance_loss, (d, col(1, 4), col(0.0, 3e-4), p, p_th)),
         (pedal_travel, (col(0.0, 1e-5), d, col(0.0, 5e-3), col(1.5, 6.0))),
-        (static.plunger_spring_force, (F * 5, th, B, jump, fmax, col(0.0, 500.0))),
-        (static.plunger_stroke, (F, col(1e3, 5e4), col(0.0, 1e-2), th)),
+        (static.plunger_spring_force, (F * 5, th, B, jump, fmax, col(0.0, 500.0), jump * 0.3)),
+        (static.plunger_stroke, (F, th, col(0.0, 50.0), col(1e3, 5e4), col(0.0, 5e4),
+                                 col(1e-4, 1e-2), col(0.0, 1e-2))),
         (static.pedal_deflection, (F, col(1e4, 1e8))),
         (knee_point, (fmax, B + 0.1, d)),
         (dynamic_axle_loads, (F, F, col(0.0, 1.2), col(0.3, 0.8), col(2.0, 3.5))),

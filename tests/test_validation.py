@@ -125,7 +125,7 @@ def test_parse_measure_refuses_bad_measures_with_the_reason():
 def test_runner_on_a_handful_of_rows(suite):
     ids = ["pad_stiffness_front", "pedal_output_98N", "spreadsheet_b4_knee_pressure",
            "rig_no_booster_58bar_800N", "amesim_air_spring_1800_travel_150N",
-           "reaction_disc_flat_plunger_4000N"]
+           "reaction_disc_flat_plunger_4000N", "reaction_disc_stiffness_compression"]
     result = run(suite, ids=ids)
     frame = result.to_frame().set_index("id")
     # the trend's baseline is run with it
@@ -138,7 +138,9 @@ def test_runner_on_a_handful_of_rows(suite):
         assert row["unit"] == by_id[row_id].unit
         assert row["within_band"] in (True, False)
     assert frame.loc["rig_no_booster_58bar_800N", "static_value"] is not None
-    assert frame.loc["reaction_disc_flat_plunger_4000N", "status"] == "not expressible"
+    assert frame.loc["reaction_disc_stiffness_compression", "status"] == "not expressible"
+    # the FEA law at 4000 N: its end point, 2.4 mm (thesis 6.7)
+    assert frame.loc["reaction_disc_flat_plunger_4000N", "model_value"] == pytest.approx(2.4)
     # by hand: k = A / C = π/4 · 0.057² m² / 1.8e-11 m/Pa = 1.4178e8 N/m
     assert frame.loc["pad_stiffness_front", "model_value"] == pytest.approx(1.4178e8, rel=1e-3)
     # by hand: 98.1 N × 311.5/119.7 = 255.3 N (no preload on the pedal spring)

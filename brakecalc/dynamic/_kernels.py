@@ -91,11 +91,14 @@ GRP0, GRP_LEN = NODE0 + 2 * NODE_LEN, 12
 G_NA, G_CL, G_PT, G_CP, G_K, G_NS, G_V0, G_RATE, G_R, G_ON = range(10)
 #: vacuum booster: present flag, boost ratio, threshold force, jump-in force and its contact
 #: band, diaphragm area, depression available and knee flag, reference depression, return
-#: spring, plunger stiffness, air- and vacuum-valve clearances, plunger contact stiffness,
-#: fill and exhaust time constants, valve opening stroke
+#: spring; the valve chain: the plunger springs' net force at rest, their stiffness until the
+#: vacuum valve seats (air- and vacuum-valve spring) and after it (air-valve spring), the
+#: poppet spring's force at lap, the plunger's stroke to its lap point (the vacuum-valve
+#: clearance) and on to its stop (the air-valve clearance), the stop's contact stiffness; fill
+#: and exhaust time constants, valve opening stroke
 BOOSTER0, BOOSTER_LEN = GRP0 + 4 * GRP_LEN, 30
-(B_ON, B_B, B_FTH, B_FJI, B_BAND, B_AD, B_DPMAX, B_KNEE, B_DPREF, B_FR0, B_KR, B_KPL, B_SAV,
- B_SVV, B_KC, B_TAUF, B_TAUE, B_SOPEN) = range(BOOSTER0, BOOSTER0 + 18)
+(B_ON, B_B, B_FTH, B_FJI, B_BAND, B_AD, B_DPMAX, B_KNEE, B_DPREF, B_FR0, B_KR, B_G0, B_KAPP,
+ B_KAV, B_FPP, B_SVV, B_SAV, B_KC, B_TAUF, B_TAUE, B_SOPEN) = range(BOOSTER0, BOOSTER0 + 21)
 #: pedal: ratio, return spring preload and rate at the pad, pedal and pushrod stiffness
 PEDAL0, PEDAL_LEN = BOOSTER0 + BOOSTER_LEN, 10
 L_P, FPS0, KPS, KPR = range(PEDAL0, PEDAL0 + 4)
@@ -482,13 +485,22 @@ def lapped_output_force(q, F_in):
 def plunger_stroke(q, G):
     r"""Plunger stroke relative to the valve body, for the force in the plunger springs.
 
-    .. math:: x_{rel} = \begin{cases} G / k_{pl} & G \le k_{pl} x_{stop} \\
-              x_{stop} + (G - k_{pl} x_{stop}) / k_c & G > k_{pl} x_{stop} \end{cases},
-              \qquad x_{stop} = F_{th} / k_{pl} + s_{av}
+    .. math:: x_{rel}(G) = \begin{cases}
+              (G - G_0) / (k_{av} + k_{vv}) & G_0 < G < F_{th} - F_{pp} \\
+              s_{vv} & F_{th} - F_{pp} \le G \le F_{th} \\
+              s_{vv} + (G - F_{th}) / k_{av} & F_{th} < G \le F_{th} + k_{av} s_{av} \\
+              x_{stop} + (G - G_{stop}) / k_c & \text{beyond}
+              \end{cases}
 
-    At lap the springs carry the threshold force; after the air-valve clearance beyond the
-    lap point the plunger bottoms on the valve body (contact stiffness k_c). The same law as
-    ``brakecalc.static.plunger_stroke``.
+    The valve chain of section 3.2.3.1 of [1]_: the plunger compresses the air-valve (input-
+    rod return) spring k_av, and while the poppet follows it to the vacuum seat the poppet's
+    spring k_vv pushes it forward; after the vacuum-valve clearance s_vv the poppet seats, its
+    force F_pp moves to the valve body and the plunger stands at its lap point while the force
+    rises by F_pp to the threshold F_th (both valves closed); beyond it the air valve opens,
+    until the plunger stops on the valve body after the air-valve clearance s_av. Below the
+    springs' net force at rest G_0 the plunger does not move. On release the same band holds
+    the plunger at lap until the force has fallen by F_pp: then it lifts the poppet off the
+    vacuum seat. The same law as ``brakecalc.static.plunger_stroke``.
 
     Parameters
     ----------
@@ -500,37 +512,44 @@ def plunger_stroke(q, G):
     Returns
     -------
     float
-        Plunger stroke [m], 0 for G ≤ 0
+        Plunger stroke [m], 0 for G ≤ G_0
 
     Examples
     --------
-    >>> q = np.zeros(NQ); q[B_FTH], q[B_KPL], q[B_SAV], q[B_KC] = 70.0, 17500.0, 5e-3, 1e6
-    >>> round(plunger_stroke(q, 70.0) * 1e3, 6), round(plunger_stroke(q, 534.6) * 1e3, 6)
-    (4.0, 9.3771)
+    >>> q = np.zeros(NQ); q[B_FTH], q[B_FPP], q[B_SVV], q[B_SAV] = 70.0, 40.0, 3e-3, 5e-3
+    >>> q[B_KAV], q[B_KAPP], q[B_KC] = 1500.0, 2500.0, 1e6
+    >>> q[B_G0] = 70.0 - 40.0 - 2500.0 * 3e-3  # 22.5 N at rest
+    >>> [round(plunger_stroke(q, G) * 1e3, 6) for G in (10.0, 26.25, 50.0, 70.0, 77.5)]
+    [0.0, 1.5, 3.0, 3.0, 8.0]
     """
-    if G <= 0.0:
+    if G <= q[B_G0]:
         return 0.0
-    k = q[B_KPL]
-    x_stop = q[B_FTH] / k + q[B_SAV]
-    if G <= k * x_stop:
-        return G / k
-    return x_stop + (G - k * x_stop) / q[B_KC]
+    seat = q[B_FTH] - q[B_FPP]
+    if G < seat:
+        return (G - q[B_G0]) / q[B_KAPP]
+    if G <= q[B_FTH]:
+        return q[B_SVV]
+    G_stop = q[B_FTH] + q[B_KAV] * q[B_SAV]
+    if G <= G_stop:
+        return q[B_SVV] + (G - q[B_FTH]) / q[B_KAV]
+    return q[B_SVV] + q[B_SAV] + (G - G_stop) / q[B_KC]
 
 
 @_inline
 def valve_travel(q, x_rel):
-    """Plunger position beyond the lap point [m] for the plunger stroke x_rel [m]: above 0
-    the air valve opens, below minus the vacuum-valve clearance the vacuum valve."""
-    return x_rel - q[B_FTH] / q[B_KPL]
+    """Plunger position beyond its lap point [m] for the plunger stroke x_rel [m]: above 0 the
+    air valve opens, below 0 the plunger has lifted the poppet off the vacuum seat."""
+    return x_rel - q[B_SVV]
 
 
 @_jit
 def valve_openings(q, u):
     """Air-valve and vacuum-valve openings (0-1) [-] at the plunger position u from the lap
-    point [m]: each opens linearly over ``B_SOPEN``, the vacuum valve after its clearance."""
+    point [m]: each opens linearly over ``B_SOPEN``, the air valve ahead of the lap point, the
+    vacuum valve behind it."""
     s_open = q[B_SOPEN]
     a = min(max(u / s_open, 0.0), 1.0)
-    b = min(max((-u - q[B_SVV]) / s_open, 0.0), 1.0)
+    b = min(max(-u / s_open, 0.0), 1.0)
     return a, b
 
 
@@ -561,7 +580,7 @@ def assist_rate(q, u, dp):
     Examples
     --------
     >>> q = np.zeros(NQ); q[B_KNEE], q[B_DPMAX], q[B_TAUF], q[B_TAUE] = 1.0, 0.7e5, 0.035, 0.035
-    >>> q[B_SOPEN], q[B_SVV] = 0.5e-3, 1e-3
+    >>> q[B_SOPEN] = 0.5e-3
     >>> round(assist_rate(q, 1e-3, 0.0) / 1e5, 6)  # air valve wide open, from rest: 20 bar/s
     20.0
     """
@@ -845,12 +864,13 @@ def _assist_residual(q, s, h, valve, dp, out):
         return (dp - s[S_DP]) / 1e3
     if valve == VALVE_FILLING:  # the assist rises until the plunger is back at the lap point
         return F_out - lapped_output_force(q, F_in)
-    if valve == VALVE_EXHAUSTING:  # the assist falls until the vacuum valve closes again
-        return F_out - lapped_output_force(q, F_in + q[B_KPL] * q[B_SVV])
+    if valve == VALVE_EXHAUSTING:  # the assist falls until the vacuum valve closes again:
+        # the plunger back on the poppet at lap, the pedal side short of the lap by F_pp
+        return F_out - lapped_output_force(q, F_in + q[B_FPP])
     if valve == VALVE_EXHAUSTING_GAP:
         # the rubber has left the plunger (air gap): only the pedal-side forces move the
-        # plunger, so the lap is written in its stroke
-        return (u + q[B_SVV]) * q[B_KPL]
+        # plunger, so the lap is written in its stroke (the poppet's seat at u = 0)
+        return u * q[B_KAPP]
     if valve == VALVE_SATURATED:
         return (dp - q[B_DPMAX]) / 1e3
     return dp / 1e3
@@ -1149,7 +1169,7 @@ def _valve_transition(q, s, z, out, valve):
     if valve == VALVE_LAPPED:
         if u > 1e-12 and dp_old < dp_max:
             return VALVE_FILLING
-        if u < -q[B_SVV] - 1e-12 and dp_old > 0.0:
+        if u < -1e-12 and dp_old > 0.0:
             return VALVE_EXHAUSTING
     elif valve == VALVE_FILLING:
         if dp > dp_max:
@@ -1159,7 +1179,7 @@ def _valve_transition(q, s, z, out, valve):
     elif valve == VALVE_EXHAUSTING:
         if dp < 0.0:
             return VALVE_EMPTY
-        if out[OUT_F_IN] + q[B_KPL] * q[B_SVV] < q[B_FTH] - 0.05:
+        if out[OUT_F_IN] + q[B_FPP] < q[B_FTH] - 0.05:
             # no lap point on the reaction disc: the output falls below the jump-in
             return VALVE_EXHAUSTING_GAP
         if dp > dp_old:
@@ -1169,13 +1189,13 @@ def _valve_transition(q, s, z, out, valve):
             return VALVE_EMPTY
         if dp > dp_old:
             return VALVE_LAPPED
-        if out[OUT_F_IN] + q[B_KPL] * q[B_SVV] > q[B_FTH] + 0.05:
+        if out[OUT_F_IN] + q[B_FPP] > q[B_FTH] + 0.05:
             return VALVE_EXHAUSTING
     elif valve == VALVE_SATURATED:
         if u < 0.0:
             return VALVE_LAPPED if dp_old >= dp_max else VALVE_FILLING
     elif valve == VALVE_EMPTY:
-        if u > -q[B_SVV] + 1e-6:
+        if u > -1e-6:
             return VALVE_LAPPED
     return valve
 

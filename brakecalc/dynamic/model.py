@@ -35,6 +35,7 @@ from brakecalc.dynamic import _kernels as K
 from brakecalc.configs import Config, get_config
 from brakecalc.effects import active, resolve
 from brakecalc.params import BrakeSystem
+from brakecalc.reaction_disc import band_of_jump_in, jump_in_of
 
 #: contact stiffness of the rest stops (pistons at rest, the caged primary spring) [N/m]
 STOP_STIFFNESS = 1e7
@@ -45,8 +46,6 @@ STOP_STIFFNESS = 1e7
 END_STOP_STIFFNESS = 1e8
 #: contact stiffness when the plunger bottoms on the valve body (knee, failed booster) [N/m]
 PLUNGER_CONTACT_STIFFNESS = 1e6
-#: the jump-in law's contact band, as a share of the jump-in force [-]
-JUMP_IN_BAND = 0.1
 #: fluid in each chamber of a master cylinder with its outlets closed (the mc_only rig) [m³]
 CLOSED_CHAMBER_FLUID = 5e-6
 
@@ -96,7 +95,7 @@ def build_model(params: BrakeSystem, config: str | Config = "full") -> Model:
     if config.booster != "absent":
         _booster(q, si, config.booster, params.effects.booster_knee)
     else:
-        q[K.B_KPL] = 1.0  # unused; keeps divisions finite
+        q[K.B_KAV] = q[K.B_KAPP] = 1.0  # unused; keeps divisions finite
         q[K.B_SOPEN] = 1.0
     return Model(params, config, si, q, active(params), wheels)
 
@@ -185,12 +184,9 @@ def _booster(q: np.ndarray, si: SimpleNamespace, state: str, knee: bool) -> None
     q[K.B_ON] = 1.0
     q[K.B_B] = b.boost_ratio
     q[K.B_FTH] = b.threshold_force
-    q[K.B_FJI] = b.jump_in_pressure * q[K.A_MC] / mc.efficiency
-    q[K.B_BAND] = 0.0
-    if q[K.B_FJI] > 0:
-        # the band must keep the lap force rising slower than the input (monotone chain)
-        q[K.B_BAND] = max(JUMP_IN_BAND * q[K.B_FJI],
-                          2.0 * (q[K.B_FJI] / b.boost_ratio - b.threshold_force))
+    start, full = jump_in_of(b)  # the reaction disc meets the plunger
+    q[K.B_FJI] = full
+    q[K.B_BAND] = band_of_jump_in(start, full, b.boost_ratio, b.threshold_force)
     q[K.B_AD] = math.pi / 4 * b.diaphragm_diameter ** 2 * b.diaphragm_area_factor
     depression = b.vacuum if state == "assisting" else 0.0
     q[K.B_KNEE] = 1.0 if (knee or depression == 0.0) else 0.0
@@ -198,10 +194,12 @@ def _booster(q: np.ndarray, si: SimpleNamespace, state: str, knee: bool) -> None
     q[K.B_DPMAX] = depression if q[K.B_KNEE] else 1e12
     q[K.B_DPREF] = max(b.vacuum, 1e3)
     q[K.B_FR0], q[K.B_KR] = b.return_spring_preload, b.return_spring_rate
-    # the air-valve spring and the rest of the plunger's stiffness act in parallel
-    q[K.B_KPL] = b.air_valve_spring_rate + b.plunger_stiffness
-    q[K.B_SAV] = b.air_valve_clearance
-    q[K.B_SVV] = b.vacuum_valve_clearance
+    # the valve chain (_kernels.plunger_stroke): air-valve spring, poppet spring until the
+    # vacuum valve seats after its clearance, then the poppet's force on the valve body
+    k_av, k_vv, s_vv = b.air_valve_spring_rate, b.vacuum_valve_spring_rate, b.vacuum_valve_clearance
+    q[K.B_KAV], q[K.B_KAPP] = k_av, k_av + k_vv
+    q[K.B_FPP], q[K.B_SVV], q[K.B_SAV] = b.vacuum_valve_spring_preload, s_vv, b.air_valve_clearance
+    q[K.B_G0] = b.threshold_force - b.vacuum_valve_spring_preload - (k_av + k_vv) * s_vv
     q[K.B_TAUF] = b.fill_time_constant
     q[K.B_TAUE] = b.exhaust_time_constant
     q[K.B_SOPEN] = b.valve_opening_stroke

@@ -35,7 +35,7 @@ from typing import Callable
 import numpy as np
 import pandas as pd
 
-from brakecalc import features, static
+from brakecalc import features, reaction_disc, static
 from brakecalc.effects import resolve
 from brakecalc.errors import ParameterError
 from brakecalc.params import BrakeSystem, field_specs
@@ -267,6 +267,13 @@ def caliper_seal_volume(params: BrakeSystem, axle: str, pressure_bar: float) -> 
                                               pressure_bar * static.BAR)) * 1e9
 
 
+def reaction_disc_deformation(params: BrakeSystem, end: str | None, force_N: float) -> float:
+    """Rubber bulge towards the plunger [mm] under an output force [N], by the set's
+    reaction-disc law, for a plunger end (``flat``/``rounded``; the set's own if None)."""
+    b = params.booster
+    return float(reaction_disc.bulge(force_N, b.reaction_disc_law, end or b.plunger_end))
+
+
 # ---------------------------------------------------------------------------- the grammar
 
 
@@ -336,10 +343,14 @@ COMPONENT_MEASURES: dict[str, Feature] = {
         "mm³", "params", "axle", "pressure_bar",
         lambda m, rec, par: caliper_seal_volume(par, m.argument, m.level),
         "one caliper seal's deformation volume"),
-    # declared for rows the models cannot express (no function yet)
     "reaction_disc_deformation_mm": Feature(
-        "mm", "params", "plunger", "disc_force_N", None,
+        "mm", "params", "plunger", "disc_force_N",
+        lambda m, rec, par: reaction_disc_deformation(par, m.argument, m.level),
         "reaction-rubber extrusion into the plunger gap under a force (FEA)"),
+    # declared for rows the models cannot express (no function yet)
+    "reaction_disc_stiffness_N_per_m": Feature(
+        "N/m", "params", None, None, None,
+        "compression stiffness of the free reaction disc (compression machine)"),
     "mc_seal_displacement_mm": Feature(
         "mm", "params", None, "pressure_bar", None,
         "largest node displacement of the MC seal's pressure face (FEA)"),

@@ -59,19 +59,24 @@ def test_volume_derivatives_are_those_of_the_volumes(params, law):
 def test_plunger_stroke_is_the_static_law(params):
     q = build_model(params, "full").q
     b = resolve(params).booster
-    G = np.linspace(-20.0, 900.0, 400)  # through lap (70 N) and the stop (157.5 N)
-    expected = static.plunger_stroke(G, b.air_valve_spring_rate + b.plunger_stiffness,
-                                     b.air_valve_clearance, b.threshold_force)
+    # through rest (22.5 N), the poppet seating (30 N), lap (70 N) and the stop (77.5 N)
+    G = np.linspace(-20.0, 900.0, 921)
+    expected = static.plunger_stroke(G, b.threshold_force, b.vacuum_valve_spring_preload,
+                                     b.air_valve_spring_rate, b.vacuum_valve_spring_rate,
+                                     b.vacuum_valve_clearance, b.air_valve_clearance)
     got = np.array([K.plunger_stroke(q, x) for x in G])
     np.testing.assert_allclose(got, expected, rtol=1e-13, atol=1e-18)
-    assert got.max() > q[K.B_FTH] / q[K.B_KPL] + q[K.B_SAV]  # the grid reaches the stop
+    assert got.max() > q[K.B_SVV] + q[K.B_SAV]  # the grid reaches the stop
+    assert (got == q[K.B_SVV]).sum() > 30  # and the dead band at the lap point
 
 
 def booster_models(params):
-    """Boosted parameter vectors: the thesis car, a jump-in below the threshold's B F_th,
-    and no jump-in."""
+    """Boosted parameter vectors: the thesis car, its rounded plunger (a gradual jump-in), a
+    jump-in below the threshold's B F_th, and no jump-in."""
     return {"thesis": build_model(params, "full").q,
-            "small_jump_in": build_model(params.with_values({"booster.jump_in_pressure": 2.0}),
+            "rounded": build_model(params.with_values({"booster.plunger_end": "rounded"}),
+                                   "full").q,
+            "small_jump_in": build_model(params.with_values({"booster.reaction_disc_gap": 0.05}),
                                          "full").q,
             "no_jump_in": build_model(without(params, "booster_jump_in"), "full").q}
 
@@ -90,15 +95,21 @@ def test_lap_laws_are_inverse_and_the_output_law_increases(params):
 
 
 def test_lapped_output_is_the_static_booster_characteristic_below_the_knee(params):
-    """Without the rubber's contact band, the kernel's lap point is
-    brakecalc.static.booster_output_force (no knee, no return spring) above the threshold."""
+    """The kernel's lap point is brakecalc.static.booster_output_force (no knee, no return
+    spring) above the threshold, with the rubber's contact band and without it."""
     for name, q in booster_models(params).items():
-        q = q.copy()
-        q[K.B_BAND] = 0.0
-        F_in = np.linspace(q[K.B_FTH], 8 * q[K.B_FTH], 300)
-        expected = static.booster_output_force(F_in, q[K.B_B], q[K.B_FTH], q[K.B_FJI])
-        got = np.array([K.lapped_output_force(q, x) for x in F_in])
-        np.testing.assert_allclose(got, expected, rtol=1e-12, err_msg=name)
+        for band in (q[K.B_BAND], 0.0):
+            q = q.copy()
+            q[K.B_BAND] = band
+            F_in = np.linspace(q[K.B_FTH], 8 * q[K.B_FTH], 300)
+            expected = static.booster_output_force(F_in, q[K.B_B], q[K.B_FTH], q[K.B_FJI],
+                                                   F_band=band)
+            got = np.array([K.lapped_output_force(q, x) for x in F_in])
+            np.testing.assert_allclose(got, expected, rtol=1e-12, err_msg=name)
+            F_out = np.linspace(0.0, 8 * q[K.B_FJI] + 1.0, 300)
+            expected = static.lap_input_force(F_out, q[K.B_B], q[K.B_FTH], q[K.B_FJI], band)
+            got = np.array([K.lap_input_force(q, x) for x in F_out])
+            np.testing.assert_allclose(got, expected, rtol=1e-12, err_msg=name)
 
 
 @pytest.mark.parametrize("config", ["no_booster", "full"])

@@ -34,18 +34,20 @@ HYSTERESIS_FREE = "seal_friction,viscous_damping,booster_hysteresis"
 #: a pushrod straight on the MC, for the static model: no assist, threshold, jump-in or return
 #: spring, so that the plunger takes no stroke and the pushrod force is the MC force
 NO_BOOSTER = {"booster.boost_ratio": 1.0, "booster.threshold_force": 0.0,
-              "booster.jump_in_pressure": 0.0, "booster.return_spring_preload": 0.0}
+              "booster.vacuum_valve_spring_preload": 0.0, "booster.air_valve_spring_rate": 0.0,
+              "booster.vacuum_valve_spring_rate": 0.0, "booster.reaction_disc_gap": 0.0,
+              "booster.return_spring_preload": 0.0}
 
 
 @pytest.mark.parametrize("config,peak,static_values,p_low_bar", [
     # no booster: from 5 bar (the pads are on the discs and the seals' first-bar volume is
     # taken) to 800 N pedal force, 59 bar
     ("no_booster", 800.0, NO_BOOSTER, 5.0),
-    # full: from 15 bar, above the jump-in (12.6 bar static; the dynamic reaction disc
-    # reaches it over a contact band, so the two differ in pedal force there), to 10 bar
+    # full: from 18 bar, above the jump-in (14.5 bar static, the end of the reaction disc's
+    # contact band, where the two differ in pedal force most), to 10 bar
     # below the knee (103 bar static): at the knee the dynamic assist saturates over the
     # apply chamber's filling, the static one at a point
-    ("full", 220.0, {}, 15.0),
+    ("full", 220.0, {}, 18.0),
 ])
 def test_slow_apply_pressure_agrees_with_static_within_2_percent(params, config, peak,
                                                                  static_values, p_low_bar):
@@ -97,30 +99,29 @@ def test_quasi_static_travel_is_the_static_travel_within_2_percent(
                                       rate_hz=100.0).to_frame())
     model = static.StaticModel(p.with_values(static_values), mode)
     knee_bar = model.knee()["pressure_bar"] or np.inf
-    f = frame[(frame["pressure_primary_bar"] > 15.0)
+    f = frame[(frame["pressure_primary_bar"] > 18.0)
               & (frame["pressure_primary_bar"] < knee_bar - 10.0)]
     assert len(f) > 20
     p_Pa = f["pressure_primary_bar"].to_numpy() * 1e5
     np.testing.assert_allclose(f["pedal_travel_mm"], model.travel(p_Pa) * 1e3, rtol=0.02)
-    # the plunger stroke is the static model's booster term (4 mm at lap; on its stop at
-    # 9 mm + G/1e6 N/m with the booster failed), within 1.5 %
+    # the plunger stroke is the static model's booster term (3 mm at lap; on its stop at
+    # 8 mm + (G − 77.5 N)/1e6 N/m with the booster failed), within 1.5 %
     np.testing.assert_allclose(f["plunger_stroke_mm"],
                                model.strokes(p_Pa)["booster_plunger"] * 1e3, rtol=0.015)
 
 
 def test_quasi_static_travel_at_50_bar_by_hand(params):
-    # The reviewer's numbers at 50 bar, full system: the dynamic model 51.2 mm, the static
-    # model's volumes alone 40.1 mm. The static model: 40.13 mm of volumes
-    # + L_p · 4.000 mm plunger at lap (10.41 mm) + L_p · F_in/k_pr with the primary spring at
-    # half the 15.42 mm MC stroke, 70 + 2400 · 7.710e-3 = 88.50 N, so
-    # F_in = (50e5 · 334.587e-6 + 88.50)/6.4 = 275.22 N → 0.1376 mm (0.36 mm) = 50.89 mm.
+    # At 50 bar, full system. The static model: 40.13 mm of volumes + L_p · 3.000 mm plunger
+    # at lap (7.81 mm) + L_p · F_in/k_pr with the primary spring at half the 15.42 mm MC
+    # stroke, 70 + 2400 · 7.710e-3 = 88.50 N, so F_in = (50e5 · 334.587e-6 + 88.50)/6.4
+    # = 275.22 N → 0.1376 mm (0.36 mm) = 48.29 mm. The dynamic model: 48.56 mm.
     p = without(params, HYSTERESIS_FREE)
     model = static.StaticModel(p)
-    assert float(model.travel(50e5)) * 1e3 == pytest.approx(50.89, abs=0.01)
+    assert float(model.travel(50e5)) * 1e3 == pytest.approx(48.29, abs=0.01)
     frame = apply_branch(quasi_static(p, "full", force_ramp(200.0, 50.0, 0.0),
                                       rate_hz=100.0).to_frame())
     dynamic_mm = float(np.interp(50.0, frame["pressure_primary_bar"], frame["pedal_travel_mm"]))
-    assert dynamic_mm == pytest.approx(51.2, abs=0.1)
+    assert dynamic_mm == pytest.approx(48.56, abs=0.1)
     assert float(model.travel(50e5)) * 1e3 == pytest.approx(dynamic_mm, rel=0.01)
 
 
