@@ -265,8 +265,13 @@ class MasterCylinder(Group):
                                   f"{THESIS}, Table 5.1")
     secondary_coulomb: float = P(8.0, "N", 0, 500, "Secondary piston seal Coulomb force",
                                  f"{THESIS}, Table 5.1")
-    damping: float = P(150.0, "N·s/m", 0, 5000, "Viscous damping of the piston motion",
-                       f"{THESIS}, Table 5.1 (MC alone; Appendix C gives 20-60 N·s/m with calipers)")
+    damping: float = P(16.0, "N·s/m", 0, 5000,
+                       "Viscous damping of each piston's motion in its bore (seals, fluid in "
+                       "the chambers); the lines' share is in lines.front/rear_restriction",
+                       f"{THESIS}, Appendix C (Fig C1): 20 N·s/m at the pushrod for the MC "
+                       "alone, which is 16 × (1 + 1/4) with the floating piston at half the "
+                       "pushrod speed (dynamic.model.pushrod_damping); Table 5.1 and 5.5 give "
+                       "150 N·s/m, which the same section contradicts (validation suite)")
     dead_stroke: float = P(2.0, "mm", 0, 10,
                            "Lost stroke before the compensation port / centre valve closes",
                            f"{CORRECTED}: s0 ≈ 1.5-3 mm")
@@ -371,15 +376,21 @@ class Lines(Group):
     hose_expansion: float = P(15.0, "mm³/(bar·m)", 0, 100, "Hose volume expansion coefficient K_BH",
                               f"{CORRECTED}: 1e-13 … 4e-13 m³/(Pa·m); FMVSS 106 low-expansion "
                               "hose ≈ 16 mm³/(bar·m)")
-    front_restriction: float = P(0.0, "bar·s/cm³", 0, 100,
-                                 "Laminar flow resistance of the line to each front caliper "
-                                 "(dynamic model; 0: none)", "assumed: short front lines")
-    rear_restriction: float = P(2.0, "bar·s/cm³", 0, 100,
-                                "Laminar flow resistance of the line to each rear caliper "
-                                "(dynamic model; 0: none)",
-                                f"chosen: {THESIS} 6.10.1.1, the rear lags the front at 100 mm/s "
-                                "pedal speed (15 vs 10 bar); ≈ 15 × a plain 4 m pipe, i.e. "
-                                "including valves in the rear line (tests/dynamic)")
+    front_restriction: float = P(0.0040, "bar·s/cm³", 0, 100,
+                                 "Laminar flow resistance of the line (hose, caliper inlet) to "
+                                 "each front caliper: the damping the calipers add at the "
+                                 "pushrod, A_mc² R (dynamic model; 0: none)",
+                                 f"chosen: {THESIS} Appendix C, 52 N·s/m at the pushrod with "
+                                 "one front caliper against 20 for the MC alone (Figs C1, C2; "
+                                 "dynamic.model.pushrod_damping). Hagen-Poiseuille of a 0.3 m, "
+                                 "Ø4 mm rig hose with brake fluid at ≈ 10 mPa·s gives 0.005")
+    rear_restriction: float = P(0.0055, "bar·s/cm³", 0, 100,
+                                "Laminar flow resistance of the line (hose, caliper inlet) to "
+                                "each rear caliper (dynamic model; 0: none)",
+                                f"chosen: {THESIS} Appendix C, 60 N·s/m with one rear caliper "
+                                "(Fig C3); the two restrictions give 40 N·s/m with one front "
+                                "and one rear caliper (thesis 42, Fig C4) and 31 with four "
+                                "(thesis 30, section 5.5): validation suite")
 
     @model_validator(mode="after")
     def _wall_fits(self) -> "Lines":
@@ -668,6 +679,13 @@ PRESETS: dict[str, dict[str, Any]] = {
     # (22.2 mm) bore, not the car's 20.64 mm; a compensation-port MC has a shorter lost stroke
     # than the centre-valve one (Fig 4.12: ≈ 4.8 mm of travel in all); the dead-weight test
     # measured the pedal ratio 2.545 (section 4.3.3).
+    # The thesis car on the road (section 6.10): the test car's wheel masses (4.7: FL 510 +
+    # FR 542 kg, RL 352 + RR 398 kg) and the restriction of the car's rear lines (their valve:
+    # the rear lags the front at 100 mm/s pedal speed, 15 vs 10 bar, 6.10.1.1), which the rig's
+    # single calipers on short hoses do not have (Appendix C). The car's force gain (0.8 bar/N
+    # between 30 and 40 N against the rig's 0.5) is not in it: the thesis names no cause.
+    "thesis_car_road": {"vehicle.front_axle_load": 10320.0, "vehicle.rear_axle_load": 7358.0,
+                        "lines.rear_restriction": 2.0},
     "thesis_stmc_rig": {"master_cylinder.type": "standard_tandem",
                         "master_cylinder.bore": 22.22, "master_cylinder.dead_stroke": 1.5,
                         "pedal.ratio": 2.545},

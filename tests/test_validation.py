@@ -13,7 +13,7 @@ import pandas as pd
 import pytest
 
 from brakecalc.configs import CONFIGS
-from brakecalc.params import field_specs
+from brakecalc.params import BrakeSystem, field_specs
 from brakecalc.validation import (MeasureError, Record, SuiteError, load_suite, parse_measure,
                                   run)
 from brakecalc.validation import measures
@@ -48,7 +48,7 @@ def test_every_row_parses(suite):
     for row in suite:
         assert row.config in CONFIGS or row.config in PROPOSED_CONFIGS, row.id
         assert parse_measure(row.measure.text).unit == row.unit, row.id
-        unknown = [path for path in row.changes if path not in specs]
+        unknown = [path for path in row.changes if path not in specs and path != "preset"]
         assert not unknown or not row.expressible, (row.id, unknown)
         if row.expressible:
             assert row.measure.implemented, row.id
@@ -180,6 +180,8 @@ def test_a_good_row_loads(tmp_path):
     ("pressure_primary_bar@pedal_force_N=800", "pressure_primary_bar@800", "measure",
      "does not follow the grammar"),
     (",dynamic,no_booster,", ",dynamic,no_such_rig,", "config", "unknown configuration"),
+    (",,pressure_primary_bar", ',"{""preset"": ""thesis_bike""}",pressure_primary_bar',
+     "changes", "unknown preset 'thesis_bike'"),
     (",58,bar,,,,yes,", ",58,bar,,+,,yes,", "baseline_id", "needs a baseline_id"),
     (",yes,,,", ",no,,,", "missing", "says what it lacks"),
 ])
@@ -191,6 +193,18 @@ def test_a_malformed_row_names_file_line_id_and_column(tmp_path, old, new, colum
     message = str(err.value)
     assert str(path) in message and "line 2 (id a_row)" in message
     assert f"column {column!r}" in message and words in message
+
+
+def test_a_row_starts_from_the_preset_it_names(suite):
+    from brakecalc.validation.suite import parameter_set
+
+    road = parameter_set({"preset": "thesis_car_road", "vehicle.road_adhesion": 0.8})
+    assert road.lines.rear_restriction == 2.0 and road.vehicle.front_axle_load == 10320.0
+    assert road.vehicle.road_adhesion == 0.8
+    assert parameter_set({}) == BrakeSystem()
+    # the car-road rows use it
+    car_rows = [r for r in suite if r.study.startswith("vehicle_") and r.config == "full"]
+    assert car_rows and all(r.changes.get("preset") == "thesis_car_road" for r in car_rows)
 
 
 def test_a_pipe_and_an_over_long_field_are_refused_with_one_message(tmp_path):

@@ -204,3 +204,48 @@ def _booster(q: np.ndarray, si: SimpleNamespace, state: str, knee: bool) -> None
     q[K.B_TAUE] = b.exhaust_time_constant
     q[K.B_SOPEN] = b.valve_opening_stroke
     q[K.B_KC] = PLUNGER_CONTACT_STIFFNESS
+
+
+def pushrod_damping(params: BrakeSystem, config: str | Config = "full",
+                    pressure_bar: float = 20.0) -> float:
+    r"""Viscous damping at the pushrod [N·s/m] (its force on the primary piston against the
+    piston's speed): the master-cylinder pistons' damping and the caliper lines' laminar
+    restrictions as one equivalent coefficient.
+
+    .. math:: c = c_1 + c_2 r^2 + A_{mc}^2 \sum_g R_g \left(\phi_g s_{c(g)}\right)^2
+
+    The power a steady apply at pushrod speed v dissipates, over v². The floating piston moves
+    at r v, r = C_2 / (C_1 + C_2) the secondary circuit's share of the two circuits'
+    compliances C_c (node and calipers, at ``pressure_bar`` [bar]); circuit c takes the flow
+    A_mc s_c v (s_1 = 1 - r, s_2 = r) and its caliper group g the share φ_g of it that its
+    compliance has, through the group's restriction R_g. This is the single damping
+    coefficient the thesis's AMESim rig models fit per configuration (Appendix C: 20, 52, 60 and
+    42 N·s/m for the MC alone, one front, one rear, one front and one rear caliper [1]_).
+
+    Examples
+    --------
+    >>> from brakecalc.params import default
+    >>> [round(pushrod_damping(default(), c)) for c in ("mc_only", "mc_front", "mc_rear")]
+    [20, 52, 60]
+    """
+    model = build_model(params, config)
+    q = model.q
+    p = pressure_bar * 1e5
+    circuit, groups = [0.0, 0.0], {}
+    for c in range(2):
+        if q[K.node_index(c, K.N_FAILED)] > 0.0:
+            continue
+        circuit[c] = K.node_volume(q, c, p)[1]
+        for g in (2 * c, 2 * c + 1):
+            if q[K.group_index(g, K.G_ON)] > 0.0:
+                groups[g] = K.group_volume(q, g, p)[1]
+                circuit[c] += groups[g]
+    total = circuit[0] + circuit[1]
+    r = circuit[1] / total if total > 0.0 else 0.0
+    share = (1.0 - r, r)
+    c_eq = q[K.C1] + q[K.C2] * r ** 2
+    for g, compliance in groups.items():
+        c = g // 2
+        phi = compliance / circuit[c]
+        c_eq += q[K.A_MC] ** 2 * q[K.group_index(g, K.G_R)] * (phi * share[c]) ** 2
+    return float(c_eq)

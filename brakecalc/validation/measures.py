@@ -267,6 +267,13 @@ def caliper_seal_volume(params: BrakeSystem, axle: str, pressure_bar: float) -> 
                                               pressure_bar * static.BAR)) * 1e9
 
 
+def pushrod_damping(params: BrakeSystem, config: str) -> float:
+    """:func:`brakecalc.dynamic.model.pushrod_damping` of a configuration [N·s/m]."""
+    from brakecalc.dynamic.model import pushrod_damping as damping
+
+    return damping(params, config)
+
+
 def reaction_disc_deformation(params: BrakeSystem, end: str | None, force_N: float) -> float:
     """Rubber bulge towards the plunger [mm] under an output force [N], by the set's
     reaction-disc law, for a plunger end (``flat``/``rounded``; the set's own if None)."""
@@ -343,6 +350,11 @@ COMPONENT_MEASURES: dict[str, Feature] = {
         "mm³", "params", "axle", "pressure_bar",
         lambda m, rec, par: caliper_seal_volume(par, m.argument, m.level),
         "one caliper seal's deformation volume"),
+    "pushrod_damping_N_s_per_m": Feature(
+        "N·s/m", "params", "config", None,
+        lambda m, rec, par: pushrod_damping(par, m.argument or "full"),
+        "viscous damping at the pushrod of the MC pistons and the caliper lines' restrictions "
+        "as one coefficient (brakecalc.dynamic.model.pushrod_damping)"),
     "reaction_disc_deformation_mm": Feature(
         "mm", "params", "plunger", "disc_force_N",
         lambda m, rec, par: reaction_disc_deformation(par, m.argument, m.level),

@@ -1,6 +1,6 @@
 """Run the validation suite: each expressible row through the model it names.
 
-For each row :func:`run` builds the parameter set (``default().with_values(changes)``, the
+For each row :func:`run` builds the parameter set (:func:`~brakecalc.validation.suite.parameter_set`: a preset, the thesis car unless the changes name another, with the changes; the
 effects as the default set has them), runs the model the row names on its configuration and
 drive — the dynamic model through :func:`brakecalc.dynamic.simulate`, the static one through
 :class:`brakecalc.static.StaticModel` (its characteristic as an apply-only record), a
@@ -27,9 +27,9 @@ from brakecalc.configs import CONFIGS
 from brakecalc.dynamic import inputs, simulate
 from brakecalc.errors import BrakecalcError
 from brakecalc.jsonable import clean
-from brakecalc.params import BrakeSystem, default
+from brakecalc.params import BrakeSystem
 from brakecalc.validation.measures import Record
-from brakecalc.validation.suite import SOURCES, Row, Suite, load_suite
+from brakecalc.validation.suite import SOURCES, Row, Suite, load_suite, parameter_set
 
 JSON_FORMAT = "brakecalc-validation/1"
 #: points of the static characteristic a static row reads [-]
@@ -238,7 +238,7 @@ class _Runs:
     def param_set(self, changes: dict) -> BrakeSystem:
         key = _key(changes)
         if key not in self.params:
-            self.params[key] = default().with_values(changes)
+            self.params[key] = parameter_set(changes)
         return self.params[key]
 
     def record(self, kind: str, row: Row, params: BrakeSystem) -> Record:

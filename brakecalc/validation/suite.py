@@ -19,7 +19,7 @@ from typing import Any
 
 from brakecalc.configs import CONFIGS
 from brakecalc.errors import BrakecalcError, InputFileError
-from brakecalc.params import default, field_specs
+from brakecalc.params import PRESETS, BrakeSystem, field_specs, preset
 from brakecalc.validation.measures import Measure, MeasureError, parse_measure
 
 SUITE_PATH = Path(__file__).with_name("thesis_results.csv")
@@ -35,7 +35,7 @@ COLUMNS: dict[str, str] = {
     "model": "static, dynamic or both: the brakecalc model that should reproduce it",
     "config": "a configuration of brakecalc.configs, or one of PROPOSED_CONFIGS",
     "drive": "JSON: force_ramp, travel_ramp or dead_weights (empty for component rows)",
-    "changes": "JSON object: parameter path → value in the parameter's own unit",
+    "changes": "JSON object: parameter path → value in the parameter's own unit; \"preset\": a named preset to start from (default thesis_car)",
     "measure": "what is read (brakecalc.validation.measures grammar)",
     "value": "the thesis's number (empty: a trend-only row)",
     "unit": "unit of value, the measure's unit",
@@ -361,6 +361,13 @@ def _check_drive(text: str, config: str, bad) -> dict | None:
     return drive
 
 
+def parameter_set(changes: dict) -> BrakeSystem:
+    """A row's parameter set: the preset its changes name (key ``preset``; the thesis car by
+    default) with the other changes applied."""
+    rest = {k: v for k, v in changes.items() if k != "preset"}
+    return preset(changes.get("preset", "thesis_car")).with_values(rest)
+
+
 def _check_changes(text: str, expressible: bool, bad) -> dict:
     if not text:
         return {}
@@ -373,14 +380,18 @@ def _check_changes(text: str, expressible: bool, bad) -> dict:
         bad("changes", "must be a JSON object of parameter path → value")
         return {}
     specs = field_specs()
-    unknown = [k for k in changes if k not in specs]
+    name = changes.get("preset", "thesis_car")
+    if name not in PRESETS:
+        bad("changes", f"unknown preset {name!r}; available: {', '.join(PRESETS)}")
+        return changes
+    unknown = [k for k in changes if k not in specs and k != "preset"]
     if unknown and expressible:
         bad("changes", f"unknown parameter path(s) {', '.join(unknown)}: a change that needs a "
                        "parameter brakecalc does not have yet belongs in a row with "
                        "expressible = no")
     if expressible and not unknown:
         try:
-            default().with_values(changes)
+            parameter_set(changes)
         except BrakecalcError as exc:
             bad("changes", str(exc))
     return changes
