@@ -46,13 +46,14 @@ SI_FACTOR: dict[str, float] = {
     "µm/bar": 1e-6 / 1e5,
     "s": 1.0,
     "bar·s/cm³": 1e5 / 1e-6,
+    "N/bar": 1.0 / 1e5,
 }
 # The SI unit each engineering unit converts to (for documentation and the pint cross-check).
 SI_UNIT: dict[str, str] = {
     "-": "-", "N": "N", "N/m": "N/m", "N·s/m": "N·s/m", "kg": "kg", "m": "m", "mm": "m",
     "bar": "Pa", "GPa": "Pa", "cm³": "m³", "mm³": "m³", "mm³/bar": "m³/Pa",
     "mm³/(bar·m)": "m³/(Pa·m)", "µm/bar": "m/Pa", "s": "s",
-    "bar·s/cm³": "Pa·s/m³",
+    "bar·s/cm³": "Pa·s/m³", "N/bar": "N/Pa",
 }
 
 THESIS = "Ho 2009 thesis"
@@ -265,6 +266,18 @@ class MasterCylinder(Group):
                                   f"{THESIS}, Table 5.1")
     secondary_coulomb: float = P(8.0, "N", 0, 500, "Secondary piston seal Coulomb force",
                                  f"{THESIS}, Table 5.1")
+    primary_friction_rate: float = P(1.0, "N/bar", 0, 20,
+                                     "Growth of the primary seal's friction (stiction and "
+                                     "Coulomb) with its chamber's pressure: the cup's lip is "
+                                     "pressed on the bore by the pressure behind it",
+                                     f"estimated: μ = 0.1 ({THESIS} 5.4.1, the seal FEA) on a "
+                                     "≈ 1.5 mm contact band of the Ø20.64 mm bore, μ p π d b = "
+                                     "1.0 N/bar; the FEA found the contact growing with the "
+                                     "pressure (6.11, conclusion v)")
+    secondary_friction_rate: float = P(1.0, "N/bar", 0, 20,
+                                       "Growth of the secondary seal's friction with its "
+                                       "chamber's pressure (see primary_friction_rate)",
+                                       "estimated: as primary_friction_rate")
     damping: float = P(16.0, "N·s/m", 0, 5000,
                        "Viscous damping of each piston's motion in its bore (seals, fluid in "
                        "the chambers); the lines' share is in lines.front/rear_restriction",

@@ -99,6 +99,8 @@ _ROWS = [
     ("length compliance", "m/Pa", "meter/pascal", ()),
     ("length compliance", "µm/bar", "micrometer/bar", ("um/bar", "μm/bar")),
     ("length compliance", "mm/bar", "millimeter/bar", ()),
+    ("friction growth", "N/Pa", "newton/pascal", ()),
+    ("friction growth", "N/bar", "newton/bar", ()),
     ("compressibility", "1/Pa", "1/pascal", ("Pa^-1", "1/pa")),
     ("compressibility", "1/bar", "1/bar", ("bar^-1",)),
     ("mass", "kg", "kilogram", ("KG", "Kg")),

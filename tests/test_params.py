@@ -229,7 +229,8 @@ def test_where_prefix_names_the_file():
     ("fluid.volume", 6e-5),  # 60 cm³ = 60e-6 m³
     ("master_cylinder.seal_volume_initial", 8.42e-9),  # 8.42 mm³
     ("lines.pipe_length", 7.5),  # m stays m
-    ("master_cylinder.damping", 150.0),  # N·s/m is SI
+    ("master_cylinder.damping", 16.0),  # N·s/m is SI
+    ("master_cylinder.primary_friction_rate", 1e-5),  # 1 N/bar = 1e-5 N/Pa
     ("vehicle.front_axle_load", 9205.0),  # N
 ])
 def test_to_si_by_hand(path, si_value):

@@ -70,12 +70,13 @@ def _inline(func):
 
 
 # ---- the parameter vector q: one block per component --------------------------------------
-#: tandem master cylinder: area; spring rates and preloads; seal stiction and Coulomb force;
-#: damping; the strokes at which the primary bottoms on the secondary and the secondary on the
-#: bore's end; the stiffness of the rest stops and of the end stops
+#: tandem master cylinder: area; spring rates and preloads; seal stiction and Coulomb force at
+#: zero pressure; damping; the strokes at which the primary bottoms on the secondary and the
+#: secondary on the bore's end; the stiffness of the rest stops and of the end stops; the
+#: growth of each seal's friction with its chamber's pressure
 MC0, MC_LEN = 0, 20
 (A_MC, K1, F1, K2, F2, FS1, FC1, FS2, FC2, C1, C2, X1MAX, X2MAX, KSTOP,
- KEND) = range(MC0, MC0 + 15)
+ KEND, FP1, FP2) = range(MC0, MC0 + 17)
 #: hydraulic constants: atmospheric pressure, the seal tables' knee pressure
 HYD0, HYD_LEN = MC0 + MC_LEN, 4
 P_ATM, P_KNEE = range(HYD0, HYD0 + 2)
@@ -848,6 +849,24 @@ def evaluate(q, s, ctx, z, out):
 
 
 @_inline
+def seal_friction(F_0, rate, p):
+    r"""Friction of a master-cylinder seal [N] at its chamber's pressure p [Pa].
+
+    .. math:: F(p) = F_0 + f_p \max(p, 0)
+
+    The cup seal's lip is pressed on the bore by the pressure behind it, so its friction grows
+    with the pressure (thesis conclusion v, [1]_; the STMC rig's P2 - P1 narrowing with force,
+    Fig 6.7): ``F_0`` [N] the friction at rest (stiction or Coulomb), ``rate`` f_p [N/Pa].
+
+    Examples
+    --------
+    >>> seal_friction(38.0, 1.2e-5, 50e5)  # 1.2 N/bar at 50 bar: 60 N more
+    98.0
+    """
+    return F_0 + rate * max(p, 0.0)
+
+
+@_inline
 def _seal_residual(status, dx, N, F_c):
     """A stuck piston does not move; a sliding one carries the Coulomb force [N or m]."""
     return dx if status == SEAL_STUCK else N - status * F_c
@@ -882,9 +901,9 @@ def _residual(q, s, ctx, trial, z, out):
     trial status into ``out[OUT_R + j]``."""
     evaluate(q, s, ctx, z, out)
     out[OUT_R + Z_X1] = _seal_residual(trial[TRIAL_SEAL1], z[Z_X1] - s[S_X1], out[OUT_N1],
-                                       q[FC1])
+                                       seal_friction(q[FC1], q[FP1], out[OUT_P1]))
     out[OUT_R + Z_X2] = _seal_residual(trial[TRIAL_SEAL2], z[Z_X2] - s[S_X2], out[OUT_N2],
-                                       q[FC2])
+                                       seal_friction(q[FC2], q[FP2], out[OUT_P2]))
     if q[B_ON] > 0.0:
         out[OUT_R + Z_DP] = _assist_residual(q, s, ctx[CTX_H], trial[TRIAL_VALVE], z[Z_DP], out)
     else:
@@ -1154,8 +1173,10 @@ def _seal_status(status, N, F_s, dx):
 @_inline
 def _update_seals(q, s, z, out, trial):
     """The seals' status for the solved trial; True if either changed."""
-    st1 = _seal_status(trial[TRIAL_SEAL1], out[OUT_N1], q[FS1], z[Z_X1] - s[S_X1])
-    st2 = _seal_status(trial[TRIAL_SEAL2], out[OUT_N2], q[FS2], z[Z_X2] - s[S_X2])
+    st1 = _seal_status(trial[TRIAL_SEAL1], out[OUT_N1],
+                       seal_friction(q[FS1], q[FP1], out[OUT_P1]), z[Z_X1] - s[S_X1])
+    st2 = _seal_status(trial[TRIAL_SEAL2], out[OUT_N2],
+                       seal_friction(q[FS2], q[FP2], out[OUT_P2]), z[Z_X2] - s[S_X2])
     changed = st1 != trial[TRIAL_SEAL1] or st2 != trial[TRIAL_SEAL2]
     trial[TRIAL_SEAL1], trial[TRIAL_SEAL2] = st1, st2
     return changed

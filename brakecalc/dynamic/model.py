@@ -108,6 +108,7 @@ def _master_cylinder(q: np.ndarray, si: SimpleNamespace) -> None:
     q[K.K2], q[K.F2] = mc.secondary_spring_rate, mc.secondary_spring_preload
     q[K.FS1], q[K.FC1] = mc.primary_stiction, mc.primary_coulomb
     q[K.FS2], q[K.FC2] = mc.secondary_stiction, mc.secondary_coulomb
+    q[K.FP1], q[K.FP2] = mc.primary_friction_rate, mc.secondary_friction_rate
     q[K.C1] = q[K.C2] = mc.damping
     # end stops: the primary piston bottoms on the secondary when its chamber is emptied, the
     # secondary at the end of the bore (docs/design/numerics.md, "End stops")

@@ -53,33 +53,40 @@ class _System:
     def rhs(self, t, y, s1, s2):
         self.n_rhs += 1
         q = self.q
-        N1, N2, u, *_ = self.algebraic(t, y)
-        v1 = 0.0 if s1 == K.SEAL_STUCK else (N1 - s1 * q[K.FC1]) / q[K.C1]
-        v2 = 0.0 if s2 == K.SEAL_STUCK else (N2 - s2 * q[K.FC2]) / q[K.C2]
+        N1, N2, u, _, _, _, _, p1, p2 = self.algebraic(t, y)
+        v1 = 0.0 if s1 == K.SEAL_STUCK else (N1 - s1 * self.friction(0, "coulomb", p1)) / q[K.C1]
+        v2 = 0.0 if s2 == K.SEAL_STUCK else (N2 - s2 * self.friction(1, "coulomb", p2)) / q[K.C2]
         ddp = K.assist_rate(q, u, y[2]) if q[K.B_ON] > 0 else 0.0
         return [v1, v2, ddp]
 
-    def events(self, s1, s2):
+    def friction(self, i, kind, p):
+        """Seal i's stiction or Coulomb force [N] at its chamber's pressure p [Pa]
+        (:func:`brakecalc.dynamic._kernels.seal_friction`)."""
         q = self.q
+        F_0 = q[(K.FS1, K.FS2)[i]] if kind == "stiction" else q[(K.FC1, K.FC2)[i]]
+        return K.seal_friction(F_0, q[(K.FP1, K.FP2)[i]], p)
 
-        def piston(i, status, F_s, F_c):
+    def events(self, s1, s2):
+        def piston(i, status):
             if status == K.SEAL_STUCK:
                 def ev(t, y, *_):  # breakaway
-                    return abs(self.algebraic(t, y)[i]) - F_s
+                    a = self.algebraic(t, y)
+                    return abs(a[i]) - self.friction(i, "stiction", a[7 + i])
             else:
                 def ev(t, y, *_):  # velocity reaches zero
-                    return status * (self.algebraic(t, y)[i] - status * F_c)
+                    a = self.algebraic(t, y)
+                    return status * (a[i] - status * self.friction(i, "coulomb", a[7 + i]))
             ev.terminal = True
             ev.direction = 1 if status == K.SEAL_STUCK else -1
             return ev
 
-        return [piston(0, s1, q[K.FS1], q[K.FC1]), piston(1, s2, q[K.FS2], q[K.FC2])]
+        return [piston(0, s1), piston(1, s2)]
 
 
 def _new_status(system: _System, t, y, status, i) -> int:
-    q = system.q
-    N = system.algebraic(t, y)[i]
-    F_s, F_c = (q[K.FS1], q[K.FC1]) if i == 0 else (q[K.FS2], q[K.FC2])
+    a = system.algebraic(t, y)
+    N = a[i]
+    F_s = system.friction(i, "stiction", a[7 + i])
     sliding = K.SEAL_SLIDING_FORWARD if N > 0 else K.SEAL_SLIDING_BACK
     if status == K.SEAL_STUCK:
         return sliding

@@ -18,7 +18,7 @@ from brakecalc.errors import ParameterError, SolverError
 @pytest.fixture(scope="module")
 def unrestricted(params):
     # the reference has no line restrictions; compare both without them
-    return params.with_values({"lines.rear_restriction": 0.0})
+    return params.with_values({"lines.front_restriction": 0.0, "lines.rear_restriction": 0.0})
 
 
 @pytest.mark.parametrize("config,drive", [

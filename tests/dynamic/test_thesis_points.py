@@ -45,20 +45,36 @@ def test_stmc_no_pressure_until_about_100_N_pushrod_force(stmc):
 
 
 def test_stmc_600_N_gives_12_and_12_4_bar_with_p2_above_p1(stmc):
-    """Thesis: 600 N pushrod force → P1 ≈ 12 bar, P2 ≈ 12.4 bar, P2 > P1 at low force.
-    Model (22.2 mm bore, see the preset): ≈ 12.6 / 13.4 bar (+5 / +8 %). P2 > P1 because the
-    primary spring (70 N preload) pushes the floating piston harder than the secondary spring
-    (30 N) holds it back: P2 - P1 = (F_k1 - F_k2 - F_f2) / A (Eq. 3.2 as printed omits F_k1 and
-    cannot give P2 > P1). The model's gap, ≈ 0.8 bar, is twice the measured ≈ 0.4 bar and does
-    not close with force as the thesis's does (its spring data give no reason why it should)."""
+    """Thesis: 600 N pushrod force → P1 ≈ 12 bar, P2 ≈ 12.4 bar, P2 > P1 at low force, the gap
+    closing with force (Fig 6.7). Model (22.2 mm bore, see the preset): ≈ 12.3 / 12.8 bar
+    (+3 / +3 %). P2 > P1 because the primary spring (70 N preload) pushes the floating piston
+    harder than the secondary spring (30 N) holds it back: P2 - P1 = (F_k1 - F_k2 - F_f2) / A
+    (Eq. 3.2 as printed omits F_k1 and cannot give P2 > P1); the gap closes because the
+    secondary seal's friction grows with its pressure (master_cylinder.secondary_friction_rate,
+    1 N/bar): 0.74 bar at 200 N, 0.48 at 600 N against the measured ≈ 0.4."""
     p1 = value_at(stmc, "pushrod_force_N", 600.0, "pressure_primary_bar")
     p2 = value_at(stmc, "pushrod_force_N", 600.0, "pressure_secondary_bar")
     assert within(p1, 12.0, 0.15)
     assert within(p2, 12.4, 0.15)
+    gaps = []
     for force in (200.0, 400.0, 600.0):
-        gap = (value_at(stmc, "pushrod_force_N", force, "pressure_secondary_bar")
-               - value_at(stmc, "pushrod_force_N", force, "pressure_primary_bar"))
-        assert 0.1 < gap < 1.5
+        gaps.append(value_at(stmc, "pushrod_force_N", force, "pressure_secondary_bar")
+                    - value_at(stmc, "pushrod_force_N", force, "pressure_primary_bar"))
+        assert 0.1 < gaps[-1] < 1.5
+    assert gaps[0] > gaps[1] > gaps[2]
+    assert within(gaps[2], 0.4, 0.3)
+
+
+def test_without_pressure_growth_the_stmc_gap_stays(stmc):
+    """The narrowing is the friction's growth with pressure: without it the gap is constant
+    (within 0.02 bar from 200 to 600 N)."""
+    p = preset("thesis_stmc_rig").with_values({"master_cylinder.primary_friction_rate": 0.0,
+                                               "master_cylinder.secondary_friction_rate": 0.0})
+    frame = simulate(p, "mc_only", force_ramp(800 / 2.545 + 15, 40.0, 0.5)).to_frame()
+    gaps = [value_at(frame, "pushrod_force_N", f, "pressure_secondary_bar")
+            - value_at(frame, "pushrod_force_N", f, "pressure_primary_bar")
+            for f in (200.0, 600.0)]
+    assert gaps[0] == pytest.approx(gaps[1], abs=0.02)
 
 
 def test_stmc_maximum_travel_about_4_8_mm(stmc):
@@ -87,10 +103,10 @@ def test_no_booster_800_N_gives_58_bar_with_p1_close_to_p2(no_booster):
 
 def test_pedal_travel_mc_only_10_mm_against_52_mm_for_the_full_system(params, no_booster):
     """Thesis 4.5.4: at the same (800 N) force, ≈ 10 mm pedal travel with the MC alone and
-    ≈ 52 mm for the full system without booster. Model: ≈ 9.0 mm and ≈ 46.7 mm (-10 %, -10 %);
-    the calipers' configurations lie in between in the thesis's order (Fig 4.17: front
-    calipers take more than rear, one front + one rear in between; model: 32.7, 23.0 and
-    27.8 mm)."""
+    ≈ 52 mm for the full system without booster. Model: ≈ 9.0 mm and ≈ 45.6 mm (-10 %, -12 %);
+    the one-caliper rigs lie in between in the thesis's order (Figs 4.17, 6.11: the front
+    caliper takes more than the rear, one front + one rear more than one front; model: 15.6,
+    20.3 and 27.2 mm)."""
     mc_only = simulate(params, "mc_only", force_ramp(800.0, 400.0, 0.2)).to_frame()
     s_mc = value_at(mc_only, "pedal_force_N", 800.0, "pedal_travel_mm")
     s_full = value_at(no_booster, "pedal_force_N", 800.0, "pedal_travel_mm")
@@ -100,7 +116,7 @@ def test_pedal_travel_mc_only_10_mm_against_52_mm_for_the_full_system(params, no
     for config in ("mc_front", "mc_rear", "mc_front_rear"):
         frame = quasi_static(params, config, force_ramp(800.0, 400.0, 0.0), n_points=200)
         travel[config] = value_at(frame.to_frame(), "pedal_force_N", 800.0, "pedal_travel_mm")
-    assert s_mc < travel["mc_rear"] < travel["mc_front_rear"] < travel["mc_front"] < s_full
+    assert s_mc < travel["mc_rear"] < travel["mc_front"] < travel["mc_front_rear"] < s_full
 
 
 # ---- full system with booster, 0.7 bar (thesis 4.5.4, 6.2.3, 6.6.2; Figs 4.19, 6.4, 6.16) --
@@ -157,29 +173,35 @@ def test_booster_release_drops_force_before_pressure(full):
     assert drop["pedal_force_N"].max() - drop["pedal_force_N"].min() < 5.0
 
 
-def test_stiffer_air_valve_spring_gives_shorter_travel_at_150_N(params):
-    """Thesis 6.6.1.1: at 150 N, 1000 N/m → 62 mm, 1500 N/m → 52 mm, 1800 N/m → 50 mm. The
-    model has the trend (the spring shortens the plunger's stroke to the lap point) but only
-    ≈ 0.3 mm per 500 N/m: in the thesis's AMESim model the valve springs set a 24 mm
-    non-reaction stroke, which the measured no-booster and booster travels (52 mm at 58 bar,
-    65 mm at 70 bar) leave no room for."""
-    travel = []
-    for k_av in (1000.0, 1500.0, 1800.0):
-        p = params.with_values({"booster.air_valve_spring_rate": k_av})
-        frame = quasi_static(p, "full", force_ramp(150.0, 100.0, 0.0), n_points=300).to_frame()
-        travel.append(value_at(frame, "pedal_force_N", 150.0, "pedal_travel_mm"))
-    assert travel[0] > travel[1] > travel[2]
-    assert travel[0] - travel[2] > 0.2
+def test_the_stroke_to_lap_is_the_vacuum_valve_clearance_whatever_the_air_valve_spring(params):
+    """The valve chain (thesis 3.2.3.1): the plunger reaches its lap point when the poppet seats,
+    after the vacuum-valve clearance, so with the threshold force held the air-valve spring
+    rate does not move the travel at 150 N (the thesis's AMESim study, 62 / 52 / 50 mm for
+    1000 / 1500 / 1800 N/m, 6.6.1.1, is not reproduced: the validation suite reports it), and
+    a longer clearance adds its length times the pedal ratio."""
+    def travel_at_150(values):
+        frame = quasi_static(params.with_values(values), "full", force_ramp(150.0, 100.0, 0.0),
+                             n_points=300).to_frame()
+        return value_at(frame, "pedal_force_N", 150.0, "pedal_travel_mm")
+
+    base = travel_at_150({})
+    for k_av in (1000.0, 1800.0):
+        assert travel_at_150({"booster.air_valve_spring_rate": k_av}) == pytest.approx(base,
+                                                                                    abs=0.05)
+    longer = travel_at_150({"booster.vacuum_valve_clearance": 4.0})
+    # (a little less: the pedal return spring takes more force at the longer travel)
+    assert longer - base == pytest.approx(1.0 * params.pedal.effective_ratio, rel=0.1)
 
 
 # ---- the car with the brake robot (thesis 6.10.1) -----------------------------------------
 
-def test_rear_lags_front_at_100_mm_per_s(params):
+def test_rear_lags_front_at_100_mm_per_s():
     """Thesis 6.10.1.1: at 100 mm/s pedal speed the rear line reads 10 bar when the front reads
-    15 bar; at 50 mm/s front and rear are about the same. Model (rear line restriction
-    2 bar·s/cm³): ≈ 9.7 bar at 100 mm/s (-3 %), ≈ 12.7 bar at 50 mm/s (-15 %). The thesis's 27 mm preset
+    15 bar; at 50 mm/s front and rear are about the same. Model (the thesis_car_road preset's
+    rear line restriction, 2 bar·s/cm³): ≈ 10 bar at 100 mm/s, ≈ 12.7 bar at 50 mm/s. The thesis's 27 mm preset
     travel does not reach 15 bar in the rig-calibrated model (the car was stiffer than the
     rig: 20 bar at 27-33 mm against ≈ 40 mm), so the robot stroke here is 45 mm."""
+    params = preset("thesis_car_road")
     rear = {}
     for speed in (50.0, 100.0):
         frame = simulate(params, "full", travel_ramp(45.0, speed, 0.2)).to_frame()
