@@ -149,7 +149,7 @@ def test_runner_on_a_handful_of_rows(suite):
     trend = frame.loc["amesim_air_spring_1800_travel_150N"]
     assert trend["trend_model"] in ("+", "-", "0") and trend["trend_right"] in (True, False)
     doc = result.to_dict()
-    assert doc["format"] == "brakecalc-validation/1" and len(doc["rows"]) == len(frame)
+    assert doc["format"] == "brakecalc-validate/1" and len(doc["rows"]) == len(frame)
 
 
 # ---- malformed suites -------------------------------------------------------------------------

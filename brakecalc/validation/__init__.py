@@ -21,8 +21,8 @@ References
 """
 
 from brakecalc.validation.measures import Measure, MeasureError, Record, parse_measure
-from brakecalc.validation.runner import RowResult, ValidationResult, run
+from brakecalc.validation.runner import RowResult, ValidationResult, run, unevaluated
 from brakecalc.validation.suite import SUITE_PATH, Row, Suite, SuiteError, load_suite
 
-__all__ = ["load_suite", "run", "Suite", "Row", "SuiteError", "SUITE_PATH", "ValidationResult",
+__all__ = ["load_suite", "run", "unevaluated", "Suite", "Row", "SuiteError", "SUITE_PATH", "ValidationResult",
            "RowResult", "Measure", "MeasureError", "Record", "parse_measure"]

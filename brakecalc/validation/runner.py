@@ -5,7 +5,9 @@ effects as the default set has them), runs the model the row names on its config
 drive — the dynamic model through :func:`brakecalc.dynamic.simulate`, the static one through
 :class:`brakecalc.static.StaticModel` (its characteristic as an apply-only record), a
 component row from the parameter set alone — reads the row's measure and compares it with the
-thesis's value, band and trend. Runs are shared by the rows that need the same one.
+thesis's value, band and trend. Runs are shared by the rows that need the same one, and run on
+the local cores (threads: the dynamic model's compiled kernels release the GIL).
+:mod:`brakecalc.validation.counts` makes the result's tables and counts.
 
 >>> from brakecalc.validation import run
 >>> result = run(ids=["pad_stiffness_front"])        # doctest: +SKIP
@@ -16,6 +18,8 @@ from __future__ import annotations
 
 import json
 import math
+import os
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import asdict, dataclass, field
 from typing import Callable, Iterable
 
@@ -29,9 +33,9 @@ from brakecalc.errors import BrakecalcError
 from brakecalc.jsonable import clean
 from brakecalc.params import BrakeSystem, default
 from brakecalc.validation.measures import Record
-from brakecalc.validation.suite import SOURCES, Row, Suite, load_suite
+from brakecalc.validation.suite import SOURCES, Row, Suite, SuiteError, load_suite
 
-JSON_FORMAT = "brakecalc-validation/1"
+JSON_FORMAT = "brakecalc-validate/1"
 #: points of the static characteristic a static row reads [-]
 STATIC_POINTS = 2001
 #: pedal force range of the static characteristic for a travel-controlled drive [N]
@@ -41,6 +45,14 @@ DEAD_WEIGHT_STEP_S = 1.0
 DEAD_WEIGHT_SETTLE_S = 5.0
 #: a model change below this share of the baseline's value counts as no change (trend 0)
 TREND_NO_CHANGE = 1e-3
+#: most threads running the suite's simulations when the caller does not say [-]
+MAX_DEFAULT_WORKERS = 8
+
+
+def default_workers() -> int:
+    """The local cores (at most :data:`MAX_DEFAULT_WORKERS`): the runs are independent
+    simulations, and the dynamic model's compiled kernels release the GIL."""
+    return max(1, min(os.cpu_count() or 1, MAX_DEFAULT_WORKERS))
 
 
 def make_drive(spec: dict) -> inputs.Drive:
@@ -149,6 +161,8 @@ class RowResult:
     trend_right: bool | None = None
     status: str = ""  # "evaluated", "not expressible", "not reached", "run failed: ..."
     missing: str = ""
+    section: str = ""
+    figure: str = ""
 
 
 @dataclass
@@ -157,6 +171,10 @@ class ValidationResult:
 
     rows: list[RowResult]
     notes: list[str] = field(default_factory=list)
+    #: (row id, "static" or "dynamic") → the record the row's value was read from
+    records: dict[tuple[str, str], Record] = field(default_factory=dict, repr=False)
+    #: wall-clock time of :func:`run` [s]
+    wall_time_s: float | None = None
 
     def to_frame(self) -> pd.DataFrame:
         """One row per suite row: thesis value, model value(s), deviation, band, trend."""
@@ -220,8 +238,14 @@ class ValidationResult:
 
     def to_dict(self) -> dict:
         """JSON-ready: summary and rows."""
+        from brakecalc.validation import counts
+
         return {"format": JSON_FORMAT, "summary": clean(self.summary()),
-                "rows": [clean(asdict(r)) for r in self.rows], "notes": self.notes}
+                "by_kind": clean(counts.kind_table(self).to_dict(orient="records")),
+                "by_chapter": clean(counts.chapter_table(self).to_dict(orient="records")),
+                "changes": clean(counts.change_table(self).to_dict(orient="records")),
+                "rows": [{**clean(asdict(r)), "verdict": counts.verdict(r)} for r in self.rows],
+                "wall_time_s": clean(self.wall_time_s), "notes": self.notes}
 
 
 def _key(*parts) -> str:
@@ -241,86 +265,174 @@ class _Runs:
             self.params[key] = default().with_values(changes)
         return self.params[key]
 
+    @staticmethod
+    def key(kind: str, row: Row) -> str:
+        # the pedal rig has one record whatever model a row names
+        kind = "pedal" if row.config == "pedal_only" else kind
+        return _key(kind, row.config, row.drive, row.changes)
+
+    def _make(self, kind: str, row: Row, params: BrakeSystem) -> Record | Exception:
+        try:
+            if row.config == "pedal_only":
+                return pedal_record(params, row.drive)
+            if kind == "dynamic":
+                return dynamic_record(params, row.config, row.drive)
+            return static_record(params, row.config, row.drive)
+        except BrakecalcError as exc:
+            return exc
+
+    def prefetch(self, jobs: list[tuple[str, Row]], workers: int,
+                 done: Callable[[str], None] | None = None) -> None:
+        """Make the records of ``(kind, row)`` jobs not made yet, on ``workers`` threads.
+
+        The first run goes alone, so that the dynamic model's kernels are loaded (or
+        compiled) once before the threads share them.
+        """
+        todo = {}
+        for kind, row in jobs:
+            key = self.key(kind, row)
+            if key not in self.records and key not in todo:
+                todo[key] = (kind, row, self.param_set(row.changes))
+        items = list(todo.items())
+
+        def make(item):
+            key, (kind, row, params) = item
+            return key, row, self._make(kind, row, params)
+
+        first, rest = items[:1], items[1:]
+        with ThreadPoolExecutor(max_workers=max(1, workers)) as pool:
+            for key, row, record in [*map(make, first),
+                                     *(pool.map(make, rest) if workers > 1 else map(make, rest))]:
+                self.records[key] = record
+                if done:
+                    done(row.id)
+
     def record(self, kind: str, row: Row, params: BrakeSystem) -> Record:
-        key = _key(kind, row.config, row.drive, row.changes)
+        key = self.key(kind, row)
         if key not in self.records:
-            try:
-                if row.config == "pedal_only":
-                    self.records[key] = pedal_record(params, row.drive)
-                elif kind == "dynamic":
-                    self.records[key] = dynamic_record(params, row.config, row.drive)
-                else:
-                    self.records[key] = static_record(params, row.config, row.drive)
-            except BrakecalcError as exc:
-                self.records[key] = exc
+            self.records[key] = self._make(kind, row, params)
         found = self.records[key]
         if isinstance(found, Exception):
             raise found
         return found
 
 
-def _evaluate(row: Row, kind: str, runs: _Runs) -> float | None:
+def _kinds(row: Row) -> list[str]:
+    """The models a row names: ``static``, ``dynamic`` or both."""
+    return ["static", "dynamic"] if row.model == "both" else [row.model]
+
+
+def _evaluate(row: Row, kind: str, runs: _Runs, kept: dict) -> float | None:
     params = runs.param_set(row.changes)
     if row.measure.needs == "params":
         return row.measure.evaluate(params=params)
-    return row.measure.evaluate(runs.record(kind, row, params), params)
+    record = runs.record(kind, row, params)
+    kept[(row.id, kind)] = record
+    return row.measure.evaluate(record, params)
 
 
 def run(suite: Suite | None = None, ids: Iterable[str] | None = None,
         studies: Iterable[str] | None = None,
-        progress: Callable[[int, int, str], None] | None = None) -> ValidationResult:
+        progress: Callable[[int, int, str], None] | None = None,
+        sources: Iterable[str] | None = None, workers: int | None = None) -> ValidationResult:
     """Evaluate the suite (default: the thesis suite) against the models.
 
     Parameters
     ----------
     suite : Suite, optional
         From :func:`brakecalc.validation.load_suite`.
-    ids, studies : iterable of str, optional
-        Only these rows, or the rows of these studies (a trend's baseline is run with it).
+    ids, studies, sources : iterable of str, optional
+        Only these rows, the rows of these studies, the rows of these kinds (``measured``,
+        ``amesim``, ...); a trend's baseline is run with it.
     progress : callable, optional
-        ``progress(done, total, row_id)`` after each row.
+        ``progress(done, total, row_id)`` after each simulation and each row.
+    workers : int, optional
+        Threads running the simulations (default :func:`default_workers`); the result does
+        not depend on it.
 
     Returns
     -------
     ValidationResult
     """
+    import time
+
+    t0 = time.perf_counter()
     suite = suite or load_suite()
     by_id = suite.by_id()
     ids = None if ids is None else set(ids)
     studies = None if studies is None else set(studies)
+    sources = None if sources is None else set(sources)
+    unknown = sorted(sources - set(SOURCES)) if sources else []
+    if unknown:
+        raise SuiteError(f"unknown kind(s) {', '.join(unknown)}: the kinds are "
+                         f"{', '.join(SOURCES)}")
+    unknown = sorted(studies - set(suite.studies())) if studies else []
+    if unknown:
+        raise SuiteError(f"unknown study(ies) {', '.join(unknown)}: the studies are "
+                         f"{', '.join(suite.studies())}")
+    unknown = sorted(ids - set(by_id)) if ids else []
+    if unknown:
+        raise SuiteError(f"unknown row id(s) {', '.join(unknown)}")
     wanted = {r.id for r in suite if (ids is None or r.id in ids)
-              and (studies is None or r.study in studies)}
+              and (studies is None or r.study in studies)
+              and (sources is None or r.source in sources)}
     frontier = set(wanted)
     while frontier:  # the baselines the chosen trends are taken against, transitively
         frontier = {by_id[i].baseline_id for i in frontier if by_id[i].baseline_id} - wanted
         wanted |= frontier
     chosen = [r for r in suite if r.id in wanted]
     runs = _Runs()
-    results: dict[str, RowResult] = {}
-    for i, row in enumerate(chosen):
-        results[row.id] = _row_result(row, runs)
+    jobs = [(kind, row) for row in chosen if row.expressible and row.measure.needs != "params"
+            for kind in _kinds(row)]
+    n_runs = len({runs.key(kind, row) for kind, row in jobs})
+    total = n_runs + len(chosen)
+    count = [0]
+
+    def tick(label: str) -> None:
+        count[0] += 1
         if progress:
-            progress(i + 1, len(chosen), row.id)
+            progress(count[0], total, label)
+
+    runs.prefetch(jobs, default_workers() if workers is None else workers, tick)
+    results: dict[str, RowResult] = {}
+    kept: dict[tuple[str, str], Record] = {}
+    for row in chosen:
+        results[row.id] = _row_result(row, runs, kept)
+        tick(row.id)
     for row in chosen:
         if row.trend and row.baseline_id in results:
             _judge_trend(results[row.id], results[row.baseline_id])
-    return ValidationResult([results[r.id] for r in chosen])
+    return ValidationResult([results[r.id] for r in chosen], records=kept,
+                            wall_time_s=time.perf_counter() - t0)
 
 
-def _row_result(row: Row, runs: _Runs) -> RowResult:
-    out = RowResult(row.id, row.study, row.source, row.model, row.config, row.measure.text,
-                    row.value, row.unit, row.band.text, row.expressible, row.flag, row.trend,
-                    row.baseline_id, missing=row.missing)
+def _blank(row: Row, status: str) -> RowResult:
+    return RowResult(row.id, row.study, row.source, row.model, row.config, row.measure.text,
+                     row.value, row.unit, row.band.text, row.expressible, row.flag, row.trend,
+                     row.baseline_id, missing=row.missing, section=row.section,
+                     figure=row.figure, status=status)
+
+
+def unevaluated(suite: Suite | None = None) -> ValidationResult:
+    """The suite's rows with the thesis's values and no model values (status ``not run``, or
+    ``not expressible``): what a page shows before the suite has run."""
+    suite = suite or load_suite()
+    return ValidationResult([_blank(r, "not run" if r.expressible else "not expressible")
+                             for r in suite])
+
+
+def _row_result(row: Row, runs: _Runs, kept: dict) -> RowResult:
+    out = _blank(row, "")
     if not row.expressible:
         out.status = "not expressible"
         return out
-    kinds = ["static", "dynamic"] if row.model == "both" else [row.model]
+    kinds = _kinds(row)
     # a row read from the parameter set alone (or the pedal rig) has one value for every model
     once = row.measure.needs == "params" or row.config == "pedal_only"
     problems = []
     for kind in kinds:
         try:
-            value = _evaluate(row, "static" if once else kind, runs)
+            value = _evaluate(row, "static" if once else kind, runs, kept)
         except BrakecalcError as exc:
             problems.append(f"{kind} run failed: {exc}")
             continue
