@@ -1,7 +1,8 @@
-"""Report workbooks of a comparison and of a diagnosis: tables, native Excel charts, parameters.
+"""Report workbooks of a comparison, a diagnosis and a validation run: tables, native Excel
+charts, parameters.
 
-:func:`write_report` writes either result as an ``.xlsx`` workbook atomically, never over the
-measured record or another input file; :func:`report_bytes` gives the same workbook as bytes
+:func:`write_report` writes any of these results as an ``.xlsx`` workbook atomically, never over
+the measured record or another input file; :func:`report_bytes` gives the same workbook as bytes
 for a download button. The workbooks hold the result's tables (sheets built by
 :func:`brakecalc.fileio.results_io.build_workbook`), a ``charts`` sheet with scatter charts of
 measurement and models, and the parameters, so that the file reopens as a parameter file.
@@ -23,7 +24,7 @@ from brakecalc.channels import CHANNELS
 from brakecalc.effects import REGIONS
 from brakecalc.jsonable import clean, jsonable_meta
 
-__all__ = ["write_report", "report_bytes", "report_workbook"]
+__all__ = ["write_report", "report_bytes", "report_workbook", "validation_workbook"]
 
 #: Height and width of a chart in the charts sheet, and the rows one chart takes [cm, cm, -]
 CHART_HEIGHT, CHART_WIDTH, CHART_ROWS = 9, 16, 19
@@ -165,21 +166,70 @@ def diagnosis_workbook(result):
     return wb
 
 
+def validation_workbook(result):
+    """Summary, counts per kind and per chapter, a chart of them, one row per thesis result,
+    the changes against the thesis's, and the default parameter set the suite changes, of a
+    :class:`~brakecalc.validation.ValidationResult`. Every cell is a value, none a formula."""
+    from openpyxl.chart import BarChart, Reference
+
+    from brakecalc.fileio.results_io import build_workbook, flatten
+    from brakecalc.params import default
+    from brakecalc.validation import counts
+
+    summary = {key: "; ".join(map(str, value)) or "-" if isinstance(value, list) else value
+               for key, value in result.summary().items()}
+    summary["wall_time_s"] = result.wall_time_s
+    rows = result.to_frame()
+    results = counts.table(result).merge(
+        rows[["id", "measure", "model", "config", "static_value", "dynamic_value", "status",
+              "missing", "figure"]].rename(columns={"id": "result"}), on="result", how="left")
+    by_kind = counts.kind_table(result)
+    # the summary's keys name counts and shares, not units: no unit column
+    tables = {"summary": pd.DataFrame(flatten(summary), columns=["key", "value"]),
+              "by_kind": by_kind, "by_chapter": counts.chapter_table(result),
+              "results": results, "changes": counts.change_table(result),
+              "count_columns": pd.DataFrame(list(counts.COUNT_COLUMNS.items()),
+                                            columns=["column", "meaning"])}
+    wb = build_workbook(tables, None, default())
+    wb["summary"].column_dimensions["A"].width = 48
+    ws = wb["by_kind"]
+    n = len(by_kind)  # the kinds and "all"
+    header = list(by_kind.columns)
+    chart = BarChart()
+    chart.type = "col"
+    chart.title = "Thesis results per kind: rows, expressible rows passed, within ±10 %"
+    chart.y_axis.title = "rows [-]"
+    chart.x_axis.title = "kind of thesis result"
+    chart.height, chart.width = 10, 22
+    for column in ("rows", "passed", "within_10_percent"):
+        c = header.index(column) + 1
+        chart.add_data(Reference(ws, min_col=c, max_col=c, min_row=1, max_row=n),
+                       titles_from_data=True)
+    chart.set_categories(Reference(ws, min_col=1, min_row=2, max_row=n))
+    chart.x_axis.delete = False
+    chart.y_axis.delete = False
+    wb.create_sheet("charts", 1).add_chart(chart, "A1")
+    return wb
+
+
 def report_workbook(result):
-    """The report workbook of a comparison or a diagnosis result."""
+    """The report workbook of a comparison, a diagnosis or a validation result."""
     from brakecalc.compare import ComparisonResult
+    from brakecalc.validation import ValidationResult
 
     if isinstance(result, ComparisonResult):
         return comparison_workbook(result)
+    if isinstance(result, ValidationResult):
+        return validation_workbook(result)
     return diagnosis_workbook(result)
 
 
 def write_report(result, path, refuse_overwrite_of=None) -> Path:
-    """Write the report workbook of a comparison or diagnosis atomically.
+    """Write the report workbook of a comparison, diagnosis or validation atomically.
 
     Parameters
     ----------
-    result : ComparisonResult or DiagnosisResult
+    result : ComparisonResult, DiagnosisResult or ValidationResult
     path : str or os.PathLike
         Destination ``.xlsx`` [-]
     refuse_overwrite_of : path or list of paths, optional
@@ -200,7 +250,7 @@ def write_report(result, path, refuse_overwrite_of=None) -> Path:
 
     if Path(path).suffix.lower() != ".xlsx":
         raise InputFileError(f"the report is an .xlsx workbook, not {Path(path).name!r}")
-    refuse = [p for p in [result.provenance.get("file")] if p]
+    refuse = [p for p in [getattr(result, "provenance", {}).get("file")] if p]
     if refuse_overwrite_of:
         refuse += [refuse_overwrite_of] if isinstance(refuse_overwrite_of, (str, Path)) \
             else list(refuse_overwrite_of)
@@ -208,7 +258,8 @@ def write_report(result, path, refuse_overwrite_of=None) -> Path:
 
 
 def report_bytes(result) -> bytes:
-    """The report workbook of a comparison or diagnosis as bytes (for a download button)."""
+    """The report workbook of a comparison, diagnosis or validation as bytes (for a download
+    button)."""
     buffer = io.BytesIO()
     report_workbook(result).save(buffer)
     return buffer.getvalue()
