@@ -41,6 +41,9 @@ COMMANDS = {
                 "Compare the static and dynamic models with a rig record."),
     "diagnose": ("brakecalc.cli.commands_diagnose:diagnose",
                  "Find the catalogue effect the model is missing to explain a rig record."),
+    "validate": ("brakecalc.cli.commands_validate:validate",
+                 "Run the thesis validation suite and print each result against the model, and "
+                 "the counts."),
     "app": ("brakecalc.cli.commands_app:app",
             "Open the brakecalc web app (Streamlit options such as --server.headless true pass "
             "through)."),

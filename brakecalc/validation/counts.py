@@ -181,29 +181,42 @@ MARKDOWN_START = "<!-- validation-summary:start (brakecalc validate --markdown) 
 MARKDOWN_END = "<!-- validation-summary:end -->"
 
 
+def formatted(frame: pd.DataFrame, first: str) -> pd.DataFrame:
+    """A count table (:func:`kind_table`, :func:`chapter_table`) as the text cells the README
+    and the terminal show: ``pass`` out of the expressible rows, ``within ±10 %`` out of the
+    rows with a thesis value and a model value, ``changes ≥ 70 %`` out of the trend rows with
+    values on both."""
+    return pd.DataFrame([{first: c[first], **{title: cell(c) for title, cell in
+                                               _MARKDOWN_COLUMNS}}
+                         for c in frame.to_dict(orient="records")],
+                        columns=[first, *(t for t, _ in _MARKDOWN_COLUMNS)])
+
+
 def _markdown_table(frame: pd.DataFrame, first: str) -> list[str]:
-    head = [first, *(t for t, _ in _MARKDOWN_COLUMNS)]
-    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-    for c in frame.to_dict(orient="records"):
-        label = f"**{c[first]}**" if c[first] == "all" else c[first]
-        lines.append("| " + " | ".join([label, *(cell(c) for _, cell in _MARKDOWN_COLUMNS)])
-                     + " |")
+    cells = formatted(frame, first)
+    lines = ["| " + " | ".join(cells.columns) + " |", "|" + "---|" * len(cells.columns)]
+    for values in cells.itertuples(index=False, name=None):
+        label = f"**{values[0]}**" if values[0] == "all" else values[0]
+        lines.append("| " + " | ".join([label, *values[1:]]) + " |")
     return lines
 
 
-def summary_markdown(result) -> str:
-    """The README's summary block, markers included: the counts per kind and per chapter.
-
-    ``pass`` is out of the expressible rows, ``within ±10 %`` out of the rows with a thesis
-    value and a model value, ``changes ≥ 70 %`` out of the trend rows with values on both.
-    """
+def headline(result) -> str:
+    """One sentence: the measured rows within ±10 %, the trends, the studies not expressible."""
     s = result.summary()
+    m = s["measured_within_10_percent"]
     dark = s["studies_not_expressible"]
-    lines = [MARKDOWN_START, "",
-             f"{s['rows']} thesis results in {s['studies']} studies; {len(dark)} "
-             f"stud{'y' if len(dark) == 1 else 'ies'} not expressible"
-             + (f" ({', '.join(dark)})" if dark else "") + ".", "",
+    studies = f"{s['studies']} stud{'y' if s['studies'] == 1 else 'ies'}"
+    return (f"{s['rows']} thesis results in {studies}: measured within ±10 % "
+            f"{_share(m['within'], m['n'])}; trends right {s['trends']['right']}, wrong "
+            f"{s['trends']['wrong']}; {len(dark)} of the {studies} not expressible"
+            + (f" ({', '.join(dark)})" if dark else "") + ".")
+
+
+def summary_markdown(result) -> str:
+    """The README's summary block, markers included: :func:`headline`, then the counts per
+    kind and per chapter (:func:`formatted`)."""
+    lines = [MARKDOWN_START, "", headline(result), "",
              *_markdown_table(kind_table(result), "kind"), "",
              *_markdown_table(chapter_table(result), "chapter"), "", MARKDOWN_END]
     return "\n".join(lines) + "\n"
-

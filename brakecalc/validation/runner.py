@@ -292,20 +292,21 @@ class _Runs:
         for kind, row in jobs:
             key = self.key(kind, row)
             if key not in self.records and key not in todo:
-                todo[key] = (kind, row, self.param_set(row.changes))
+                todo[key] = ("pedal" if row.config == "pedal_only" else kind, row,
+                             self.param_set(row.changes))
         items = list(todo.items())
 
         def make(item):
             key, (kind, row, params) = item
-            return key, row, self._make(kind, row, params)
+            return key, kind, row, self._make(kind, row, params)
 
         first, rest = items[:1], items[1:]
         with ThreadPoolExecutor(max_workers=max(1, workers)) as pool:
-            for key, row, record in [*map(make, first),
+            for key, kind, row, record in [*map(make, first),
                                      *(pool.map(make, rest) if workers > 1 else map(make, rest))]:
                 self.records[key] = record
                 if done:
-                    done(row.id)
+                    done(f"{kind} run in {row.config} for {row.id}")
 
     def record(self, kind: str, row: Row, params: BrakeSystem) -> Record:
         key = self.key(kind, row)
