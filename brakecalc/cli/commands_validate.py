@@ -51,7 +51,7 @@ def table_text(result) -> str:
         "band": "pass band", "trend": "trend thesis/model"})
     with pd.option_context("display.max_rows", None, "display.width", 250,
                            "display.max_colwidth", 48, "display.float_format", "{:.4g}".format):
-        return frame.fillna("").to_string(index=False)
+        return frame.astype(object).where(frame.notna(), "").to_string(index=False)
 
 
 def counts_text(result) -> str:
