@@ -22,7 +22,7 @@ __all__ = [
     "COLORS", "axis_title", "style", "characteristic", "pressure_vs_pedal_force",
     "pressure_vs_pedal_travel", "deceleration_vs_pedal_travel", "pedal_force_vs_travel",
     "volume_budget", "time_series", "overlay", "metrics_by_region", "REGION_LABELS",
-    "diagnosis_overlay", "diagnosis_scores",
+    "diagnosis_overlay", "diagnosis_scores", "validation_study", "validation_counts",
 ]
 
 #: Colour of each source; further labels cycle through PALETTE.
@@ -284,3 +284,121 @@ def diagnosis_scores(result, title: str | None = None) -> go.Figure:
     fig.update_xaxes(title_text="Region")
     fig.update_layout(barmode="group", showlegend=True)
     return style(fig, title or "Error score by region: original model and each step")
+
+
+# ---------------------------------------------------------------------------- validation
+
+#: most points of a model curve drawn in a validation figure [-]
+VALIDATION_CURVE_POINTS = 1500
+
+
+def _quantity_title(name: str, unit: str) -> str:
+    """``Pedal travel [mm]`` for a channel, ``name [unit]`` for anything else."""
+    return axis_title(name) if name in _NAMES else f"{name.replace('_', ' ')} [{unit}]"
+
+
+def _changes_text(changes: dict) -> str:
+    return ", ".join(f"{k} = {v:g}" if isinstance(v, (int, float)) else f"{k} = {v}"
+                     for k, v in changes.items()) or "default set"
+
+
+def _thesis_points(fig, rows, x_of, unit_of_rows: str, legend: bool) -> None:
+    """The thesis's values (with their pass bands as error bars) and the model's, at x_of(r)."""
+    from brakecalc.validation.suite import parse_band
+
+    valued = [r for r in rows if r.value is not None]
+    if valued:
+        fig.add_trace(go.Scatter(
+            x=[x_of(r) for r in valued], y=[r.value for r in valued], name="thesis",
+            mode="markers", showlegend=legend,
+            marker=dict(size=10, color=COLORS["measured"], symbol="diamond-open",
+                        line=dict(width=2)),
+            error_y=dict(type="data", array=[parse_band(r.band, r.unit).half_width(r.value)
+                                             or 0.0 for r in valued], thickness=1.2, width=6),
+            text=[f"{r.id} ({r.source}, {r.section} {r.figure}); band {r.band}"
+                  for r in valued],
+            hovertemplate=f"%{{text}}<br>thesis: %{{y:.4g}} {unit_of_rows}<extra></extra>"))
+    for kind in ("static", "dynamic"):
+        got = [r for r in rows if getattr(r, f"{kind}_value") is not None]
+        if got:
+            fig.add_trace(go.Scatter(
+                x=[x_of(r) for r in got], y=[getattr(r, f"{kind}_value") for r in got],
+                name=f"{kind} model", mode="markers", showlegend=legend,
+                marker=dict(size=9, color=COLORS[kind], symbol="x"),
+                text=[r.id for r in got],
+                hovertemplate=f"%{{text}}<br>{kind} model: %{{y:.4g}} {unit_of_rows}"
+                              "<extra></extra>"))
+
+
+def validation_study(result, study: str) -> list[go.Figure]:
+    """The figures of one study of a :class:`~brakecalc.validation.ValidationResult`.
+
+    Rows that read a channel where another reaches a level (``pedal_travel_mm@pedal_force_N=
+    150``) share a figure per pair of channels and branch: the model's curves of every run the
+    rows read, the thesis's values at their levels with the pass band as an error bar, and the
+    model's values there. Every other row (features, ratios, component quantities) is a point
+    per row, one figure per unit: the thesis's value and band, and the model's value(s).
+    """
+    from brakecalc.validation.measures import parse_measure
+
+    rows = [r for r in result.rows if r.study == study]
+    curves: dict[tuple[str, str, str], list] = {}
+    points: dict[str, list] = {}
+    for r in rows:
+        m = parse_measure(r.measure)
+        if m.kind == "channel" and m.condition and m.level is not None:
+            curves.setdefault((m.condition, m.quantity, m.branch), []).append((r, m))
+        else:
+            points.setdefault(r.unit, []).append(r)
+    figures = []
+    for (x, y, branch), group in curves.items():
+        fig = go.Figure()
+        drawn: dict[int, str] = {}
+        for r, m in group:
+            for kind in ("static", "dynamic"):
+                record = result.records.get((r.id, kind))
+                if record is None or id(record) in drawn:
+                    continue
+                label = f"{kind}, {_changes_text(r.changes)}"
+                if len({g.config for g, _ in group}) > 1:
+                    label += f" ({r.config})"
+                drawn[id(record)] = label
+                part = record.frame.iloc[record.branch(branch)]
+                step = max(1, len(part) // VALIDATION_CURVE_POINTS)
+                fig.add_trace(go.Scatter(
+                    x=part[x].iloc[::step], y=part[y].iloc[::step], name=label, mode="lines",
+                    line=dict(color=PALETTE[(len(drawn) - 1) % len(PALETTE)], width=2,
+                              dash="dot" if kind == "static" else "solid"),
+                    hovertemplate=_hover(x, y)))
+        levels = {r.id: m.level for r, m in group}
+        _thesis_points(fig, [r for r, _ in group], lambda r: levels[r.id], group[0][0].unit,
+                       True)
+        fig.update_xaxes(title_text=_quantity_title(x, _UNITS.get(x, "")))
+        fig.update_yaxes(title_text=_quantity_title(y, group[0][0].unit))
+        where = "" if branch == "apply" else f" ({branch})"
+        figures.append(style(fig, f"{study}: {_NAMES.get(y, y)} against "
+                                  f"{_NAMES.get(x, x).lower()}{where}", height=420))
+    for unit, group in points.items():
+        fig = go.Figure()
+        _thesis_points(fig, group, lambda r: r.id, unit, True)
+        fig.update_xaxes(title_text="thesis result (row of the suite)", type="category")
+        fig.update_yaxes(title_text=f"value [{unit}]")
+        what = "dimensionless results" if unit == "-" else f"results in {unit}"
+        figures.append(style(fig, f"{study}: {what}", height=420))
+    return figures
+
+
+def validation_counts(table: pd.DataFrame, first: str = "kind") -> go.Figure:
+    """Bars per kind (or chapter) of a :func:`brakecalc.validation.counts.kind_table`: rows,
+    expressible rows passed, and rows within ±10 % of the thesis's value."""
+    table = table[table[first] != "all"]
+    fig = go.Figure()
+    for i, (column, name) in enumerate([("rows", "rows"), ("passed", "passed"),
+                                        ("within_10_percent", "within ±10 %")]):
+        fig.add_trace(go.Bar(x=table[first], y=table[column], name=name,
+                             marker_color=PALETTE[i],
+                             hovertemplate=f"%{{x}}: %{{y}} rows {name}<extra></extra>"))
+    fig.update_layout(barmode="group")
+    fig.update_xaxes(title_text=first)
+    fig.update_yaxes(title_text="rows [-]")
+    return style(fig, f"Thesis results per {first}")

@@ -76,3 +76,50 @@ def test_diagnosis_scores_one_bar_group_per_model_with_the_final_model_after_a_r
     # a model has the same colour in both figures
     colours = {t.name: t.line.color for t in overlay.data if t.name != "measured"}
     assert all(colours[t.name] == t.marker.color for t in fig.data)
+
+
+# ---- validation figures, on a hand-made result -------------------------------------------------
+
+def _validation_result():
+    from brakecalc.validation import Record, RowResult, ValidationResult
+
+    F = np.linspace(0.0, 180.0, 181)
+    frame = pd.DataFrame({"time_s": F / 100.0, "pedal_force_N": F,
+                          "pedal_travel_mm": 0.3 * F})
+    record = Record(frame, "pedal_force_N")
+
+    def row(id, measure, value, unit, model, band="±10 %", changes=None):
+        return RowResult(id, "st", "measured", "dynamic", "full", measure, value, unit, band,
+                         True, "", "", "", dynamic_value=model, model_value=model,
+                         status="evaluated", section="6.2.3", figure="Fig 6.5",
+                         changes=changes or {})
+
+    rows = [row("travel_150N", "pedal_travel_mm@pedal_force_N=150", 50.0, "mm", 45.0),
+            row("travel_30N", "pedal_travel_mm@pedal_force_N=30", 2.0, "mm", 9.0,
+                band="±1.2 mm"),
+            row("threshold", "threshold_pedal_force_N", 25.0, "N", 31.8)]
+    return ValidationResult(rows, records={("travel_150N", "dynamic"): record,
+                                           ("travel_30N", "dynamic"): record})
+
+
+def test_validation_study_draws_the_curve_and_the_thesis_points_with_their_bands():
+    curve, points = plots.validation_study(_validation_result(), "st")
+    assert curve.layout.xaxis.title.text == "Pedal force [N]"
+    assert curve.layout.yaxis.title.text == "Pedal travel [mm]"
+    names = [t.name for t in curve.data]
+    assert names == ["dynamic, default set", "thesis", "dynamic model"]  # one run, drawn once
+    thesis = curve.data[1]
+    assert list(thesis.x) == [150.0, 30.0] and list(thesis.y) == [50.0, 2.0]
+    assert list(thesis.error_y.array) == pytest.approx([5.0, 1.2])  # ±10 % of 50, ±1.2 mm
+    assert list(curve.data[2].y) == [45.0, 9.0]
+    assert points.layout.yaxis.title.text == "value [N]"
+    assert list(points.data[0].x) == ["threshold"] and list(points.data[1].y) == [31.8]
+    assert "mm" in curve.data[1].hovertemplate and "N" in points.data[1].hovertemplate
+
+
+def test_validation_counts_bars_leave_out_the_total():
+    from brakecalc.validation import counts
+
+    fig = plots.validation_counts(counts.kind_table(_validation_result()))
+    assert list(fig.data[0].x) == ["measured", "amesim", "spreadsheet", "fea", "statement"]
+    assert list(fig.data[0].y)[0] == 3 and fig.layout.yaxis.title.text == "rows [-]"

@@ -163,6 +163,8 @@ class RowResult:
     missing: str = ""
     section: str = ""
     figure: str = ""
+    #: the parameter changes the row's study made: path → value in the parameter's unit
+    changes: dict = field(default_factory=dict)
 
 
 @dataclass
@@ -411,7 +413,7 @@ def _blank(row: Row, status: str) -> RowResult:
     return RowResult(row.id, row.study, row.source, row.model, row.config, row.measure.text,
                      row.value, row.unit, row.band.text, row.expressible, row.flag, row.trend,
                      row.baseline_id, missing=row.missing, section=row.section,
-                     figure=row.figure, status=status)
+                     figure=row.figure, status=status, changes=dict(row.changes))
 
 
 def unevaluated(suite: Suite | None = None) -> ValidationResult:

@@ -104,6 +104,12 @@ class Band:
             return abs(model - value) <= self.size * abs(value)
         return abs(model - value) <= self.size
 
+    def half_width(self, value: float | None) -> float | None:
+        """Half the band's width around ``value`` in the row's unit (None for a bound)."""
+        if self.kind == "bound" or value is None:
+            return None
+        return self.size * abs(value) if self.kind == "relative" else self.size
+
 
 DEFAULT_BAND = Band("relative", 0.10, text="±10 %")
 
@@ -384,6 +390,19 @@ def _check_changes(text: str, expressible: bool, bad) -> dict:
         except BrakecalcError as exc:
             bad("changes", str(exc))
     return changes
+
+
+def parse_band(text: str, unit: str) -> Band:
+    """A band text of the suite (``±10 %``, ``±1.2 mm``, ``>= 210``) as a :class:`Band`.
+
+    >>> parse_band("±1.2 mm", "mm").half_width(2.0), parse_band("±10 %", "bar").half_width(70.0)
+    (1.2, 7.0)
+    """
+    problems: list[str] = []
+    band = _check_band(text, unit, lambda column, message: problems.append(message))
+    if problems:
+        raise SuiteError(f"band {text!r}: {'; '.join(problems)}")
+    return band
 
 
 def _check_band(text: str, unit: str, bad) -> Band:
