@@ -10,7 +10,9 @@ contradicts itself. :func:`load_suite` reads and checks it, :func:`run` evaluate
     result.summary()                    # counts: within ±10 %, trends, expressible
     result.to_frame()                   # one row per suite row
 
-``python -m brakecalc.validation`` prints the table. The measure grammar is in
+:mod:`brakecalc.validation.counts` makes its tables (verdicts, counts per kind and chapter, the
+changes against the thesis's, the README block); ``brakecalc validate`` (or ``python -m
+brakecalc.validation``) prints them. The measure grammar is in
 :mod:`brakecalc.validation.measures`; the studies, the model's gaps and the counts are in
 ``docs/validation/thesis_studies.md``.
 
