@@ -72,7 +72,8 @@ def test_json_counts_are_those_of_its_rows(capsys, suite):
     assert by_kind["amesim"]["within_10_percent"] == sum(abs(r["deviation_percent"]) <= 10
                                                          for r in valued)
     # the breakaway study changes stiction 10 → 120 N: the thesis's breakaway goes 90 → 210 N
-    change = next(c for c in doc["changes"] if c["result"] == "seal_friction_120_118_breakaway")
+    change = next(c for c in doc["trend_changes"]
+                  if c["result"] == "seal_friction_120_118_breakaway")
     assert change["thesis_change"] == pytest.approx(120.0)
     model = {r["id"]: r["model_value"] for r in rows}
     assert change["model_change"] == pytest.approx(model["seal_friction_120_118_breakaway"]

@@ -51,7 +51,12 @@ MAX_DEFAULT_WORKERS = 8
 
 def default_workers() -> int:
     """The local cores (at most :data:`MAX_DEFAULT_WORKERS`): the runs are independent
-    simulations, and the dynamic model's compiled kernels release the GIL."""
+    simulations, and the dynamic model's compiled kernels release the GIL. One without numba,
+    whose pure-Python kernels hold it."""
+    from brakecalc.dynamic._kernels import HAVE_NUMBA
+
+    if not HAVE_NUMBA:
+        return 1
     return max(1, min(os.cpu_count() or 1, MAX_DEFAULT_WORKERS))
 
 
@@ -245,7 +250,7 @@ class ValidationResult:
         return {"format": JSON_FORMAT, "summary": clean(self.summary()),
                 "by_kind": clean(counts.kind_table(self).to_dict(orient="records")),
                 "by_chapter": clean(counts.chapter_table(self).to_dict(orient="records")),
-                "changes": clean(counts.change_table(self).to_dict(orient="records")),
+                "trend_changes": clean(counts.change_table(self).to_dict(orient="records")),
                 "rows": [{**clean(asdict(r)), "verdict": counts.verdict(r)} for r in self.rows],
                 "wall_time_s": clean(self.wall_time_s), "notes": self.notes}
 
