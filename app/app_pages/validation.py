@@ -19,8 +19,9 @@ from brakecalc.validation.suite import SOURCES
 from failures import error_text  # app/, next to the router
 from warm_up import warm_up_dynamic_model
 
-#: results kept for the server's sessions (the oldest goes first) [-]
-KEEP_RESULTS = 8
+#: results kept for the server's sessions, the oldest going first (a whole-suite result with its
+#: runs' records is about 50 MB) [-]
+KEEP_RESULTS = 4
 NUMBER = st.column_config.NumberColumn(format="%.4g")
 TABLE_COLUMNS = {"result": "result", "study": "study", "kind": "kind", "section": "section",
                  "thesis_value": "thesis value", "model_value": "model value", "unit": "unit",
