@@ -302,8 +302,10 @@ def _changes_text(changes: dict) -> str:
                      for k, v in changes.items()) or "default set"
 
 
-def _thesis_points(fig, rows, x_of, unit_of_rows: str, legend: bool) -> None:
-    """The thesis's values (with their pass bands as error bars) and the model's, at x_of(r)."""
+def _thesis_points(fig, rows, x_of, unit_of_rows: str, legend: bool,
+                   color: str | None = None) -> None:
+    """The thesis's values (pass bands as error bars, open diamonds) and the model's (static:
+    open circles, dynamic: crosses) at ``x_of(row)``; in ``color``, or black, blue and red."""
     from brakecalc.validation.suite import parse_band
 
     valued = [r for r in rows if r.value is not None]
@@ -311,23 +313,43 @@ def _thesis_points(fig, rows, x_of, unit_of_rows: str, legend: bool) -> None:
         fig.add_trace(go.Scatter(
             x=[x_of(r) for r in valued], y=[r.value for r in valued], name="thesis",
             mode="markers", showlegend=legend,
-            marker=dict(size=10, color=COLORS["measured"], symbol="diamond-open",
+            marker=dict(size=10, color=color or COLORS["measured"], symbol="diamond-open",
                         line=dict(width=2)),
             error_y=dict(type="data", array=[parse_band(r.band, r.unit).half_width(r.value)
                                              or 0.0 for r in valued], thickness=1.2, width=6),
             text=[f"{r.id} ({r.source}, {r.section} {r.figure}); band {r.band}"
                   for r in valued],
             hovertemplate=f"%{{text}}<br>thesis: %{{y:.4g}} {unit_of_rows}<extra></extra>"))
-    for kind in ("static", "dynamic"):
+    for kind, symbol in (("static", "circle-open"), ("dynamic", "x")):
         got = [r for r in rows if getattr(r, f"{kind}_value") is not None]
         if got:
             fig.add_trace(go.Scatter(
                 x=[x_of(r) for r in got], y=[getattr(r, f"{kind}_value") for r in got],
                 name=f"{kind} model", mode="markers", showlegend=legend,
-                marker=dict(size=9, color=COLORS[kind], symbol="x"),
+                marker=dict(size=9, color=color or COLORS[kind], symbol=symbol,
+                            line=dict(width=2, color=color or COLORS[kind])),
                 text=[r.id for r in got],
                 hovertemplate=f"%{{text}}<br>{kind} model: %{{y:.4g}} {unit_of_rows}"
                               "<extra></extra>"))
+
+
+def _marker_keys(fig) -> None:
+    """Legend entries saying what the markers of a curve figure are."""
+    for name, symbol in (("thesis value, band as error bar", "diamond-open"),
+                         ("static model at the level", "circle-open"),
+                         ("dynamic model at the level", "x")):
+        fig.add_trace(go.Scatter(x=[None], y=[None], name=name, mode="markers",
+                                 marker=dict(size=9, color=COLORS["measured"], symbol=symbol,
+                                             line=dict(width=2, color=COLORS["measured"])),
+                                 hoverinfo="skip"))
+
+
+def _legend_below(fig) -> go.Figure:
+    """A validation figure's legend under the plot (its run labels are long)."""
+    fig.update_layout(height=460, legend=dict(orientation="h", yanchor="top", y=-0.22,
+                                              xanchor="left", x=0.0),
+                      margin=dict(b=40))
+    return fig
 
 
 def validation_study(result, study: str) -> list[go.Figure]:
@@ -353,31 +375,34 @@ def validation_study(result, study: str) -> list[go.Figure]:
     figures = []
     for (x, y, branch), group in curves.items():
         fig = go.Figure()
-        drawn: dict[int, str] = {}
+        several_configs = len({r.config for r, _ in group}) > 1
+        colors: dict[int, str] = {}  # a run's record → its colour
         for r, m in group:
             for kind in ("static", "dynamic"):
                 record = result.records.get((r.id, kind))
-                if record is None or id(record) in drawn:
+                if record is None or id(record) in colors:
                     continue
-                label = f"{kind}, {_changes_text(r.changes)}"
-                if len({g.config for g, _ in group}) > 1:
-                    label += f" ({r.config})"
-                drawn[id(record)] = label
+                colors[id(record)] = PALETTE[len(colors) % len(PALETTE)]
+                label = f"{kind}, {_changes_text(r.changes)}" + (
+                    f" ({r.config})" if several_configs else "")
                 part = record.frame.iloc[record.branch(branch)]
                 step = max(1, len(part) // VALIDATION_CURVE_POINTS)
                 fig.add_trace(go.Scatter(
                     x=part[x].iloc[::step], y=part[y].iloc[::step], name=label, mode="lines",
-                    line=dict(color=PALETTE[(len(drawn) - 1) % len(PALETTE)], width=2,
+                    line=dict(color=colors[id(record)], width=2,
                               dash="dot" if kind == "static" else "solid"),
                     hovertemplate=_hover(x, y)))
-        levels = {r.id: m.level for r, m in group}
-        _thesis_points(fig, [r for r, _ in group], lambda r: levels[r.id], group[0][0].unit,
-                       True)
+        for r, m in group:  # each row in the colour of the run its model value comes from
+            record = result.records.get((r.id, "dynamic")) or result.records.get((r.id, "static"))
+            color = colors.get(id(record), COLORS["measured"])
+            _thesis_points(fig, [r], lambda _: m.level, r.unit, False,
+                           color=color)
+        _marker_keys(fig)
         fig.update_xaxes(title_text=_quantity_title(x, _UNITS.get(x, "")))
         fig.update_yaxes(title_text=_quantity_title(y, group[0][0].unit))
         where = "" if branch == "apply" else f" ({branch})"
-        figures.append(style(fig, f"{study}: {_NAMES.get(y, y)} against "
-                                  f"{_NAMES.get(x, x).lower()}{where}", height=420))
+        figures.append(_legend_below(style(fig, f"{study}: {_NAMES.get(y, y)} against "
+                                                f"{_NAMES.get(x, x).lower()}{where}")))
     for unit, group in points.items():
         fig = go.Figure()
         _thesis_points(fig, group, lambda r: r.id, unit, True)

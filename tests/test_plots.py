@@ -106,15 +106,22 @@ def test_validation_study_draws_the_curve_and_the_thesis_points_with_their_bands
     curve, points = plots.validation_study(_validation_result(), "st")
     assert curve.layout.xaxis.title.text == "Pedal force [N]"
     assert curve.layout.yaxis.title.text == "Pedal travel [mm]"
-    names = [t.name for t in curve.data]
-    assert names == ["dynamic, default set", "thesis", "dynamic model"]  # one run, drawn once
-    thesis = curve.data[1]
-    assert list(thesis.x) == [150.0, 30.0] and list(thesis.y) == [50.0, 2.0]
-    assert list(thesis.error_y.array) == pytest.approx([5.0, 1.2])  # ±10 % of 50, ±1.2 mm
-    assert list(curve.data[2].y) == [45.0, 9.0]
+    runs = [t for t in curve.data if t.mode == "lines"]
+    assert [t.name for t in runs] == ["dynamic, default set"]  # one run, drawn once
+    assert list(runs[0].x)[-1] == 180.0 and list(runs[0].y)[-1] == pytest.approx(54.0)
+    thesis = [t for t in curve.data if t.name == "thesis"]
+    model = [t for t in curve.data if t.name == "dynamic model"]
+    assert [(t.x[0], t.y[0]) for t in thesis] == [(150.0, 50.0), (30.0, 2.0)]
+    assert [t.error_y.array[0] for t in thesis] == pytest.approx([5.0, 1.2])  # ±10 %, ±1.2 mm
+    assert [t.y[0] for t in model] == [45.0, 9.0]
+    # each row's markers in the colour of the run its model value comes from
+    assert {t.marker.color for t in thesis + model} == {runs[0].line.color}
+    assert not any(t.showlegend for t in thesis + model)
+    assert "thesis value, band as error bar" in [t.name for t in curve.data]
+    assert "mm" in thesis[0].hovertemplate
     assert points.layout.yaxis.title.text == "value [N]"
     assert list(points.data[0].x) == ["threshold"] and list(points.data[1].y) == [31.8]
-    assert "mm" in curve.data[1].hovertemplate and "N" in points.data[1].hovertemplate
+    assert "N" in points.data[1].hovertemplate
 
 
 def test_validation_counts_bars_leave_out_the_total():

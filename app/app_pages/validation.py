@@ -111,11 +111,11 @@ def show_result(entry: dict) -> None:
     st.caption(counts.headline(result))
 
     st.subheader("Counts per kind of thesis result")
-    left, right = st.columns([3, 2])
-    left.dataframe(counts.formatted(counts.kind_table(result), "kind"), hide_index=True,
-                   width="stretch")
-    right.plotly_chart(plots.validation_counts(counts.kind_table(result)), width="stretch",
-                       key="validation_counts")
+    st.dataframe(counts.formatted(counts.kind_table(result), "kind"), hide_index=True,
+                 width="stretch")
+    left, _ = st.columns([3, 2])
+    left.plotly_chart(plots.validation_counts(counts.kind_table(result)), width="stretch",
+                      key="validation_counts")
     st.subheader("Counts per thesis chapter")
     st.dataframe(counts.formatted(counts.chapter_table(result), "chapter"), hide_index=True,
                  width="stretch")
