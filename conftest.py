@@ -11,3 +11,13 @@ def _numpy_scalar_repr():
     if np.lib.NumpyVersion(np.__version__) >= "2.0.0":
         np.set_printoptions(legacy="1.25")
     yield
+
+
+def pytest_terminal_summary(terminalreporter, config):
+    """The validation suite's counts at the end of the run, when a test ran the whole suite
+    (tests/test_validate.py): reported in every CI log, never asserted as goals."""
+    lines = getattr(config, "brakecalc_validation_report", None)
+    if lines:
+        terminalreporter.section("brakecalc validation suite (reported, not asserted)")
+        for line in lines:
+            terminalreporter.write_line(line)

@@ -132,7 +132,7 @@ def test_progress_goes_to_a_log_a_line_per_tenth():
 
 
 @pytest.mark.slow
-def test_the_whole_suite_runs_end_to_end_and_reports_its_numbers(capsys, suite):
+def test_the_whole_suite_runs_end_to_end_and_reports_its_numbers(capsys, suite, request):
     doc, err = run_json(capsys)
     rows = {r["id"]: r for r in doc["rows"]}
     assert list(rows) == [r.id for r in suite]
@@ -152,6 +152,14 @@ def test_the_whole_suite_runs_end_to_end_and_reports_its_numbers(capsys, suite):
     assert s["trends"]["right"] + s["trends"]["wrong"] + s["trends"]["not_evaluated"] == sum(
         bool(r["trend"]) for r in rows.values())
     assert doc["wall_time_s"] > 0
-    print(f"\nvalidation: {measured['within']}/{measured['n']} measured within ±10 %, trends "
-          f"right {s['trends']['right']} wrong {s['trends']['wrong']}, "
-          f"{doc['wall_time_s']:.1f} s")
+    # the numbers, at the end of the pytest run (conftest.py's terminal summary)
+    by_kind = {line["kind"]: line for line in doc["by_kind"]}
+    request.config.brakecalc_validation_report = [
+        f"measured within ±10 %: {measured['within']} / {measured['n']}; trends right "
+        f"{s['trends']['right']}, wrong {s['trends']['wrong']}; studies not expressible "
+        f"{len(s['studies_not_expressible'])} / {s['studies']}; wall time "
+        f"{doc['wall_time_s']:.1f} s",
+        *(f"{kind}: passed {line['passed']} / {line['rows'] - line['not_expressible']}, "
+          f"within ±10 % {line['within_10_percent']} / {line['with_value']}, changes ≥ 70 % "
+          f"{line['changes_reaching_70_percent']} / {line['changes_with_values']}"
+          for kind, line in by_kind.items())]

@@ -143,3 +143,38 @@ def test_upload_a_rig_file_and_run_the_diagnosis(app_url, filled_template, tmp_p
             print(f"screenshot: {shot}")
         finally:
             browser.close()
+
+
+@pytest.mark.browser
+def test_run_the_validation_suite_on_one_study(app_url, tmp_path):
+    executable = chromium_or_skip()
+    from playwright.sync_api import expect, sync_playwright
+
+    with sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path=executable, args=CHROMIUM_ARGS)
+        try:
+            page = browser.new_page(viewport={"width": 1400, "height": 3000})
+            page.goto(f"{app_url}/validation", timeout=PAGE_TIMEOUT_MS)
+            run = page.get_by_role("button", name="Run the validation suite")
+            expect(run).to_be_visible(timeout=PAGE_TIMEOUT_MS)
+            studies = page.locator("[data-testid='stMultiSelect']").first.locator("input")
+            studies.click()
+            studies.fill("air_valve_spring")  # the list is long: filter it
+            page.get_by_role("option", name="air_valve_spring", exact=True).click()
+            page.keyboard.press("Escape")
+            run.click()
+            expect(page.get_by_text("Counts per kind of thesis result")).to_be_visible(
+                timeout=PAGE_TIMEOUT_MS)
+            expect(page.get_by_text("air_valve_spring: Pedal travel against pedal force")) \
+                .to_be_visible(timeout=PAGE_TIMEOUT_MS)
+            expect(page.get_by_text("Download the report workbook (.xlsx)")).to_be_visible(
+                timeout=PAGE_TIMEOUT_MS)
+            assert page.locator(".js-plotly-plot").count() >= 3  # counts, curves, points
+            assert page.locator("[data-testid='stException']").count() == 0
+            page.wait_for_timeout(1500)  # let the charts finish drawing for the screenshot
+            shot = tmp_path / "validation_page.png"
+            page.screenshot(path=str(shot), full_page=True)
+            assert shot.stat().st_size > 10_000
+            print(f"screenshot: {shot}")
+        finally:
+            browser.close()
