@@ -95,7 +95,7 @@ def test_the_report_workbook_reopens_cleanly_with_values_only(tmp_path, capsys, 
     check_xlsx_safe(out)
     wb = openpyxl.load_workbook(out)
     assert {"summary", "charts", "by_kind", "by_chapter", "results", "changes",
-            "parameters"} <= set(wb.sheetnames)
+            "study_changes", "parameters"} <= set(wb.sheetnames)
     assert not [c.coordinate for ws in wb for row in ws.iter_rows() for c in row
                 if c.data_type == "f"]
     results = list(wb["results"].values)
@@ -159,6 +159,10 @@ def test_the_whole_suite_runs_end_to_end_and_reports_its_numbers(capsys, suite, 
         f"{s['trends']['right']}, wrong {s['trends']['wrong']}; studies not expressible "
         f"{len(s['studies_not_expressible'])} / {s['studies']}; wall time "
         f"{doc['wall_time_s']:.1f} s",
+        "AMESim studies reproduced (direction and ≥ 70 % of each change): "
+        + ", ".join(f"{c['study']} {'yes' if c['reproduced'] else 'no'}"
+                    for c in doc["study_changes"]
+                    if c["kind"] == "amesim" and c["reproduced"] is not None),
         *(f"{kind}: passed {line['passed']} / {line['rows'] - line['not_expressible']}, "
           f"within ±10 % {line['within_10_percent']} / {line['with_value']}, changes ≥ 70 % "
           f"{line['changes_reaching_70_percent']} / {line['changes_with_values']}"

@@ -78,6 +78,17 @@ def test_changes_and_counts_by_hand():
     assert kinds.loc["all", "rows"] == 5
     chapters = counts.chapter_table(result)
     assert chapters["chapter"].tolist() == ["chapter 6", "appendix A", "appendix C", "all"]
+    studies = counts.study_change_table(result).set_index("kind")
+    # measured: 'less' reaches 80 %; amesim: 'some' only 20 %
+    assert studies.loc["measured", ["changes", "direction_right", "reaching_70_percent"]] \
+        .tolist() == [1, 1, 1]
+    assert studies["reproduced"].to_dict() == {"measured": True, "amesim": False}
+    assert studies.loc["amesim", "share_min"] == pytest.approx(0.2)
+    some.trend_right = False  # the wrong way: not reproduced whatever the share
+    less.trend_right = False
+    assert counts.study_change_table(result).set_index("kind")["reproduced"].to_dict() \
+        == {"measured": False, "amesim": False}
+    less.trend_right = some.trend_right = True
     cells = counts.formatted(counts.kind_table(result), "kind").set_index("kind")
     assert cells.loc["amesim", "within ±10 %"] == "1 / 2 (50 %)"
     assert cells.loc["fea", "pass"] == "–"
@@ -90,7 +101,8 @@ CELLS = {"rows": r"\d+", "not expressible": r"\d+", "evaluated": r"\d+", "pass":
          "within ±10 %": SHARE, "trends right / wrong": r"\d+ / \d+", "changes ≥ 70 %": SHARE,
          "flagged": r"\d+"}
 HEADLINE = (r"\d+ thesis results in \d+ stud(y|ies): measured within ±10 % " + SHARE
-            + r"; trends right \d+, wrong \d+; \d+ of the \d+ stud(y|ies) not expressible"
+            + r"; trends right \d+, wrong \d+; AMESim studies reproduced \(direction and "
+            r"≥ 70 % of each change\) " + SHARE + r"; \d+ of the \d+ stud(y|ies) not expressible"
             r"( \(.+\))?\.")
 
 

@@ -74,18 +74,19 @@ def run_suite(suite, studies, kinds) -> dict | None:
 def show_headline(result) -> None:
     s = result.summary()
     measured = s["measured_within_10_percent"]
-    kinds = counts.kind_table(result).set_index("kind")
     cols = st.columns(5)
     cols[0].metric("Measured within ±10 %",
                    f"{measured['within']} / {measured['n']}" if measured["n"] else "–",
                    help="Measured thesis values the model reproduces within ±10 %")
     cols[1].metric("Trends right / wrong", f"{s['trends']['right']} / {s['trends']['wrong']}",
                    help="Trend rows whose model change has the thesis's sign / does not")
-    amesim = kinds.loc["amesim"]
-    cols[2].metric("AMESim changes ≥ 70 %",
-                   f"{amesim['changes_reaching_70_percent']} / {amesim['changes_with_values']}"
-                   if amesim["changes_with_values"] else "–",
-                   help="AMESim studies' changes reproduced in direction and by at least 70 %")
+    studies = counts.study_change_table(result)
+    amesim = studies[(studies["kind"] == "amesim") & studies["reproduced"].notna()]
+    cols[2].metric("AMESim studies reproduced",
+                   f"{int(amesim['reproduced'].astype(bool).sum())} / {len(amesim)}"
+                   if len(amesim) else "–",
+                   help="AMESim studies whose every change against its baseline goes the "
+                        "thesis's way and reaches at least 70 % of the thesis's change")
     cols[3].metric("Studies not expressible", f"{len(s['studies_not_expressible'])} / "
                                               f"{s['studies']}",
                    help=", ".join(s["studies_not_expressible"]) or "none")
@@ -123,6 +124,15 @@ def show_result(entry: dict) -> None:
                "the model changes the way the thesis does. Pass is out of the expressible rows; "
                "within ±10 % out of the rows with a thesis and a model value; changes ≥ 70 % "
                "out of the trend rows with thesis values on the row and its baseline.")
+
+    changes = counts.study_change_table(result)
+    if len(changes):
+        st.subheader("Changes against the baseline, per study")
+        st.dataframe(changes, hide_index=True, width="stretch",
+                     column_config={"share_min": NUMBER, "share_median": NUMBER})
+        st.caption("Share: the model's change over the thesis's [-]. Reproduced: every change "
+                   "the thesis's way and at least 70 % of it (empty: no change with thesis "
+                   "values, none the wrong way).")
 
     st.subheader("Per study: the model against the thesis")
     studies = list(dict.fromkeys(r.study for r in result.rows))

@@ -59,8 +59,14 @@ def counts_text(result) -> str:
     from brakecalc.validation import counts
 
     parts = [counts.formatted(counts.kind_table(result), "kind").to_string(index=False),
-             counts.formatted(counts.chapter_table(result), "chapter").to_string(index=False),
-             counts.headline(result)]
+             counts.formatted(counts.chapter_table(result), "chapter").to_string(index=False)]
+    studies = counts.study_change_table(result)
+    if len(studies):
+        shown = studies.astype(object).where(studies.notna(), "–")
+        parts.append("Changes against the baseline per study (share: model change / thesis "
+                      "change [-]; reproduced: every change the right way and ≥ 70 %)\n"
+                      + shown.to_string(index=False, float_format="{:.2f}".format))
+    parts.append(counts.headline(result))
     if result.wall_time_s is not None:
         parts[-1] += f" Wall time {result.wall_time_s:.1f} s."
     return "\n\n".join(parts)

@@ -168,7 +168,8 @@ def diagnosis_workbook(result):
 
 def validation_workbook(result):
     """Summary, counts per kind and per chapter, a chart of them, one row per thesis result,
-    the changes against the thesis's, and the default parameter set the suite changes, of a
+    the changes against the thesis's (per row and per study), and the default parameter set
+    the suite changes, of a
     :class:`~brakecalc.validation.ValidationResult`. Every cell is a value, none a formula."""
     from openpyxl.chart import BarChart, Reference
 
@@ -188,6 +189,7 @@ def validation_workbook(result):
     tables = {"summary": pd.DataFrame(flatten(summary), columns=["key", "value"]),
               "by_kind": by_kind, "by_chapter": counts.chapter_table(result),
               "results": results, "changes": counts.change_table(result),
+              "study_changes": counts.study_change_table(result),
               "count_columns": pd.DataFrame(list(counts.COUNT_COLUMNS.items()),
                                             columns=["column", "meaning"])}
     wb = build_workbook(tables, None, default())

@@ -9,6 +9,7 @@ studies' changes against the thesis's, and the README's Markdown summary.
     counts.kind_table(result)     # per kind (measured, amesim, ...): passes, ±10 %, trends, ...
     counts.chapter_table(result)  # the same per thesis chapter
     counts.change_table(result)   # each trend row: thesis and model change, direction, share
+    counts.study_change_table(result)  # the same per study and kind: reproduced or not
     print(counts.summary_markdown(result))
 
 A row **passes** when its model value is within its pass band and, for a trend row, its change
@@ -116,6 +117,31 @@ def change_table(result) -> pd.DataFrame:
                                         "magnitude_share", "reaches_70_percent"])
 
 
+def study_change_table(result) -> pd.DataFrame:
+    """The changes of :func:`change_table` per study and kind: how many, how many the right
+    way, how many with thesis values and of these how many reach :data:`MAGNITUDE_SHARE`, the
+    smallest and the median share [-], and whether the study is **reproduced**: False when a
+    change goes the wrong way (or not at all), else whether every change with values reaches
+    the share (None when no change has values and none is wrong)."""
+    changes = change_table(result)
+    lines = []
+    for (study, kind), group in changes.groupby(["study", "kind"], sort=False):
+        valued = group[group["reaches_70_percent"].notna()]
+        shares = valued["magnitude_share"].astype(float)
+        right = group["direction_right"].eq(True)
+        lines.append({"study": study, "kind": kind, "changes": len(group),
+                      "direction_right": int(right.sum()), "with_values": len(valued),
+                      "reaching_70_percent": int(valued["reaches_70_percent"].astype(bool).sum()),
+                      "share_min": float(shares.min()) if len(shares) else None,
+                      "share_median": float(shares.median()) if len(shares) else None,
+                      "reproduced": False if group["direction_right"].eq(False).any()
+                      else None if valued.empty
+                      else bool(valued["reaches_70_percent"].astype(bool).all())})
+    return pd.DataFrame(lines, columns=["study", "kind", "changes", "direction_right",
+                                        "with_values", "reaching_70_percent", "share_min",
+                                        "share_median", "reproduced"])
+
+
 def _counts(rows, changes: pd.DataFrame) -> dict:
     words = [verdict(r) for r in rows]
     banded = [r for r in rows if r.within_band is not None]
@@ -207,9 +233,13 @@ def headline(result) -> str:
     m = s["measured_within_10_percent"]
     dark = s["studies_not_expressible"]
     studies = f"{s['studies']} stud{'y' if s['studies'] == 1 else 'ies'}"
+    amesim = study_change_table(result)
+    amesim = amesim[(amesim["kind"] == "amesim") & amesim["reproduced"].notna()]
     return (f"{s['rows']} thesis results in {studies}: measured within ±10 % "
             f"{_share(m['within'], m['n'])}; trends right {s['trends']['right']}, wrong "
-            f"{s['trends']['wrong']}; {len(dark)} of the {studies} not expressible"
+            f"{s['trends']['wrong']}; AMESim studies reproduced (direction and ≥ 70 % of each "
+            f"change) {_share(int(amesim['reproduced'].astype(bool).sum()), len(amesim))}; "
+            f"{len(dark)} of the {studies} not expressible"
             + (f" ({', '.join(dark)})" if dark else "") + ".")
 
 

@@ -251,6 +251,8 @@ class ValidationResult:
                 "by_kind": clean(counts.kind_table(self).to_dict(orient="records")),
                 "by_chapter": clean(counts.chapter_table(self).to_dict(orient="records")),
                 "trend_changes": clean(counts.change_table(self).to_dict(orient="records")),
+                "study_changes": clean(counts.study_change_table(self).to_dict(
+                    orient="records")),
                 "rows": [{**clean(asdict(r)), "verdict": counts.verdict(r)} for r in self.rows],
                 "wall_time_s": clean(self.wall_time_s), "notes": self.notes}
 

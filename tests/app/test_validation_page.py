@@ -36,7 +36,7 @@ def test_a_run_shows_counts_the_study_figures_and_downloads_and_is_kept():
     assert not at.exception, at.exception
     assert not at.error, [e.value for e in at.error]
     metrics = {m.label: m.value for m in at.metric}
-    assert {"Measured within ±10 %", "Trends right / wrong", "AMESim changes ≥ 70 %",
+    assert {"Measured within ±10 %", "Trends right / wrong", "AMESim studies reproduced",
             "Studies not expressible", "Wall time [s]"} <= set(metrics)
     assert metrics["Studies not expressible"] == "0 / 1"
     charts = at.get("plotly_chart")
