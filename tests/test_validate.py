@@ -167,3 +167,14 @@ def test_the_whole_suite_runs_end_to_end_and_reports_its_numbers(capsys, suite, 
           f"within ±10 % {line['within_10_percent']} / {line['with_value']}, changes ≥ 70 % "
           f"{line['changes_reaching_70_percent']} / {line['changes_with_values']}"
           for kind, line in by_kind.items())]
+
+
+def test_markdown_is_the_readme_block_and_json_stays_clean_with_a_report(capsys, tmp_path):
+    from brakecalc.validation.counts import MARKDOWN_END, MARKDOWN_START
+
+    assert main(["validate", "--study", STUDY, "--markdown"]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith(MARKDOWN_START) and out.rstrip().endswith(MARKDOWN_END)
+    assert "| **all** | 7 |" in out
+    doc, err = run_json(capsys, "--study", STUDY, "--out", str(tmp_path / "r.xlsx"))
+    assert doc["format"] == "brakecalc-validate/1" and "report written to" in err
