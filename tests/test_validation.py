@@ -220,3 +220,25 @@ def test_wrong_header_and_repeated_ids_are_refused(tmp_path):
 def test_a_release_level_above_the_peak_is_not_reached():
     rec = ramp_hold_release()
     assert parse_measure("pressure_primary_bar@pedal_force_N=120;release").evaluate(rec) is None
+
+
+def test_a_fault_in_one_threaded_run_is_raised_and_the_rest_not_waited_for(suite, monkeypatch):
+    import time
+
+    from brakecalc.validation import runner
+
+    calls = []
+
+    def broken(params, config, spec):
+        calls.append(config)
+        if len(calls) == 2:
+            raise RuntimeError("a fault no input explains")
+        if len(calls) > 2:
+            time.sleep(0.2)  # the other worker is slow: the fault is seen while it works
+        return real(params, config, spec)
+
+    real = runner.dynamic_record
+    monkeypatch.setattr(runner, "dynamic_record", broken)
+    with pytest.raises(RuntimeError, match="no input explains"):
+        run(suite, studies=["air_valve_spring", "mc_seal_friction"], workers=2)
+    assert len(calls) < 9  # the study's nine dynamic runs were not all made

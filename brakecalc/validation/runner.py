@@ -294,8 +294,9 @@ class _Runs:
                  done: Callable[[str], None] | None = None) -> None:
         """Make the records of ``(kind, row)`` jobs not made yet, on ``workers`` threads.
 
-        The first run goes alone, so that the dynamic model's kernels are loaded (or
-        compiled) once before the threads share them.
+        A dynamic run goes first and alone, so that the dynamic model's kernels are loaded (or
+        compiled) once before the threads share them. A fault in a run stops the others not
+        yet started and is raised.
         """
         todo = {}
         for kind, row in jobs:
@@ -303,19 +304,30 @@ class _Runs:
             if key not in self.records and key not in todo:
                 todo[key] = ("pedal" if row.config == "pedal_only" else kind, row,
                              self.param_set(row.changes))
-        items = list(todo.items())
+        # a dynamic run first (sorted is stable), so that it is the one that goes alone
+        items = sorted(todo.items(), key=lambda item: item[1][0] != "dynamic")
 
         def make(item):
             key, (kind, row, params) = item
             return key, kind, row, self._make(kind, row, params)
 
-        first, rest = items[:1], items[1:]
-        with ThreadPoolExecutor(max_workers=max(1, workers)) as pool:
-            for key, kind, row, record in [*map(make, first),
-                                     *(pool.map(make, rest) if workers > 1 else map(make, rest))]:
+        def keep(made) -> None:
+            for key, kind, row, record in made:
                 self.records[key] = record
                 if done:
                     done(f"{kind} run in {row.config} for {row.id}")
+
+        keep(map(make, items[:1]))
+        if workers <= 1:
+            keep(map(make, items[1:]))
+            return
+        pool = ThreadPoolExecutor(max_workers=workers)
+        try:
+            keep(pool.map(make, items[1:]))
+        except BaseException:  # Ctrl-C, a fault: the runs not started are not waited for
+            pool.shutdown(wait=True, cancel_futures=True)
+            raise
+        pool.shutdown()
 
     def record(self, kind: str, row: Row, params: BrakeSystem) -> Record:
         key = self.key(kind, row)
