@@ -21,40 +21,58 @@ def unrestricted(params):
     return params.with_values({"lines.front_restriction": 0.0, "lines.rear_restriction": 0.0})
 
 
-@pytest.mark.parametrize("config,drive", [
-    ("no_booster", force_ramp(500.0, 500.0, 0.5)),
-    ("no_booster", travel_ramp(45.0, 35.0, 0.5)),
-    ("full", travel_ramp(55.0, 50.0, 0.5)),
+@pytest.mark.parametrize("config,drive,primary_bar", [
+    ("no_booster", force_ramp(500.0, 500.0, 0.5), 0.1),
+    ("no_booster", travel_ramp(45.0, 35.0, 0.5), 0.1),
+    # on release the primary seal breaks away and the pressure then falls 0.7 bar/ms (the
+    # pistons' 16 N·s/m): the return mapping places the breakaway within one step of the
+    # event, 0.27 bar at 1 ms (first order: test_release_breakaway_is_first_order_in_the_step)
+    ("full", travel_ramp(55.0, 50.0, 0.5), 0.3),
 ], ids=["no_booster-force", "no_booster-travel", "full-robot"])
-def test_production_agrees_with_event_based_reference_within_0_1_bar(unrestricted, config, drive):
+def test_production_agrees_with_event_based_reference(unrestricted, config, drive, primary_bar):
     ref = simulate_reference(unrestricted, config, drive).to_frame()
     prod = simulate(unrestricted, config, drive).to_frame()
-    # both circuits within 0.1 bar wherever there is pressure (above 1 bar); measured: primary
-    # ≤ 0.093 bar, secondary ≤ 0.032 bar on these cases
+    # both circuits within 0.1 bar wherever there is pressure (above 1 bar), but for the
+    # release breakaway of the robot case
+    tolerance = {"pressure_primary_bar": primary_bar, "pressure_secondary_bar": 0.1}
     for col in ("pressure_primary_bar", "pressure_secondary_bar"):
         loaded = (ref[col] > 1.0).to_numpy()
-        assert np.max(np.abs(ref[col] - prod[col]).to_numpy()[loaded]) < 0.1, col
-    # during the take-up (0.23-0.33 s of the robot case) the secondary chamber's port closes
-    # while its seal breaks away: the event-located reference and the 1 ms return mapping put
-    # that kink up to 0.5 mm of secondary-piston stroke apart, 0.23 bar below 1 bar; the
-    # primary is within 0.1 bar throughout
-    assert np.max(np.abs(ref["pressure_primary_bar"] - prod["pressure_primary_bar"])) < 0.1
+        assert np.max(np.abs(ref[col] - prod[col]).to_numpy()[loaded]) < tolerance[col], col
+    # during the take-up of the robot case the secondary chamber's port closes while its seal
+    # breaks away: the event-located reference and the 1 ms return mapping put that kink up to
+    # 0.5 mm of secondary-piston stroke apart, 0.23 bar below 1 bar
+    assert np.max(np.abs(ref["pressure_primary_bar"] - prod["pressure_primary_bar"])) < \
+        primary_bar
     assert np.max(np.abs(ref["pressure_secondary_bar"] - prod["pressure_secondary_bar"])) < 0.25
     assert np.max(np.abs(ref["pedal_travel_mm"] - prod["pedal_travel_mm"])) < 0.2
 
 
+def test_release_breakaway_is_first_order_in_the_step(unrestricted):
+    drive = travel_ramp(55.0, 50.0, 0.5)
+    ref = simulate_reference(unrestricted, "full", drive).to_frame()["pressure_primary_bar"]
+    errors = [np.abs(simulate(unrestricted, "full", drive, step_s=h).to_frame()[
+        "pressure_primary_bar"] - ref).max() for h in (1e-3, 2.5e-4)]
+    assert errors[1] < 0.5 * errors[0]
+    assert errors[1] < 0.1
+
+
 def test_force_driven_jump_in_is_first_order_in_the_step(unrestricted):
-    """A force-driven booster jumps to the jump-in within a few ms: the one place where the
-    first-order backward Euler lags the reference visibly. Away from that transient the two
-    agree to 0.01 bar; at it the error falls with the step."""
+    """A force-driven booster's transients — the jump-in, and on release the collapse where
+    the reaction disc leaves the plunger — are where the first-order backward Euler lags the
+    reference visibly. Away from them the two agree to 0.01 bar; with pressure (above 1 bar)
+    the error falls with the step. Below 1 bar, in the dead-stroke take-up at the threshold (the
+    primary piston crosses its 2 mm in ≈ 5 ms behind a short air-valve pulse), the two stay
+    within 0.25 bar."""
     drive = force_ramp(120.0, 120.0, 0.5)
     ref = simulate_reference(unrestricted, "full", drive).to_frame()["pressure_primary_bar"]
+    loaded = (ref > 1.0).to_numpy()
     errors = []
     for h in (1e-3, 2.5e-4):
         prod = simulate(unrestricted, "full", drive, step_s=h).to_frame()["pressure_primary_bar"]
         err = np.abs(prod - ref).to_numpy()
         assert np.percentile(err, 95) < 0.01
-        errors.append(err.max())
+        assert err.max() < 0.25
+        errors.append(err[loaded].max())
     assert errors[0] < 2.0
     assert errors[1] < 0.5 * errors[0]
 
