@@ -206,7 +206,7 @@ def test_json_format_is_checked(tmp_path, doc, message):
 
 def test_unsaved_formula_is_named_as_a_formula_not_empty(tmp_path, workbook):
     # openpyxl (like any program but Excel) saves a formula without its result; read with
-    # cached values it is None, which used to be reported as "is empty"
+    # cached values it is None, which must not read as "is empty"
     path = _edit(workbook, tmp_path / "formula.xlsx", {"master_cylinder.bore": {"value": "=20+2"}})
     with pytest.raises(ParameterError) as err:
         read_params(path)

@@ -616,7 +616,7 @@ def test_adhesion_limited_forces_by_hand():
 
 
 def test_adhesion_limit_of_a_tall_short_car_is_the_rear_lift_off():
-    # The reviewer's case, CG height 1400 mm on a 1500 mm wheelbase (both inside the allowed
+    # A high case, CG height 1400 mm on a 1500 mm wheelbase (both inside the allowed
     # ranges): χ = 1400/1500 = 0.933333, W·χ = 15 661.3 N per unit z. The rear axle is
     # unloaded at z_lift = W_r/(Wχ) = 7575/15 661.3 = 0.483675; above it the car pitches over
     # the front axle (the front braking force acts below the CG), so no steady deceleration

@@ -29,7 +29,7 @@ from brakecalc.effects import without
 from dynamic_helpers import apply_branch
 
 FRICTIONLESS = "seal_friction,viscous_damping"
-#: the reviewer's quasi-static comparison: no hysteresis of any kind
+#: the quasi-static comparison: no hysteresis of any kind
 HYSTERESIS_FREE = "seal_friction,viscous_damping,booster_hysteresis"
 #: a pushrod straight on the MC, for the static model: no assist, threshold, jump-in or return
 #: spring, so that the plunger takes no stroke and the pushrod force is the MC force
@@ -51,7 +51,7 @@ NO_BOOSTER = {"booster.boost_ratio": 1.0, "booster.threshold_force": 0.0,
 ])
 def test_slow_apply_pressure_agrees_with_static_within_2_percent(params, config, peak,
                                                                  static_values, p_low_bar):
-    # the reviewer's run: brakecalc simulate --quasi-static --without seal_friction,
+    # the run: brakecalc simulate --quasi-static --without seal_friction,
     # viscous_damping,booster_hysteresis --force-ramp PEAK --rate 50 --config CONFIG; the
     # static model: brakecalc static, booster hysteresis off (it has no friction or damping)
     p = without(params, HYSTERESIS_FREE)
@@ -92,7 +92,7 @@ def test_slow_apply_pressure_by_hand(params):
 ])
 def test_quasi_static_travel_is_the_static_travel_within_2_percent(
         params, config, mode, peak, static_values):
-    # the reviewer's run: brakecalc simulate --quasi-static --without seal_friction,
+    # the run: brakecalc simulate --quasi-static --without seal_friction,
     # viscous_damping,booster_hysteresis --force-ramp PEAK --rate 50 --config CONFIG
     p = without(params, HYSTERESIS_FREE)
     frame = apply_branch(quasi_static(p, config, force_ramp(peak, 50.0, 0.0),
