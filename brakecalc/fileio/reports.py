@@ -65,6 +65,17 @@ def _scatter(ws, title: str, x: str, y: str, columns: list[tuple[int, int]], n_r
     return chart
 
 
+def _column_chart(title: str, x: str, y: str, width: float) -> BarChart:
+    """An empty column chart with its title and axis titles (units in them), 10 cm high."""
+    chart = BarChart()
+    chart.type = "col"
+    chart.title = title
+    chart.y_axis.title = y
+    chart.x_axis.title = x
+    chart.height, chart.width = 10, width
+    return chart
+
+
 def comparison_workbook(result):
     """Summary, provenance, charts, metrics, features, aligned data and parameters of a
     :class:`~brakecalc.compare.ComparisonResult`."""
@@ -150,12 +161,8 @@ def diagnosis_workbook(result):
     pws.append(["region", *pivot.columns])
     for region, values in pivot.iterrows():
         pws.append([region, *[clean(v) for v in values.to_list()]])
-    bar = BarChart()
-    bar.type = "col"
-    bar.title = "Error score (RMS residual / noise) per region, original model and each step"
-    bar.y_axis.title = "score [-] (1 = at noise)"
-    bar.x_axis.title = "region"
-    bar.height, bar.width = 10, 24
+    bar = _column_chart("Error score (RMS residual / noise) per region, original model and each "
+                        "step", "region", "score [-] (1 = at noise)", 24)
     data = Reference(pws, min_col=2, max_col=1 + len(pivot.columns), min_row=1,
                      max_row=1 + len(pivot))
     bar.add_data(data, titles_from_data=True)
@@ -197,12 +204,8 @@ def validation_workbook(result):
     ws = wb["by_kind"]
     n = len(by_kind)  # the kinds and "all"
     header = list(by_kind.columns)
-    chart = BarChart()
-    chart.type = "col"
-    chart.title = "Thesis results per kind: rows, expressible rows passed, within ±10 %"
-    chart.y_axis.title = "rows [-]"
-    chart.x_axis.title = "kind of thesis result"
-    chart.height, chart.width = 10, 22
+    chart = _column_chart("Thesis results per kind: rows, expressible rows passed, within ±10 %",
+                          "kind of thesis result", "rows [-]", 22)
     for column in ("rows", "passed", "within_10_percent"):
         c = header.index(column) + 1
         chart.add_data(Reference(ws, min_col=c, max_col=c, min_row=1, max_row=n),
