@@ -65,8 +65,10 @@ def _scatter(ws, title: str, x: str, y: str, columns: list[tuple[int, int]], n_r
     return chart
 
 
-def _column_chart(title: str, x: str, y: str, width: float) -> BarChart:
+def _column_chart(title: str, x: str, y: str, width: float):
     """An empty column chart with its title and axis titles (units in them), 10 cm high."""
+    from openpyxl.chart import BarChart
+
     chart = BarChart()
     chart.type = "col"
     chart.title = title
@@ -125,7 +127,7 @@ def comparison_workbook(result):
 def diagnosis_workbook(result):
     """Summary, charts, steps, errors by step and region, candidates, overlay data and the
     final parameters of a :class:`~brakecalc.diagnose.DiagnosisResult`."""
-    from openpyxl.chart import BarChart, Reference
+    from openpyxl.chart import Reference
 
     from brakecalc.fileio.results_io import build_workbook
 
@@ -178,7 +180,7 @@ def validation_workbook(result):
     the changes against the thesis's (per row and per study), and the default parameter set
     the suite changes, of a
     :class:`~brakecalc.validation.ValidationResult`. Every cell is a value, none a formula."""
-    from openpyxl.chart import BarChart, Reference
+    from openpyxl.chart import Reference
 
     from brakecalc.fileio.results_io import build_workbook, flatten
     from brakecalc.params import default
