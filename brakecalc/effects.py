@@ -151,7 +151,8 @@ def _size_viscous_damping(params: BrakeSystem, config: str) -> str:
 def _size_booster_jump_in(params: BrakeSystem, config: str) -> str:
     b = params.booster
     _, full = jump_in_band(b.reaction_disc_gap, b.reaction_disc_law, b.plunger_end,
-                           b.plunger_rounding)
+                           b.plunger_rounding, b.reaction_disc_bulge_ref,
+                           b.reaction_disc_exponent)
     area = math.pi / 4 * (params.master_cylinder.bore * 1e-3) ** 2
     return (f"the rubber crosses the {b.reaction_disc_gap:.2g} mm gap to the plunger at "
             f"{full:.0f} N of output (≈ {full * params.master_cylinder.efficiency / area / 1e5:.3g}"

@@ -153,12 +153,22 @@ class Booster(Group):
                                  f"the rubber closes it at ≈ 570 N of output, a jump-in of "
                                  f"≈ 14.5 bar on the 20.64 mm MC ({THESIS}, 4.5.4 and 6.2.3: "
                                  "12-18 bar); the thesis gives no gap")
-    reaction_disc_law: Literal["fea", "linear"] = Field(
+    reaction_disc_law: Literal["fea", "linear", "power"] = Field(
         "fea", description="Force-deformation law of the reaction disc's rubber: 'fea' (the "
-        "thesis's ABAQUS data for the plunger end) or 'linear' (a straight line through its "
-        "4000 N point, the AMESim model before the FEA data)",
+        "thesis's ABAQUS data for the plunger end), 'linear' (a straight line through its "
+        "4000 N point, the AMESim model before the FEA data) or 'power' (reaction_disc_bulge_"
+        "ref and reaction_disc_exponent: a measured table fitted with `brakecalc disc-law`)",
         json_schema_extra={"unit": "-", "source": f"{THESIS}, sections 5.7, 6.7, 6.8 (Figs "
                                                   "6.18-6.22)"})
+    reaction_disc_bulge_ref: float = P(2.4, "mm", 0.01, 20,
+                                       "Rubber bulge at 4000 N of output (power law "
+                                       "b = b_ref (F / 4000 N)^n; reaction_disc_law 'power')",
+                                       f"{THESIS}, 6.7: 2.4 mm under the flat plunger at 4000 N")
+    reaction_disc_exponent: float = P(0.8, "-", 0.1, 3.0,
+                                      "Exponent n of the power law (1: a linear rubber; below 1 "
+                                      "the rubber stiffens as it bulges)",
+                                      "chosen: the shape of the flat FEA table "
+                                      "(brakecalc.reaction_disc.BULGE_LAWS)")
     plunger_end: Literal["flat", "rounded"] = Field(
         "flat", description="Shape of the plunger's end at the reaction disc: 'rounded' meets "
         "the rubber gradually (a gradual jump-in) and has its own FEA law",

@@ -41,6 +41,8 @@ COMMANDS = {
                 "Compare the static and dynamic models with a rig record."),
     "diagnose": ("brakecalc.cli.commands_diagnose:diagnose",
                  "Find the catalogue effect the model is missing to explain a rig record."),
+    "disc-law": ("brakecalc.cli.commands_disc:disc_law",
+                 "Fit the reaction disc's force-deformation law to a table (Excel or CSV)."),
     "validate": ("brakecalc.cli.commands_validate:validate",
                  "Run the thesis validation suite and print each result against the model, and "
                  "the counts."),

@@ -278,7 +278,8 @@ def reaction_disc_deformation(params: BrakeSystem, end: str | None, force_N: flo
     """Rubber bulge towards the plunger [mm] under an output force [N], by the set's
     reaction-disc law, for a plunger end (``flat``/``rounded``; the set's own if None)."""
     b = params.booster
-    return float(reaction_disc.bulge(force_N, b.reaction_disc_law, end or b.plunger_end))
+    return float(reaction_disc.bulge(force_N, b.reaction_disc_law, end or b.plunger_end,
+                                     b.reaction_disc_bulge_ref, b.reaction_disc_exponent))
 
 
 # ---------------------------------------------------------------------------- the grammar
