@@ -228,11 +228,7 @@ CATALOGUE: dict[str, Effect] = {e.id: e for e in (
            (_p("master_cylinder.primary_stiction", 0.0, 0.0, 300.0, 40.0),
             _p("master_cylinder.primary_coulomb", 0.0, 0.0, 300.0, 38.0),
             _p("master_cylinder.secondary_stiction", 0.0, 0.0, 300.0, 10.0),
-            _p("master_cylinder.secondary_coulomb", 0.0, 0.0, 300.0, 8.0),
-            _p("front.seal_stiction", 0.0, 0.0, 200.0, 13.0),
-            _p("front.seal_coulomb", 0.0, 0.0, 200.0, 12.0),
-            _p("rear.seal_stiction", 0.0, 0.0, 200.0, 13.0),
-            _p("rear.seal_coulomb", 0.0, 0.0, 200.0, 12.0)),
+            _p("master_cylinder.secondary_coulomb", 0.0, 0.0, 300.0, 8.0)),
            ("master_cylinder.primary_coulomb",),
            (_b("master_cylinder.primary_spring_preload", "both are a force at the pushrod "
                "before pressure builds: the preload in apply and release alike, friction "

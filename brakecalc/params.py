@@ -107,10 +107,6 @@ class Pedal(Group):
                                   "the rig (Fig 6.4) and cannot be what was measured")
     return_spring_preload: float = P(0.0, "N", 0, 200, "Pedal return spring preload, at the pad",
                                      "assumed: not given in the thesis")
-    mass: float = P(0.5, "kg", 0.01, 5, "Pedal and pushrod mass referred to the pushrod; for "
-                    "reference only: the dynamic model is massless (its modes lie far above a "
-                    "pedal apply)",
-                    "assumed: typical pressed-steel pedal")
     pushrod_stiffness: float = P(2e6, "N/m", 1e4, 1e8,
                                  "Stiffness of pedal lever, pivot and pushrod, at the pushrod: "
                                  "its deflection under the pushrod force adds pedal travel",
@@ -343,7 +339,10 @@ def _brake(axle: str, piston: float, mu: float, radius: float, threshold: float,
         effective_radius: float = P(radius, "mm", 50, 300, "Effective friction radius of the disc",
                                     table)
         threshold_pressure: float = P(threshold, "bar", 0, 20,
-                                      "Pressure needed before the brake produces torque", table)
+                                      "Pressure needed before the brake produces torque; it "
+                                      "holds the caliper seal's friction too (13 N, Table 5.2, "
+                                      "is 0.05 bar on a Ø57 mm piston, 0.11 bar on Ø38 mm)",
+                                      table)
         running_clearance: float = P(0.15, "mm", 0, 3, "Pad-disc running clearance per piston",
                                      f"{CORRECTED}: 0.1-0.3 mm per piston is typical (the "
                                      "thesis AMESim 3 mm would swallow the whole pedal travel)")
@@ -360,23 +359,6 @@ def _brake(axle: str, piston: float, mu: float, radius: float, threshold: float,
         seal_volume_rate: float = P(0.0316, "mm³/bar", 0, 10,
                                     "Caliper seal deformation volume rate, per piston",
                                     f"{THESIS}, Table C1")
-        seal_stiction: float = P(13.0, "N", 0, 500, "Caliper piston seal stiction force; for reference only: "
-                                 "the models put the seal friction hysteresis in the MC seals",
-                                 f"{THESIS}, Table 5.2")
-        seal_coulomb: float = P(12.0, "N", 0, 500, "Caliper piston seal Coulomb force; for reference only "
-                                "(see seal_stiction)",
-                                f"{THESIS}, Table 5.2")
-        piston_mass: float = P(0.3, "kg", 0.01, 5, "Caliper piston mass; for reference only: the dynamic "
-                              "model is massless", f"{THESIS}, Table 5.2")
-
-        @model_validator(mode="after")
-        def _coulomb_below_stiction(self) -> "Brake":
-            if self.seal_coulomb > self.seal_stiction:
-                raise ValueError(
-                    f"{axle}.seal_coulomb = {self.seal_coulomb:g} N must not exceed "
-                    f"{axle}.seal_stiction = {self.seal_stiction:g} N")
-            return self
-
     Brake.__name__ = Brake.__qualname__ = f"{axle.capitalize()}Brake"
     return Brake
 

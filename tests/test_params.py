@@ -183,12 +183,6 @@ def test_coulomb_above_stiction(seal, stiction):
         assert text in message, message
 
 
-def test_caliper_coulomb_above_stiction():
-    message = _error({"rear.seal_coulomb": 20.0})
-    for text in ("rear.seal_coulomb", "20 N", "rear.seal_stiction", "13 N"):
-        assert text in message, message
-
-
 def test_lever_pedal_shorter_than_lever_pushrod():
     message = _error({"pedal.lever_pedal": 100.0})
     for text in ("pedal.lever_pedal", "100 mm", "pedal.lever_pushrod", "119.7 mm", "longer"):

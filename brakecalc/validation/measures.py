@@ -361,6 +361,10 @@ COMPONENT_MEASURES: dict[str, Feature] = {
         lambda m, rec, par: reaction_disc_deformation(par, m.argument, m.level),
         "reaction-rubber extrusion into the plunger gap under a force (FEA)"),
     # declared for rows the models cannot express (no function yet)
+    "caliper_seal_friction_N": Feature(
+        "N", "params", "axle", None, None,
+        "the caliper piston seal's friction as its own force (the models take it into the "
+        "brake's threshold pressure)"),
     "reaction_disc_stiffness_N_per_m": Feature(
         "N/m", "params", None, None, None,
         "compression stiffness of the free reaction disc (compression machine)"),
