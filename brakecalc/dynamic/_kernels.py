@@ -125,6 +125,7 @@ SEAL_STUCK, SEAL_SLIDING_FORWARD, SEAL_SLIDING_BACK = 0, 1, -1
 #: booster valve modes of the quasi-static step (a dynamic step integrates the assist instead)
 VALVE_LAPPED = 0  # both valves closed: the assist is held
 VALVE_FILLING = 1  # air valve open: the assist rises to the lap point
+VALVE_FILLING_GAP = 4  # the same with the reaction disc off the plunger (air gap)
 VALVE_EXHAUSTING = -1  # vacuum valve open: the assist falls to the lap point
 VALVE_EXHAUSTING_GAP = -2  # the same with the reaction disc off the plunger (air gap)
 VALVE_SATURATED = 2  # apply chamber at atmosphere: the knee
@@ -864,6 +865,12 @@ def _assist_residual(q, s, h, valve, dp, out):
         return (dp - s[S_DP]) / 1e3
     if valve == VALVE_FILLING:  # the assist rises until the plunger is back at the lap point
         return F_out - lapped_output_force(q, F_in)
+    if valve == VALVE_FILLING_GAP:
+        # the rubber is off the plunger: the air valve closes when the input has fallen back
+        # to the valve springs' force at lap (the plunger springs' force G at F_th); written
+        # with lap_input_force, so that it is the lap on the disc too once the output has
+        # reached the jump-in
+        return lap_input_force(q, F_out) - F_in
     if valve == VALVE_EXHAUSTING:  # the assist falls until the vacuum valve closes again:
         # the plunger back on the poppet at lap, the pedal side short of the lap by F_pp
         return F_out - lapped_output_force(q, F_in + q[B_FPP])
@@ -1077,7 +1084,7 @@ def _mech_ok(code, out):
 def _lapping_assist(q, s, ctx, trial, z, out):
     """The quasi-static assist pressure that laps an open valve, by bisection between the
     pressure before the step and the end of the valve's range."""
-    if trial[TRIAL_VALVE] == VALVE_FILLING:
+    if trial[TRIAL_VALVE] == VALVE_FILLING or trial[TRIAL_VALVE] == VALVE_FILLING_GAP:
         lo, hi = s[S_DP], q[B_DPMAX]
     else:
         lo, hi = 0.0, s[S_DP]
@@ -1172,6 +1179,16 @@ def _valve_transition(q, s, z, out, valve):
         if u < -1e-12 and dp_old > 0.0:
             return VALVE_EXHAUSTING
     elif valve == VALVE_FILLING:
+        if out[OUT_F_IN] < q[B_FTH] - 0.05:
+            # no lap point on the reaction disc: the output moving forward lowers the input
+            # (a stiff pedal return spring) below the threshold before the rubber meets the
+            # plunger
+            return VALVE_FILLING_GAP
+        if dp > dp_max:
+            return VALVE_SATURATED
+        if dp < dp_old:
+            return VALVE_LAPPED
+    elif valve == VALVE_FILLING_GAP:
         if dp > dp_max:
             return VALVE_SATURATED
         if dp < dp_old:
