@@ -1212,8 +1212,13 @@ def _valve_transition(q, s, z, out, valve):
         if u < 0.0:
             return VALVE_LAPPED if dp_old >= dp_max else VALVE_FILLING
     elif valve == VALVE_EMPTY:
-        if u > -1e-6:
-            return VALVE_LAPPED
+        if dp_old <= 0.0:
+            if u > -1e-6:
+                return VALVE_LAPPED
+        elif u > 1e-6:
+            # emptied in this step past the lap point: the vacuum valve closes on the way down
+            # (lapped would hold the assist from before the step)
+            return VALVE_EXHAUSTING_GAP
     return valve
 
 
