@@ -99,9 +99,10 @@ G_NA, G_CL, G_PT, G_CP, G_K, G_NS, G_V0, G_RATE, G_R, G_ON = range(10)
 BOOSTER0, BOOSTER_LEN = GRP0 + 4 * GRP_LEN, 30
 (B_ON, B_B, B_FTH, B_FJI, B_BAND, B_AD, B_DPMAX, B_KNEE, B_DPREF, B_FR0, B_KR, B_G0, B_KAPP,
  B_KAV, B_FPP, B_SVV, B_SAV, B_KC, B_TAUF, B_TAUE, B_SOPEN) = range(BOOSTER0, BOOSTER0 + 21)
-#: pedal: ratio, return spring preload and rate at the pad, pedal and pushrod stiffness
+#: pedal: ratio, return spring preload and rate at the pad, pedal and pushrod stiffness, the
+#: mechanical efficiency of the force chain to the master-cylinder piston
 PEDAL0, PEDAL_LEN = BOOSTER0 + BOOSTER_LEN, 10
-L_P, FPS0, KPS, KPR = range(PEDAL0, PEDAL0 + 4)
+L_P, FPS0, KPS, KPR, ETA = range(PEDAL0, PEDAL0 + 5)
 NQ = PEDAL0 + PEDAL_LEN
 
 # ---- the state vector s -------------------------------------------------------------------
@@ -700,6 +701,37 @@ def rod_solve(q, x1, D, mode, target):
 
 # ---- tandem master cylinder (Eqs. 3.1-3.5, 3.35-3.40 of [1]_) -----------------------------
 @_inline
+def mc_piston_drive(q, F_out):
+    r"""Force that drives the primary piston: the booster output (or, without a booster, the
+    pushrod force) less the losses of the mechanical efficiency η, Eq. 3.18 of [1]_.
+
+    .. math:: F_{mc} = \eta F_{out}
+
+    The static model's :func:`brakecalc.static.line_pressure` (``p A = η F_out - F_k``);
+    the booster's valve laps on F_out itself.
+
+    Parameters
+    ----------
+    q : array
+        Parameter vector [SI]
+    F_out : float
+        Booster output (or pushrod) force [N]
+
+    Returns
+    -------
+    float
+        Force on the primary piston [N]
+
+    Examples
+    --------
+    >>> q = np.zeros(NQ); q[ETA] = 0.8
+    >>> mc_piston_drive(q, 1000.0)
+    800.0
+    """
+    return q[ETA] * F_out
+
+
+@_inline
 def primary_spring_force(q, s1):
     r"""Force of the primary spring between the pistons, at the primary chamber's stroke.
 
@@ -758,7 +790,7 @@ def primary_piston_force(q, F_out, p1, F_k1, F_d1, x1):
     q : array
         Parameter vector [SI]
     F_out : float
-        Booster output (or pushrod) force on the piston [N]
+        Force driving the piston, :func:`mc_piston_drive` of the booster output [N]
     p1 : float
         Primary chamber pressure [Pa]
     F_k1 : float
@@ -835,11 +867,12 @@ def evaluate(q, s, ctx, z, out):
     F_in, x_rel, x_in = rod_solve(q, x1, D, ctx[CTX_DRIVE], ctx[CTX_TARGET])
     F_out = F_in + D
     s1, s2 = x1 - x2, x2
+    F_mc = mc_piston_drive(q, F_out)
     p1 = chamber_pressure(q, s, 0, s1, h, out)
     p2 = chamber_pressure(q, s, 1, s2, h, out)
     F_k1 = primary_spring_force(q, s1)
     F_k2 = secondary_spring_force(q, s2)
-    out[OUT_N1] = primary_piston_force(q, F_out, p1, F_k1,
+    out[OUT_N1] = primary_piston_force(q, F_mc, p1, F_k1,
                                        damping_force(q[C1], h, x1 - s[S_X1]), x1)
     out[OUT_N2] = secondary_piston_force(q, p1, p2, F_k1, F_k2,
                                          damping_force(q[C2], h, x2 - s[S_X2]), x2)

@@ -175,6 +175,9 @@ def _pedal(q: np.ndarray, si: SimpleNamespace) -> None:
     q[K.L_P] = ped.ratio
     q[K.FPS0], q[K.KPS] = ped.return_spring_preload, ped.return_spring_rate
     q[K.KPR] = ped.pushrod_stiffness
+    # η (master_cylinder.efficiency) is "of pedal, booster and MC" (Eq. 3.18): the whole
+    # force chain to the MC piston, kept with the pedal's force-chain constants
+    q[K.ETA] = si.master_cylinder.efficiency
 
 
 def _booster(q: np.ndarray, si: SimpleNamespace, state: str, knee: bool) -> None:

@@ -1,0 +1,138 @@
+"""Random parameter sets inside the allowed ranges: the static, quasi-static and dynamic models
+held to each other (``brakecalc.random_sets``; the findings in docs/design/numerics.md,
+"Random parameter sets").
+
+Every field is drawn uniformly in its allowed range (a group its rules refuse is drawn again),
+friction, damping and the booster's valve dead band are out, and the pedal force rises at
+50 N/s to 500 N. Where they are comparable the three models must give the same primary
+pressure within 10 % or 0.5 bar (:data:`brakecalc.random_sets.RTOL`, ``ATOL_BAR``):
+
+* the quasi-static model must run every set (a step it cannot solve is a defect);
+* the dynamic model is held to the quasi-static one where the ramp is slow against its own
+  time constants: a line restriction R behind a caliper of low-pressure compliance C fills it
+  with the time constant R C (:func:`line_time_constant`); a set whose R C is longer than a
+  tenth of the ramp is skipped (the master cylinder's pressure then leads the wheels' and
+  the quasi-static limit, by up to 30 times at 500 N: the fluid is still on its way);
+* the static model is held to the quasi-static one where it applies: it has one pressure for
+  both chambers and both pistons taking half the stroke, which does not hold where the
+  secondary piston's spring preload exceeds the primary's (the primary chamber then builds
+  pressure alone) or where the secondary piston's stroke ends before its port closes (its
+  circuit never closes).
+"""
+
+import numpy as np
+import pytest
+
+from brakecalc.dynamic import force_ramp, quasi_static
+from brakecalc.effects import without
+from brakecalc.random_sets import ATOL_BAR, HYSTERESIS, RTOL, compare, draw
+
+#: sets drawn by the fast test (≈ 1 s each, the first five of them failed before the
+#: quasi-static valve's gap modes); scripts/random_sets.py runs more
+N_SETS = 20
+SEED = 2
+#: the ramp to 500 N at 50 N/s takes 10 s; a time constant below a tenth of it lags by < 1 s
+RAMP_S = 10.0
+NO_RESTRICTION = {"lines.front_restriction": 0.0, "lines.rear_restriction": 0.0}
+
+
+def line_time_constant(params) -> float:
+    """Longest R C [s] of a caliper group: its line restriction [Pa·s/m³] times its volume
+    per pressure below its threshold pressure (clearance, pads, caliper, seals) [m³/Pa]."""
+    si = params.to_si()
+    longest = 0.0
+    for brake, R in ((si.front, si.lines.front_restriction),
+                     (si.rear, si.lines.rear_restriction)):
+        area = np.pi / 4 * brake.piston_diameter ** 2 * brake.pistons_per_caliper
+        p_th = max(brake.threshold_pressure, 0.05e5)
+        C = (area * brake.running_clearance / p_th + area * brake.pad_compressibility
+             + brake.caliper_compliance
+             + brake.pistons_per_caliper * brake.seal_volume_initial / 1e5)
+        longest = max(longest, R * C)
+    return longest
+
+
+def static_applies(params) -> bool:
+    """The static model's tandem master cylinder (one pressure, half the stroke each) holds."""
+    mc = params.master_cylinder
+    return (mc.secondary_spring_preload <= mc.primary_spring_preload
+            and mc.secondary_stroke > mc.dead_stroke / 2)
+
+
+def _close(a, b):
+    return np.abs(a - b) <= np.maximum(ATOL_BAR, RTOL * np.maximum(a, b))
+
+
+@pytest.fixture(scope="module")
+def sets():
+    rng = np.random.default_rng(SEED)
+    return [draw(rng)[0] for _ in range(N_SETS)]
+
+
+@pytest.fixture(scope="module")
+def rows(sets):
+    return [compare(p) for p in sets]
+
+
+def test_draws_are_in_range_and_refusals_counted():
+    rng = np.random.default_rng(SEED)
+    params, refused = draw(rng)
+    b = params.booster
+    springs = (b.air_valve_spring_rate + b.vacuum_valve_spring_rate) * b.vacuum_valve_clearance
+    assert b.vacuum_valve_spring_preload + springs * 1e-3 <= b.threshold_force
+    assert 10 <= params.master_cylinder.bore <= 40
+    # the booster's valve-spring rule refuses most uniform draws of the group
+    assert refused["booster"] > 0
+
+
+def test_quasi_static_runs_every_set(rows):
+    failed = {i: r["errors"] for i, r in enumerate(rows) if r["errors"]}
+    assert not failed
+
+
+def test_dynamic_is_the_quasi_static_limit_on_a_slow_ramp(sets, rows):
+    lagging = 0
+    for i, (p, r) in enumerate(zip(sets, rows)):
+        if _close(r["dynamic_bar"], r["quasi_static_bar"]).all():
+            continue
+        # only the lines' flow lag may part them: the ramp is not slow against R C, the
+        # master cylinder leads, and without the restrictions the two agree
+        assert line_time_constant(p) > 0.1 * RAMP_S, i
+        assert np.all(r["dynamic_bar"] >= r["quasi_static_bar"] - ATOL_BAR), i
+        again = compare(p.with_values(NO_RESTRICTION))
+        assert _close(again["dynamic_bar"], again["quasi_static_bar"]).all(), (
+            i, again["dynamic_bar"], again["quasi_static_bar"])
+        lagging += 1
+    # most sets build little pressure; the lag shows in a few
+    assert lagging < len(sets) / 2
+
+
+def test_static_is_the_quasi_static_limit_where_it_applies(sets, rows):
+    compared = 0
+    for i, (p, r) in enumerate(zip(sets, rows)):
+        if not static_applies(p):
+            continue
+        compared += 1
+        ok = _close(r["static_bar"], r["quasi_static_bar"])
+        assert ok.all(), (i, r["static_bar"], r["quasi_static_bar"])
+    assert compared >= 10
+
+
+def test_mechanical_efficiency_scales_the_force_on_the_master_cylinder_piston(params):
+    # no booster, η = 0.8, 480 N at the pedal: the quasi-static primary pressure is
+    # p = (η F_in - F_k1) / A_mc with the pushrod force and the primary spring of the run
+    p = without(params, HYSTERESIS).with_values({"master_cylinder.efficiency": 0.8})
+    frame = quasi_static(p, "no_booster", force_ramp(480.0, 50.0, 0.0, rest_s=0.0),
+                         n_points=97).to_frame()
+    row = frame.iloc[int(np.argmax(frame["pedal_force_N"].to_numpy()))]
+    mc = p.master_cylinder
+    A = np.pi / 4 * (mc.bore * 1e-3) ** 2
+    s1 = (row["primary_piston_travel_mm"] - row["secondary_piston_travel_mm"]) * 1e-3
+    F_k1 = mc.primary_spring_preload + mc.primary_spring_rate * s1
+    expected_bar = (0.8 * row["pushrod_force_N"] - F_k1) / A / 1e5
+    assert row["pressure_primary_bar"] == pytest.approx(expected_bar, rel=1e-4)
+    # and about 20 % below η = 1 (the springs take the same force at both)
+    full = quasi_static(without(params, HYSTERESIS), "no_booster",
+                        force_ramp(480.0, 50.0, 0.0, rest_s=0.0), n_points=97).to_frame()
+    ratio = row["pressure_primary_bar"] / full["pressure_primary_bar"].max()
+    assert 0.75 < ratio < 0.82
