@@ -63,10 +63,16 @@ def _close(a, b):
     return np.abs(a - b) <= np.maximum(ATOL_BAR, RTOL * np.maximum(a, b))
 
 
-@pytest.fixture(scope="module")
-def sets():
-    rng = np.random.default_rng(SEED)
-    return [draw(rng)[0] for _ in range(N_SETS)]
+@pytest.fixture(scope="module", params=[
+    (SEED, N_SETS),
+    # 60 more sets of another seed (≈ 1 min); among them the 15 bar against 0.4 bar
+    # (quasi-static) and 0.07 bar (static) at 500 N of the lines' flow lag
+    pytest.param((3, 60), marks=pytest.mark.slow),
+], ids=lambda seed_n: f"seed{seed_n[0]}-{seed_n[1]}sets")
+def sets(request):
+    seed, n = request.param
+    rng = np.random.default_rng(seed)
+    return [draw(rng)[0] for _ in range(n)]
 
 
 @pytest.fixture(scope="module")
