@@ -1143,6 +1143,47 @@ def _lapping_assist(q, s, ctx, trial, z, out):
 
 
 @_jit
+def _nested_assist(q, s, ctx, trial, z, out):
+    """The assist pressure of a dynamic step by a bracketed bisection of its residual, the
+    pistons solved at every trial (the nested structure of :func:`_lapping_assist`); True if
+    it converged."""
+    lo, hi = s[S_DP] - 1e3, s[S_DP] + 1e3
+    r = np.empty(2)
+    for k in range(2):
+        z[Z_DP] = lo if k == 0 else hi
+        if _solve_mechanics(q, s, ctx, trial, z, out) == ROOT_NONE:
+            return False
+        r[k] = out[OUT_R + Z_DP]
+    for _ in range(40):  # expand towards the smaller residual until it changes sign
+        if r[0] * r[1] <= 0.0:
+            break
+        width = hi - lo
+        k = 0 if abs(r[0]) < abs(r[1]) else 1
+        if k == 0:
+            lo -= width
+        else:
+            hi += width
+        z[Z_DP] = lo if k == 0 else hi
+        if _solve_mechanics(q, s, ctx, trial, z, out) == ROOT_NONE:
+            return False
+        r[k] = out[OUT_R + Z_DP]
+    if r[0] * r[1] > 0.0:
+        return False
+    for _ in range(100):
+        z[Z_DP] = 0.5 * (lo + hi)
+        if _solve_mechanics(q, s, ctx, trial, z, out) == ROOT_NONE:
+            return False
+        if (out[OUT_R + Z_DP] < 0.0) == (r[0] < 0.0):
+            lo = z[Z_DP]
+        else:
+            hi = z[Z_DP]
+        if hi - lo < 1e-6:
+            break
+    code = _solve_mechanics(q, s, ctx, trial, z, out)
+    return _mech_ok(code, out) and abs(out[OUT_R + Z_DP]) < 1e-2
+
+
+@_jit
 def _fallback(q, s, ctx, trial, z, out):
     """Slow but safe solve of a trial status where Newton failed (large jumps across kinks);
     True if it converged."""
@@ -1162,7 +1203,11 @@ def _fallback(q, s, ctx, trial, z, out):
             if abs(z[Z_DP] - old) < 1e-6:
                 break
         code = _solve_mechanics(q, s, ctx, trial, z, out)
-        return _mech_ok(code, out) and abs(out[OUT_R + Z_DP]) < 1e-2
+        if _mech_ok(code, out) and abs(out[OUT_R + Z_DP]) < 1e-2:
+            return True
+        # strongly coupled (a piston on its end stop under a fast valve): Gauss-Seidel
+        # oscillates; the assist residual with the pistons solved is monotone
+        return _nested_assist(q, s, ctx, trial, z, out)
     valve = trial[TRIAL_VALVE]
     if valve == VALVE_LAPPED:
         z[Z_DP] = s[S_DP]

@@ -142,3 +142,20 @@ def test_mechanical_efficiency_scales_the_force_on_the_master_cylinder_piston(pa
                         force_ramp(480.0, 50.0, 0.0, rest_s=0.0), n_points=97).to_frame()
     ratio = row["pressure_primary_bar"] / full["pressure_primary_bar"].max()
     assert 0.75 < ratio < 0.82
+
+
+def test_a_fast_booster_valve_steps_onto_the_primary_end_stop():
+    # seed 3, the 45th set, without its line restrictions and with the fastest valve the
+    # ranges allow: the primary piston reaches its end stop (its chamber emptied into a large
+    # front circuit) at 9.56 s under a valve that opens over 0.01 mm; the step's Gauss-Seidel
+    # between pistons and assist oscillated there and the run failed
+    rng = np.random.default_rng(3)
+    for _ in range(45):
+        params, _ = draw(rng)
+    fast = params.with_values({**NO_RESTRICTION, "booster.valve_opening_stroke": 0.01,
+                               "booster.fill_time_constant": 0.001,
+                               "booster.exhaust_time_constant": 0.001})
+    r = compare(fast)
+    assert not r["errors"]
+    assert _close(r["dynamic_bar"], r["quasi_static_bar"]).all()
+    assert r["dynamic_bar"][-1] > 0.3  # 0.41 bar at 500 N: the pistons are loaded
