@@ -159,3 +159,27 @@ def test_a_fast_booster_valve_steps_onto_the_primary_end_stop():
     assert not r["errors"]
     assert _close(r["dynamic_bar"], r["quasi_static_bar"]).all()
     assert r["dynamic_bar"][-1] > 0.3  # 0.41 bar at 500 N: the pistons are loaded
+
+
+def test_quasi_static_jump_in_starts_where_the_static_and_dynamic_ones_do(params):
+    # the thesis car without hysteresis: while the output advances through the dead stroke
+    # and the pad clearance, the pedal return spring takes the input below the threshold and
+    # the valve laps with the rubber still off the plunger, so the pressure reaches 1 bar only
+    # at ≈ 32 N (static 31.75 N, quasi-static 31.95 N, dynamic at 5 N/s 31.7 N); a quasi-static
+    # lap on the disc at once put 11.5 bar at 29 N
+    p = without(params, HYSTERESIS)
+    drive = force_ramp(40.0, 5.0, 0.0, rest_s=0.0)
+    F = np.linspace(25.0, 40.0, 301)
+
+    def force_at_1_bar(frame):
+        apply = frame[frame["time_s"] <= 8.0 + 1e-9]
+        p_bar = np.interp(F, apply["pedal_force_N"], apply["pressure_primary_bar"])
+        return F[np.argmax(p_bar >= 1.0)]
+
+    from brakecalc.dynamic import simulate
+    from brakecalc.static import StaticModel
+    F_static = F[np.argmax(StaticModel(p).pressure(F) / 1e5 >= 1.0)]
+    F_qs = force_at_1_bar(quasi_static(p, "full", drive, n_points=601).to_frame())
+    F_dyn = force_at_1_bar(simulate(p, "full", drive).to_frame())
+    assert F_qs == pytest.approx(F_static, abs=1.0)
+    assert F_qs == pytest.approx(F_dyn, abs=1.0)
