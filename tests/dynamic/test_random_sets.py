@@ -68,6 +68,8 @@ def _close(a, b):
     # 60 more sets of another seed (≈ 1 min); among them the 15 bar against 0.4 bar
     # (quasi-static) and 0.07 bar (static) at 500 N of the lines' flow lag
     pytest.param((3, 60), marks=pytest.mark.slow),
+    # a seed none of the fixes was made on
+    pytest.param((4, 60), marks=pytest.mark.slow),
 ], ids=lambda seed_n: f"seed{seed_n[0]}-{seed_n[1]}sets")
 def sets(request):
     seed, n = request.param
