@@ -8,11 +8,12 @@ friction, damping and the booster's valve dead band are out, and the pedal force
 pressure within 10 % or 0.5 bar (:data:`brakecalc.random_sets.RTOL`, ``ATOL_BAR``):
 
 * the quasi-static model must run every set (a step it cannot solve is a defect);
-* the dynamic model is held to the quasi-static one where the ramp is slow against its own
-  time constants: a line restriction R behind a caliper of low-pressure compliance C fills it
-  with the time constant R C (:func:`line_time_constant`); a set whose R C is longer than a
-  tenth of the ramp is skipped (the master cylinder's pressure then leads the wheels' and
-  the quasi-static limit, by up to 30 times at 500 N: the fluid is still on its way);
+* the dynamic model is held to the quasi-static one; where they part, only the lines' flow
+  lag may be why: a line restriction R behind a caliper of low-pressure compliance C fills it
+  with the time constant R C (:func:`line_time_constant`), so a set they part on must have
+  R C above a tenth of the ramp, the dynamic (master-cylinder) pressure above the
+  quasi-static one (by up to 40 times at 500 N: the fluid is still on its way to the
+  wheels), and the two must agree once the restrictions are out;
 * the static model is held to the quasi-static one where it applies: it has one pressure for
   both chambers and both pistons taking half the stroke, which does not hold where the
   secondary piston's spring preload exceeds the primary's (the primary chamber then builds
