@@ -186,3 +186,23 @@ def test_quasi_static_jump_in_starts_where_the_static_and_dynamic_ones_do(params
     F_dyn = force_at_1_bar(simulate(p, "full", drive).to_frame())
     assert F_qs == pytest.approx(F_static, abs=1.0)
     assert F_qs == pytest.approx(F_dyn, abs=1.0)
+
+
+def test_quasi_static_is_the_slow_limit_of_a_travel_drive_through_the_jump_in(params):
+    # the thesis car without hysteresis on the robot's travel drive: at 1 mm/s the dynamic
+    # pressure is the quasi-static one through the dead stroke, the clearances and the jump-in
+    # (2.55 against 2.54 bar at 24 mm); the quasi-static lap on the disc gave 11.96 bar there
+    from brakecalc.dynamic import simulate, travel_ramp
+
+    p = without(params, HYSTERESIS)
+    s_mm = np.array([15.0, 18.0, 20.0, 22.0, 24.0, 26.0, 28.0, 30.0])
+
+    def at_travel(frame, t_end):
+        apply = frame[frame["time_s"] <= t_end + 1e-9]
+        return np.interp(s_mm, apply["pedal_travel_mm"], apply["pressure_primary_bar"])
+
+    slow = at_travel(simulate(p, "full", travel_ramp(32.0, 1.0, 0.0, rest_s=0.0)).to_frame(),
+                     32.0)
+    qs = at_travel(quasi_static(p, "full", travel_ramp(32.0, 5.0, 0.0, rest_s=0.0),
+                                n_points=801).to_frame(), 6.4)
+    np.testing.assert_allclose(slow, qs, atol=0.1)
