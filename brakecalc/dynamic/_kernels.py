@@ -100,9 +100,10 @@ G_NA, G_CL, G_PT, G_CP, G_K, G_NS, G_V0, G_RATE, G_R, G_ON = range(10)
 BOOSTER0, BOOSTER_LEN = GRP0 + 4 * GRP_LEN, 30
 (B_ON, B_B, B_FTH, B_FJI, B_BAND, B_AD, B_DPMAX, B_KNEE, B_DPREF, B_FR0, B_KR, B_G0, B_KAPP,
  B_KAV, B_FPP, B_SVV, B_SAV, B_KC, B_TAUF, B_TAUE, B_SOPEN) = range(BOOSTER0, BOOSTER0 + 21)
-#: pedal: ratio, return spring preload and rate at the pad, pedal and pushrod stiffness
+#: pedal: ratio, return spring preload and rate at the pad, pedal and pushrod stiffness, the
+#: mechanical efficiency of the force chain to the master-cylinder piston
 PEDAL0, PEDAL_LEN = BOOSTER0 + BOOSTER_LEN, 10
-L_P, FPS0, KPS, KPR = range(PEDAL0, PEDAL0 + 4)
+L_P, FPS0, KPS, KPR, ETA = range(PEDAL0, PEDAL0 + 5)
 NQ = PEDAL0 + PEDAL_LEN
 
 # ---- the state vector s -------------------------------------------------------------------
@@ -126,6 +127,7 @@ SEAL_STUCK, SEAL_SLIDING_FORWARD, SEAL_SLIDING_BACK = 0, 1, -1
 #: booster valve modes of the quasi-static step (a dynamic step integrates the assist instead)
 VALVE_LAPPED = 0  # both valves closed: the assist is held
 VALVE_FILLING = 1  # air valve open: the assist rises to the lap point
+VALVE_FILLING_GAP = 4  # the same with the reaction disc off the plunger (air gap)
 VALVE_EXHAUSTING = -1  # vacuum valve open: the assist falls to the lap point
 VALVE_EXHAUSTING_GAP = -2  # the same with the reaction disc off the plunger (air gap)
 VALVE_SATURATED = 2  # apply chamber at atmosphere: the knee
@@ -700,6 +702,37 @@ def rod_solve(q, x1, D, mode, target):
 
 # ---- tandem master cylinder (Eqs. 3.1-3.5, 3.35-3.40 of [1]_) -----------------------------
 @_inline
+def mc_piston_drive(q, F_out):
+    r"""Force that drives the primary piston: the booster output (or, without a booster, the
+    pushrod force) less the losses of the mechanical efficiency η, Eq. 3.18 of [1]_.
+
+    .. math:: F_{mc} = \eta F_{out}
+
+    The static model's :func:`brakecalc.static.line_pressure` (``p A = η F_out - F_k``);
+    the booster's valve laps on F_out itself.
+
+    Parameters
+    ----------
+    q : array
+        Parameter vector [SI]
+    F_out : float
+        Booster output (or pushrod) force [N]
+
+    Returns
+    -------
+    float
+        Force on the primary piston [N]
+
+    Examples
+    --------
+    >>> q = np.zeros(NQ); q[ETA] = 0.8
+    >>> mc_piston_drive(q, 1000.0)
+    800.0
+    """
+    return q[ETA] * F_out
+
+
+@_inline
 def primary_spring_force(q, s1):
     r"""Force of the primary spring between the pistons, at the primary chamber's stroke.
 
@@ -758,7 +791,7 @@ def primary_piston_force(q, F_out, p1, F_k1, F_d1, x1):
     q : array
         Parameter vector [SI]
     F_out : float
-        Booster output (or pushrod) force on the piston [N]
+        Force driving the piston, :func:`mc_piston_drive` of the booster output [N]
     p1 : float
         Primary chamber pressure [Pa]
     F_k1 : float
@@ -835,11 +868,12 @@ def evaluate(q, s, ctx, z, out):
     F_in, x_rel, x_in = rod_solve(q, x1, D, ctx[CTX_DRIVE], ctx[CTX_TARGET])
     F_out = F_in + D
     s1, s2 = x1 - x2, x2
+    F_mc = mc_piston_drive(q, F_out)
     p1 = chamber_pressure(q, s, 0, s1, h, out)
     p2 = chamber_pressure(q, s, 1, s2, h, out)
     F_k1 = primary_spring_force(q, s1)
     F_k2 = secondary_spring_force(q, s2)
-    out[OUT_N1] = primary_piston_force(q, F_out, p1, F_k1,
+    out[OUT_N1] = primary_piston_force(q, F_mc, p1, F_k1,
                                        damping_force(q[C1], h, x1 - s[S_X1]), x1)
     out[OUT_N2] = secondary_piston_force(q, p1, p2, F_k1, F_k2,
                                          damping_force(q[C2], h, x2 - s[S_X2]), x2)
@@ -883,6 +917,12 @@ def _assist_residual(q, s, h, valve, dp, out):
         return (dp - s[S_DP]) / 1e3
     if valve == VALVE_FILLING:  # the assist rises until the plunger is back at the lap point
         return F_out - lapped_output_force(q, F_in)
+    if valve == VALVE_FILLING_GAP:
+        # the rubber is off the plunger: the air valve closes when the input has fallen back
+        # to the valve springs' force at lap (the plunger springs' force G at F_th); written
+        # with lap_input_force, so that it is the lap on the disc too once the output has
+        # reached the jump-in
+        return lap_input_force(q, F_out) - F_in
     if valve == VALVE_EXHAUSTING:  # the assist falls until the vacuum valve closes again:
         # the plunger back on the poppet at lap, the pedal side short of the lap by F_pp
         return F_out - lapped_output_force(q, F_in + q[B_FPP])
@@ -1096,7 +1136,7 @@ def _mech_ok(code, out):
 def _lapping_assist(q, s, ctx, trial, z, out):
     """The quasi-static assist pressure that laps an open valve, by bisection between the
     pressure before the step and the end of the valve's range."""
-    if trial[TRIAL_VALVE] == VALVE_FILLING:
+    if trial[TRIAL_VALVE] == VALVE_FILLING or trial[TRIAL_VALVE] == VALVE_FILLING_GAP:
         lo, hi = s[S_DP], q[B_DPMAX]
     else:
         lo, hi = 0.0, s[S_DP]
@@ -1122,6 +1162,47 @@ def _lapping_assist(q, s, ctx, trial, z, out):
 
 
 @_jit
+def _nested_assist(q, s, ctx, trial, z, out):
+    """The assist pressure of a dynamic step by a bracketed bisection of its residual, the
+    pistons solved at every trial (the nested structure of :func:`_lapping_assist`); True if
+    it converged."""
+    lo, hi = s[S_DP] - 1e3, s[S_DP] + 1e3
+    r = np.empty(2)
+    for k in range(2):
+        z[Z_DP] = lo if k == 0 else hi
+        if _solve_mechanics(q, s, ctx, trial, z, out) == ROOT_NONE:
+            return False
+        r[k] = out[OUT_R + Z_DP]
+    for _ in range(40):  # expand towards the smaller residual until it changes sign
+        if r[0] * r[1] <= 0.0:
+            break
+        width = hi - lo
+        k = 0 if abs(r[0]) < abs(r[1]) else 1
+        if k == 0:
+            lo -= width
+        else:
+            hi += width
+        z[Z_DP] = lo if k == 0 else hi
+        if _solve_mechanics(q, s, ctx, trial, z, out) == ROOT_NONE:
+            return False
+        r[k] = out[OUT_R + Z_DP]
+    if r[0] * r[1] > 0.0:
+        return False
+    for _ in range(100):
+        z[Z_DP] = 0.5 * (lo + hi)
+        if _solve_mechanics(q, s, ctx, trial, z, out) == ROOT_NONE:
+            return False
+        if (out[OUT_R + Z_DP] < 0.0) == (r[0] < 0.0):
+            lo = z[Z_DP]
+        else:
+            hi = z[Z_DP]
+        if hi - lo < 1e-6:
+            break
+    code = _solve_mechanics(q, s, ctx, trial, z, out)
+    return _mech_ok(code, out) and abs(out[OUT_R + Z_DP]) < 1e-2
+
+
+@_jit
 def _fallback(q, s, ctx, trial, z, out):
     """Slow but safe solve of a trial status where Newton failed (large jumps across kinks);
     True if it converged."""
@@ -1141,7 +1222,11 @@ def _fallback(q, s, ctx, trial, z, out):
             if abs(z[Z_DP] - old) < 1e-6:
                 break
         code = _solve_mechanics(q, s, ctx, trial, z, out)
-        return _mech_ok(code, out) and abs(out[OUT_R + Z_DP]) < 1e-2
+        if _mech_ok(code, out) and abs(out[OUT_R + Z_DP]) < 1e-2:
+            return True
+        # strongly coupled (a piston on its end stop under a fast valve): Gauss-Seidel
+        # oscillates; the assist residual with the pistons solved is monotone
+        return _nested_assist(q, s, ctx, trial, z, out)
     valve = trial[TRIAL_VALVE]
     if valve == VALVE_LAPPED:
         z[Z_DP] = s[S_DP]
@@ -1193,6 +1278,16 @@ def _valve_transition(q, s, z, out, valve):
         if u < -1e-12 and dp_old > 0.0:
             return VALVE_EXHAUSTING
     elif valve == VALVE_FILLING:
+        if out[OUT_F_IN] < q[B_FTH] - 0.05:
+            # no lap point on the reaction disc: the output moving forward lowers the input
+            # (a stiff pedal return spring) below the threshold before the rubber meets the
+            # plunger
+            return VALVE_FILLING_GAP
+        if dp > dp_max:
+            return VALVE_SATURATED
+        if dp < dp_old:
+            return VALVE_LAPPED
+    elif valve == VALVE_FILLING_GAP:
         if dp > dp_max:
             return VALVE_SATURATED
         if dp < dp_old:
@@ -1216,8 +1311,13 @@ def _valve_transition(q, s, z, out, valve):
         if u < 0.0:
             return VALVE_LAPPED if dp_old >= dp_max else VALVE_FILLING
     elif valve == VALVE_EMPTY:
-        if u > -1e-6:
-            return VALVE_LAPPED
+        if dp_old <= 0.0:
+            if u > -1e-6:
+                return VALVE_LAPPED
+        elif u > 1e-6:
+            # emptied in this step past the lap point: the vacuum valve closes on the way down
+            # (lapped would hold the assist from before the step)
+            return VALVE_EXHAUSTING_GAP
     return valve
 
 
