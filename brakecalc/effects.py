@@ -222,13 +222,16 @@ CATALOGUE: dict[str, Effect] = {e.id: e for e in (
            ("lines.hose_expansion",),
            size=_size_line_compliance),
     Effect("seal_friction", "seal friction",
-           "Stiction and Coulomb friction of the master-cylinder and caliper piston seals: a "
+           "Stiction and Coulomb friction of the master-cylinder piston seals, growing with "
+           "the chamber pressure: a "
            "force offset that reverses on release (hysteresis in force), also in a hold.",
            ("threshold_jump_in", "hold", "release"),
            (_p("master_cylinder.primary_stiction", 0.0, 0.0, 300.0, 40.0),
             _p("master_cylinder.primary_coulomb", 0.0, 0.0, 300.0, 38.0),
             _p("master_cylinder.secondary_stiction", 0.0, 0.0, 300.0, 10.0),
-            _p("master_cylinder.secondary_coulomb", 0.0, 0.0, 300.0, 8.0)),
+            _p("master_cylinder.secondary_coulomb", 0.0, 0.0, 300.0, 8.0),
+            _p("master_cylinder.primary_friction_rate", 0.0, 0.0, 20.0, 1.0),
+            _p("master_cylinder.secondary_friction_rate", 0.0, 0.0, 20.0, 1.0)),
            ("master_cylinder.primary_coulomb",),
            (_b("master_cylinder.primary_spring_preload", "both are a force at the pushrod "
                "before pressure builds: the preload in apply and release alike, friction "

@@ -147,21 +147,28 @@ def test_mechanical_efficiency_scales_the_force_on_the_master_cylinder_piston(pa
     assert 0.75 < ratio < 0.82
 
 
-def test_a_fast_booster_valve_steps_onto_the_primary_end_stop():
-    # seed 3, the 45th set, without its line restrictions and with the fastest valve the
-    # ranges allow: the primary piston reaches its end stop (its chamber emptied into a large
-    # front circuit) at 9.56 s under a valve that opens over 0.01 mm; the step's Gauss-Seidel
-    # between pistons and assist oscillated there and the run failed
-    rng = np.random.default_rng(3)
-    for _ in range(45):
-        params, _ = draw(rng)
+def test_a_fast_booster_valve_steps_onto_the_primary_end_stop(params):
+    # found on a random in-range set (seed 3): the primary piston reaches its end stop (its
+    # chamber emptied into a large front circuit) under a valve that opens over 0.01 mm; the
+    # step's Gauss-Seidel between pistons and assist oscillated there and the run failed. The
+    # same regime written out (random draws move with the parameter list): a short primary
+    # stroke, a front circuit that takes much fluid, the fastest valve the ranges allow
     fast = params.with_values({**NO_RESTRICTION, "booster.valve_opening_stroke": 0.01,
                                "booster.fill_time_constant": 0.001,
-                               "booster.exhaust_time_constant": 0.001})
+                               "booster.exhaust_time_constant": 0.001,
+                               "master_cylinder.primary_stroke": 4.0,
+                               "front.running_clearance": 0.6,
+                               "front.caliper_compliance": 60.0})
     r = compare(fast)
     assert not r["errors"]
     assert _close(r["dynamic_bar"], r["quasi_static_bar"]).all()
-    assert r["dynamic_bar"][-1] > 0.3  # 0.41 bar at 500 N: the pistons are loaded
+    assert r["dynamic_bar"][-1] > 0.3  # 0.45 bar at 500 N: the pistons are loaded
+    from brakecalc.dynamic import simulate
+
+    frame = simulate(without(fast, HYSTERESIS), "full",
+                     force_ramp(500.0, 50.0, 0.0)).to_frame()
+    stroke = frame["primary_piston_travel_mm"] - frame["secondary_piston_travel_mm"]
+    assert stroke.max() >= 4.0  # on the end stop
 
 
 def test_quasi_static_jump_in_starts_where_the_static_and_dynamic_ones_do(params):
