@@ -41,7 +41,7 @@ from brakecalc.features import (FEATURES, INPUTS, PRESSURES, classify_regions,
 from brakecalc.jsonable import clean, jsonable_meta
 from brakecalc.params import BrakeSystem
 from brakecalc.signals import split_branches
-from brakecalc.static import BAR, StaticModel
+from brakecalc.static import BAR, StaticModel, spring_force
 
 __all__ = ["MODELS", "ALIGN_ON", "ComparisonResult", "compare", "record_conditions",
            "record_context", "predict_static", "predict_dynamic", "simulate_drive", "align",
@@ -89,9 +89,11 @@ def predict_static(data: pd.DataFrame, params: BrakeSystem, mode: str = "normal"
 
     Notes
     -----
-    Driven by travel, the static pressure is found by inverse interpolation of the static
-    travel-pressure curve (pedal travel rises monotonically with pressure); travel inside the
-    dead stroke and clearances gives zero pressure.
+    :meth:`~brakecalc.static.StaticModel.operating_point` driven by force,
+    :meth:`~brakecalc.static.StaticModel.pressure_at_travel` driven by travel (pedal travel
+    rises monotonically with pressure): below the pressure start the pressure is 0 and travel
+    and force are those the springs allow. The pushrod force is the pedal force less the pedal
+    return spring at the travel, times the pedal ratio, as the dynamic model and the rig have it.
     """
     driven_by = driven_by or next((c for c in INPUTS if c in data.columns), None)
     if driven_by not in INPUTS or driven_by not in data.columns:
@@ -102,21 +104,19 @@ def predict_static(data: pd.DataFrame, params: BrakeSystem, mode: str = "normal"
     x = np.clip(data[driven_by].to_numpy(float), 0.0, None)
     if driven_by == "pedal_force_N":
         F = x
-        p = model.pressure(F)
+        op = model.operating_point(F)
+        p, S = op.pressure, np.asarray(op.travel, float) * 1e3
     else:
-        p_grid = np.r_[0.0, np.geomspace(1e-3, 400.0, 2000)] * BAR
-        s_grid = np.maximum.accumulate(model.travel(p_grid) * 1e3)
-        # beyond the largest travel of the grid the pressure is held at the grid's end
-        p = np.interp(x, s_grid, p_grid)
-        p = np.where(x <= s_grid[1], 0.0, p)
-        F = model.pedal_force_for(p)
+        p, F = model.pressure_at_travel(x * 1e-3)
+        S = x
+    F = np.asarray(F, float)
     out = {} if "time_s" not in data.columns else {"time_s": data["time_s"].to_numpy(float)}
     p_bar = np.asarray(p, float) / BAR
+    pushrod = model.L_p * (F - spring_force(model.F_ps0, model.k_ps, S * 1e-3))
     out.update({
-        "pedal_force_N": np.asarray(F, float),
-        "pushrod_force_N": np.asarray(F, float) * model.L_p,
-        "pedal_travel_mm": np.asarray(model.travel(p), float) * 1e3 if driven_by == "pedal_force_N"
-        else x,
+        "pedal_force_N": F,
+        "pushrod_force_N": np.maximum(pushrod, 0.0),
+        "pedal_travel_mm": S,
     })
     for name in PRESSURES:
         out[name] = p_bar

@@ -1130,6 +1130,8 @@ def pedal_deflection(F_in, k_pr):
 
 #: Halvings of the bracket in which :meth:`StaticModel.pressure` inverts the pedal force.
 PRESSURE_BISECTIONS = 48
+#: Pedal force up to which :meth:`StaticModel.pressure` brackets every force alike [N]
+PRESSURE_BRACKET_FORCE = 5000.0
 #: Strokes at the pushrod that take pedal travel but no fluid (:meth:`StaticModel.strokes`).
 STROKES: tuple[str, ...] = ("pedal_deflection", "booster_plunger")
 #: Rows of the volume budget: the two strokes at the pushrod (no volume, travel only), then the
@@ -1149,6 +1151,17 @@ LOSS_NAMES: dict[str, str] = {
     "fluid": "fluid compression",
     "failed_chamber": "free stroke of the failed circuit's piston",
 }
+
+
+def _largest_below(f, target, lo, hi, halvings=PRESSURE_BISECTIONS):
+    """Largest ``x`` in [lo, hi] with ``f(x) <= target``, elementwise, for ``f`` that does not
+    fall with ``x``: ``halvings`` bisections of the bracket (vectorised)."""
+    lo, hi = np.broadcast_arrays(np.asarray(lo, dtype=float), np.asarray(hi, dtype=float))
+    for _ in range(halvings):
+        mid = 0.5 * (lo + hi)
+        below = f(mid) <= target
+        lo, hi = np.where(below, mid, lo), np.where(below, hi, mid)
+    return lo
 
 
 @dataclass(frozen=True)
@@ -1316,7 +1329,36 @@ class StaticModel:
             self.F_k0, self.k_k = mc.primary_spring_preload, mc.primary_spring_rate
             self.spring_share = 1.0 if mode == "secondary_failed" else 0.5
 
-    # the springs at line pressure p [Pa]
+    # the force chain at line pressure p [Pa], the volume losses evaluated once per call
+    def chain(self, p, x=None) -> SimpleNamespace:
+        """Forces [N] and strokes [m] of the chain at line pressure ``p`` [Pa].
+
+        ``x`` is the MC stroke [m]; by default the stroke the volume losses at ``p`` give
+        (:meth:`mc_stroke`, the losses evaluated once). Below the pressure start it is given
+        (the MC moving through its dead stroke at p = 0). Attributes: ``x_mc``,
+        ``mc_spring`` (:meth:`mc_spring_force`), ``return_spring``
+        (:meth:`return_spring_force`), ``output`` (:meth:`output_force_for`), ``pushrod``
+        (:meth:`pushrod_force_for`), ``strokes`` (:meth:`strokes`), ``travel`` (the pedal
+        travel, :func:`pedal_travel`).
+        """
+        p = np.asarray(p, dtype=float)
+        x = self.mc_stroke(p) if x is None else np.asarray(x, dtype=float)
+        b = self.si.booster
+        F_k = spring_force(self.F_k0, self.k_k, self.spring_share * (x - self.free_stroke))
+        F_ret = spring_force(self.F_return, self.k_return, x)
+        F_out = (p * self.A_mc + F_k) / self.eta
+        F_in = booster_input_force(F_out, self.B, self.F_th, self.F_jump, self.F_max, F_ret)
+        G = plunger_spring_force(F_out, b.threshold_force, b.boost_ratio, self.F_ji_rubber,
+                                 self.F_max, F_ret)
+        strokes = {
+            "pedal_deflection": pedal_deflection(F_in, self.si.pedal.pushrod_stiffness),
+            "booster_plunger": plunger_stroke(G, self.k_plunger, b.air_valve_clearance,
+                                              b.threshold_force),
+        }
+        S_p = pedal_travel(x * self.A_mc, self.A_mc, sum(strokes.values()), self.L_p)
+        return SimpleNamespace(x_mc=x, mc_spring=F_k, return_spring=F_ret, output=F_out,
+                               pushrod=F_in, strokes=strokes, travel=S_p)
+
     def mc_stroke(self, p):
         """Stroke of the pushrod-driven (primary) piston [m] at line pressure [Pa]: the volume
         losses over the MC area, dead stroke and a failed circuit's free stroke included."""
@@ -1337,13 +1379,11 @@ class StaticModel:
     def output_force_for(self, p):
         """Force on the MC pushrod (booster output) [N] that holds line pressure [Pa] against
         the MC spring: :func:`line_pressure` solved for the force."""
-        p = np.asarray(p, dtype=float)
-        return (p * self.A_mc + self.mc_spring_force(p)) / self.eta
+        return self.chain(p).output
 
     def pushrod_force_for(self, p):
         """Pushrod (booster input) force [N] that gives line pressure [Pa]."""
-        return booster_input_force(self.output_force_for(p), self.B, self.F_th, self.F_jump,
-                                   self.F_max, self.return_spring_force(p))
+        return self.chain(p).pushrod
 
     # forward: pedal force → everything
     def pressure(self, F_pedal):
@@ -1353,19 +1393,82 @@ class StaticModel:
         the pedal return spring is 0), so the pressure is the largest one whose pedal force
         does not exceed ``F_pedal``, found by bisection, elementwise (vectorised), between 0
         and the spring-free pressure :math:`\eta \max(F_{jump}, B L_p F_{app}) / A_{mc}`,
-        an upper bound (the output is at most that, :func:`booster_output_force`);
-        ``PRESSURE_BISECTIONS`` halvings leave ≈ 1e-14 of it. Below the force that starts the
-        pressure (springs, threshold) it is 0.
+        an upper bound (the output is at most that, :func:`booster_output_force`), with
+        :math:`F_{app}` at least ``PRESSURE_BRACKET_FORCE``; ``PRESSURE_BISECTIONS`` halvings
+        leave ≈ 1e-14 of it. Forces up to that share one bracket, so that forces on one step of
+        the curve get one pressure, whether alone or in an array. Below the force that starts
+        the pressure (springs, threshold) it is 0.
         """
         F = np.asarray(F_pedal, dtype=float)
-        lo = np.zeros_like(F)
-        F_out_max = np.maximum(self.F_jump, max(self.B, 1.0) * self.L_p * np.maximum(F, 0.0))
+        F_app = np.maximum(F, PRESSURE_BRACKET_FORCE)
+        F_out_max = np.maximum(self.F_jump, max(self.B, 1.0) * self.L_p * F_app)
         hi = 1.01 * self.eta * F_out_max / self.A_mc + 1e3
-        for _ in range(PRESSURE_BISECTIONS):
-            mid = 0.5 * (lo + hi)
-            below = self.pedal_force_for(mid) <= F
-            lo, hi = np.where(below, mid, lo), np.where(below, hi, mid)
+        lo = _largest_below(self.pedal_force_for, F, np.zeros_like(F), hi)
         return np.where(self.pedal_force_for(lo) <= F, lo, 0.0)[()]
+
+    def operating_point(self, F_pedal) -> SimpleNamespace:
+        """Line pressure [Pa], pedal travel [m] and pushrod force [N] at pedal force [N].
+
+        Above the force that starts the pressure (:meth:`pedal_force_for` at 0) the chain at
+        :meth:`pressure`; below it the pressure is 0 and the pedal has moved as far as its
+        return spring, the plunger springs, the pushrod's stiffness and, once the booster
+        output overcomes the MC and diaphragm springs, the MC's dead stroke let it
+        (:meth:`pre_pressure`). The pushrod force is the pedal force less the pedal return
+        spring at that travel, times the pedal ratio (Eq. 3.13), as in the pressure.
+        """
+        F = np.asarray(F_pedal, dtype=float)
+        p = np.asarray(self.pressure(F), dtype=float)
+        S = np.asarray(self.chain(np.maximum(p, 1.0)).travel, dtype=float)
+        pre = p <= 0.0
+        if np.any(pre):
+            u = _largest_below(lambda u_: self.pre_pressure(u_)[0], F, np.zeros_like(F),
+                               np.full_like(F, 2.0))
+            S = np.where(pre, self.pre_pressure(u)[1], S)
+        F_in = np.maximum(self.L_p * (F - spring_force(self.F_ps0, self.k_ps, S)), 0.0)
+        return SimpleNamespace(pressure=p[()], travel=S[()], pushrod_force=F_in[()])
+
+    def pressure_at_travel(self, S_pedal):
+        """Line pressure [Pa] and pedal force [N] at pedal travel [m]: the largest pressure
+        whose travel does not exceed ``S_pedal``; below the travel at which the pressure
+        starts, 0 and the force :meth:`pre_pressure` gives for that travel."""
+        S = np.asarray(S_pedal, dtype=float)
+        S_start = float(self.chain(1.0).travel)
+        p = _largest_below(lambda p_: self.chain(np.maximum(p_, 1.0)).travel, S,
+                           np.zeros_like(S), np.full_like(S, 400.0 * BAR))
+        p = np.where(S > S_start, p, 0.0)
+        F = np.asarray(self.pedal_force_for(p), dtype=float)
+        pre = S <= S_start
+        if np.any(pre):
+            u = _largest_below(lambda u_: self.pre_pressure(u_)[1], S, np.zeros_like(S),
+                               np.full_like(S, 2.0))
+            F = np.where(pre, self.pre_pressure(u)[0], F)
+        return p[()], F[()]
+
+    def pre_pressure(self, u):
+        """Pedal force [N] and travel [m] before the pressure starts, along ``u`` in [0, 2].
+
+        ``u`` ≤ 1: the pushrod force rises to ``u`` times the force that starts the MC
+        (``F_1``, the chain at p = 0 and MC stroke 0), the MC standing: the plunger springs
+        take it all (the booster's valve springs up to its lap point; with the booster
+        failed up to the plunger's stop and beyond through its contact) and the pedal and
+        pushrod deflect. ``u`` > 1: the MC moves through ``(u - 1)`` of the stroke at which
+        the pressure starts (dead stroke; with a circuit failed, the free stroke of its
+        piston) at p = 0, against the MC and diaphragm springs. Both rise with ``u``; at
+        ``u`` = 2 they meet :meth:`pedal_force_for` and :meth:`travel` at p → 0+.
+        """
+        u = np.asarray(u, dtype=float)
+        b = self.si.booster
+        F_1 = float(self.chain(0.0, 0.0).pushrod)
+        F_in = np.minimum(u, 1.0) * F_1
+        standing = pedal_travel(0.0, self.A_mc,
+                                plunger_stroke(F_in, self.k_plunger, b.air_valve_clearance,
+                                               b.threshold_force)
+                                + pedal_deflection(F_in, self.si.pedal.pushrod_stiffness),
+                                self.L_p)
+        moving = self.chain(0.0, (np.clip(u, 1.0, 2.0) - 1.0) * float(self.mc_stroke(1.0)))
+        S = np.where(u <= 1.0, standing, moving.travel)
+        F_in = np.where(u <= 1.0, F_in, moving.pushrod)
+        return F_in / self.L_p + spring_force(self.F_ps0, self.k_ps, S), S
 
     def brake_forces(self, p):
         """Front and rear axle braking forces [N] at line pressure [Pa]."""
@@ -1384,11 +1487,9 @@ class StaticModel:
 
     def travel(self, p):
         """Pedal travel [m] at line pressure [Pa]: the volume losses (dead stroke included as a
-        volume) and the strokes at the pushrod; zero at zero pressure (nothing has moved)."""
-        p = np.asarray(p, dtype=float)
-        V = sum(self.losses(p).values())
-        s = sum(self.strokes(p).values())
-        return pedal_travel(V, self.A_mc, s, self.L_p) * np.where(p > 0, 1.0, 0.0)
+        volume) and the strokes at the pushrod. At 0 it is the travel at which the pressure
+        starts; below that, at a given pedal force, see :meth:`operating_point`."""
+        return self.chain(np.maximum(np.asarray(p, dtype=float), 1.0)).travel
 
     def losses(self, p) -> dict[str, np.ndarray]:
         """The volume losses [m³] at line pressure [Pa] in this mode (see volume_losses)."""
@@ -1399,16 +1500,7 @@ class StaticModel:
         pedal deflection and the booster's input-rod (plunger) stroke relative to its output
         rod (:func:`plunger_spring_force`, :func:`plunger_stroke`; booster failed: all of the
         input through the plunger to its stop)."""
-        p = np.asarray(p, dtype=float)
-        b = self.si.booster
-        F_in = self.pushrod_force_for(p)
-        G = plunger_spring_force(self.output_force_for(p), b.threshold_force, b.boost_ratio,
-                                 self.F_ji_rubber, self.F_max, self.return_spring_force(p))
-        return {
-            "pedal_deflection": pedal_deflection(F_in, self.si.pedal.pushrod_stiffness),
-            "booster_plunger": plunger_stroke(G, self.k_plunger, b.air_valve_clearance,
-                                              b.threshold_force),
-        }
+        return self.chain(p).strokes
 
     # inverse: what it takes to reach a deceleration
     def pressure_to_reach(self, a):
@@ -1447,8 +1539,13 @@ class StaticModel:
         pedal having taken the dead stroke and the plunger's lap stroke.
         """
         p = np.asarray(p, dtype=float)
-        S_p = self.travel(np.maximum(p, 1.0))  # 1 Pa: the limit p → 0+
-        return self.pushrod_force_for(p) / self.L_p + spring_force(self.F_ps0, self.k_ps, S_p)
+        c = self.chain(p)
+        S = np.array(c.travel, dtype=float, ndmin=1)
+        small = np.broadcast_to(p, np.shape(c.travel)).reshape(S.shape) < 1.0
+        if np.any(small):  # the travel at 1 Pa: the limit p → 0+
+            S[small] = self.chain(np.full(int(small.sum()), 1.0)).travel
+        S = S.reshape(np.shape(c.travel))
+        return c.pushrod / self.L_p + spring_force(self.F_ps0, self.k_ps, S)
 
     def boost_start_pedal_force(self) -> float:
         """Pedal force [N] at which the booster starts: the threshold force at the pushrod
@@ -1515,7 +1612,8 @@ def static_characteristics(params: BrakeSystem, mode: str = "normal", n_points: 
     if pedal_force_max is None:
         pedal_force_max = max(500.0, 1.3 * (knee["pedal_force_N"] or 0.0))
     F_pedal = np.linspace(0.0, pedal_force_max, int(n_points))
-    p = model.pressure(F_pedal)
+    op = model.operating_point(F_pedal)
+    p = op.pressure
     F_f, F_r = model.brake_forces(p)
     a = model.deceleration(p)
     z = np.add(F_f, F_r) / model.W  # the braking rate the brakes demand
@@ -1524,10 +1622,10 @@ def static_characteristics(params: BrakeSystem, mode: str = "normal", n_points: 
     f_front, f_rear = adhesion_utilisation(F_f, W_fd), adhesion_utilisation(F_r, W_rd)
     curve = pd.DataFrame({
         "pedal_force_N": F_pedal,
-        "pushrod_force_N": pushrod_force(F_pedal, model.L_p),
+        "pushrod_force_N": op.pushrod_force,
         "pressure_bar": p / BAR,
         "deceleration_mps2": a,
-        "pedal_travel_mm": model.travel(p) * 1e3,
+        "pedal_travel_mm": op.travel * 1e3,
         "brake_force_front_N": F_f,
         "brake_force_rear_N": F_r,
         "braking_rate_demand": z,
@@ -1560,6 +1658,7 @@ def static_characteristics(params: BrakeSystem, mode: str = "normal", n_points: 
         "share_percent": 100 * stroke * model.L_p / travel_total if travel_total > 0 else 0.0,
     } for name, (vol, stroke) in rows.items()])
     compliance = (sum(model.losses(budget_p + 1e5).values()) - total) / 1e5
+    at_500 = model.operating_point(500.0)
     summary = {
         "name": params.name,
         "mode": mode,
@@ -1578,8 +1677,8 @@ def static_characteristics(params: BrakeSystem, mode: str = "normal", n_points: 
         "pedal_force_N_at_0_9g": F_09 if reachable else None,
         "pedal_travel_mm_at_0_9g": travel_09,
         "max_deceleration_mps2": float(a.max()),
-        "deceleration_mps2_at_500N": float(model.deceleration(model.pressure(500.0))),
-        "pedal_travel_mm_at_500N": float(model.travel(model.pressure(500.0))) * 1e3,
+        "deceleration_mps2_at_500N": float(model.deceleration(at_500.pressure)),
+        "pedal_travel_mm_at_500N": float(at_500.travel) * 1e3,
         "volume_budget_pressure_bar": budget_p / BAR,
         "system_compliance_mm3_per_bar": compliance * 1e9 * 1e5,
         "total_volume_cm3": total * 1e6,
@@ -1599,8 +1698,9 @@ def curve_features(model: StaticModel, pedal_force_max: float) -> dict:
     from brakecalc.features import extract_features
 
     F = np.linspace(0.0, pedal_force_max, FEATURE_POINTS)
-    p = model.pressure(F)
+    op = model.operating_point(F)
+    p = op.pressure
     fine = pd.DataFrame({"pedal_force_N": F, "pressure_primary_bar": p / BAR,
-                         "pedal_travel_mm": model.travel(p) * 1e3,
+                         "pedal_travel_mm": op.travel * 1e3,
                          "deceleration_mps2": model.deceleration(p), "branch": "apply"})
     return extract_features(fine, params=model.params)

@@ -484,7 +484,10 @@ def test_curve_columns_and_ranges():
         assert col in c.columns
     assert len(c) == 11
     assert c["pedal_force_N"].iloc[-1] == 200.0
-    assert_allclose(c["pushrod_force_N"], c["pedal_force_N"] * L_P, rtol=1e-5)
+    # the pushrod force is the pedal's less the pedal return spring at the travel (Eq. 3.13)
+    assert_allclose(c["pushrod_force_N"],
+                    (c["pedal_force_N"] - 222.0 * c["pedal_travel_mm"] * 1e-3) * L_P,
+                    rtol=1e-5)  # L_P to 6 digits
     # at 88.80 bar (below the 103.2 bar knee): travel 70.90 mm, MC stroke 23.00 mm, so
     # F_in = (200 − 222 · 70.90e-3) · 2.60234 = 479.51 N, F_out = 6.4 · 479.51 = 3068.85 N,
     # p = (3068.85 − (70 + 2400 · 11.50e-3)) N / 334.587 mm² = 2971.25/334.587 = 88.80 bar
@@ -926,13 +929,16 @@ def test_volume_budget_sums_to_total(values, p_bar, mode, split):
     assert b["volume_cm3"].sum() == pytest.approx(s["total_volume_cm3"], rel=1e-12)
     m = StaticModel(params, mode)
     travel_mm = float(m.travel(p_bar * BAR)) * 1e3
-    # pedal travel = L_p·(ΣV/A_mc + strokes) (zero at zero pressure: nothing has moved)
-    # (the free stroke of a failed circuit's piston is a row of the budget too)
-    strokes = sum(float(x) for x in m.strokes(p_bar * BAR).values())
-    expected = (m.L_p * (s["total_volume_cm3"] * 1e-6 / m.A_mc + strokes) * 1e3
-                if p_bar > 0 else 0.0)
+    # pedal travel = L_p·(ΣV/A_mc + strokes); at 0 the travel at which the pressure starts,
+    # the limit p → 0+ (1 Pa) (the free stroke of a failed circuit's piston is a row of the
+    # budget too)
+    p_eval = max(p_bar * BAR, 1.0)
+    strokes = sum(float(x) for x in m.strokes(p_eval).values())
+    V = sum(float(v) for v in m.losses(p_eval).values())
+    expected = m.L_p * (V / m.A_mc + strokes) * 1e3
     assert travel_mm == pytest.approx(expected, rel=1e-12, abs=1e-12)
-    if p_bar > 0:
+    if p_bar * BAR >= 1.0:
+        assert V * 1e6 == pytest.approx(s["total_volume_cm3"], rel=1e-12)
         assert b["pedal_travel_mm"].sum() == pytest.approx(travel_mm, rel=1e-12)
 
 
@@ -1043,3 +1049,73 @@ def test_model_vectorised_equals_scalar(forces, mode):
     assert_allclose(p, [float(m.pressure(f)) for f in forces], rtol=1e-12)
     assert_allclose(m.travel(p), [float(m.travel(x)) for x in p], rtol=1e-12)
     assert_allclose(m.deceleration(p), [float(m.deceleration(x)) for x in p], rtol=1e-12)
+
+
+# ------------------------------------------------------------------------------------------
+# Below the pressure start, and the pushrod force on the curve
+# ------------------------------------------------------------------------------------------
+
+def test_pushrod_force_subtracts_the_pedal_return_spring(normal):
+    # at 157.5 N: the pressure calculation's F_in, (F_app − F_ps(S_p))·L_p, not 157.5 · 2.602
+    m = StaticModel(default())
+    op = m.operating_point(157.5)
+    S = float(op.travel)
+    assert float(op.pushrod_force) == pytest.approx((157.5 - 222.0 * S) * L_P, rel=1e-5)
+    assert float(op.pushrod_force) == pytest.approx(float(m.pushrod_force_for(op.pressure)),
+                                                    rel=1e-9)
+    assert float(op.pushrod_force) < 157.5 * L_P - 20.0  # 409.9 N without the spring
+    c = normal.curve
+    # where the pressure rises with the pushrod force (on the jump-in's plateau, F_in from the
+    # 70 N threshold to F_jump/B = 78.4 N, one pressure has many pushrod forces)
+    on = c["pushrod_force_N"] > m.F_jump / m.B
+    assert on.sum() > 150
+    assert_allclose(c["pushrod_force_N"][on],
+                    m.pushrod_force_for(c["pressure_bar"][on].to_numpy() * BAR), rtol=1e-6)
+
+
+def test_travel_below_the_boost_threshold_is_what_the_springs_allow():
+    m = StaticModel(default())
+    # 20 N at the pedal (no preload): F_in = (20 − 222 S)·L_p on the plunger springs
+    # (1500 + 16 000 N/m, below the 70 N lap force) and the pushrod (2e6 N/m):
+    # S = L_p F_in c with c = 1/17 500 + 1/2e6 m/N, so S = 20 L_p² c / (1 + 222 L_p² c)
+    c = 1 / 17500 + 1 / 2e6
+    S_hand = 20.0 * L_P * L_P * c / (1 + 222.0 * L_P * L_P * c)  # 7.18 mm
+    op = m.operating_point(20.0)
+    assert float(op.pressure) == 0.0
+    assert float(op.travel) == pytest.approx(S_hand, rel=1e-5)
+    assert float(op.travel) == pytest.approx(7.18e-3, abs=0.01e-3)
+    # a 5 N preload holds the pedal up to 5 N
+    held = StaticModel(default().with_values({"pedal.return_spring_preload": 5.0}))
+    assert float(held.operating_point(4.9).travel) == 0.0
+    assert float(held.operating_point(5.5).travel) > 0.0
+    # travel rises with force and meets the pressure start without a jump
+    F = np.linspace(0.0, 40.0, 4001)
+    S = m.operating_point(F).travel * 1e3
+    assert np.all(np.diff(S) >= -1e-9)
+    assert np.max(np.diff(S)) < 1.0  # mm per 0.01 N step: no 0 ↔ 16 mm jump
+    F_0 = float(m.pedal_force_for(0.0))
+    assert float(m.operating_point(F_0 - 1e-6).travel) == pytest.approx(
+        float(m.travel(0.0)), abs=1e-6)
+
+
+@pytest.mark.parametrize("mode", ["normal", "booster_failed", "primary_failed",
+                                  "secondary_failed"])
+def test_travel_drive_inverts_the_force_drive_in_every_mode(mode):
+    m = StaticModel(default(), mode)
+    F = np.linspace(0.0, 400.0, 801)
+    op = m.operating_point(F)
+    p, F_back = m.pressure_at_travel(op.travel)
+    moved = op.travel > 0
+    # where the travel rises with the force, the force is recovered; on the jump-in's plateau
+    # only the pushrod's deflection moves (L_p²/k_pr = 0.0034 mm/N), and one travel has a
+    # range of forces
+    rising = np.diff(op.travel) > 1e-5
+    steep = np.r_[False, rising] & np.r_[rising, False] & moved
+    assert_allclose(F_back[steep], F[steep], rtol=1e-3, atol=0.05)
+    assert np.all(np.diff(F_back) >= -1e-9)
+
+
+def test_curve_travel_starts_before_the_pressure(normal):
+    c = normal.curve
+    below = (c["pressure_bar"] == 0) & (c["pedal_force_N"] > 5.0)
+    assert below.any() and (c.loc[below, "pedal_travel_mm"] > 0).all()

@@ -95,9 +95,8 @@ def static_record(params: BrakeSystem, config: str, spec: dict | None) -> Record
     model = static.StaticModel(params, CONFIGS[config].static_mode)
     peak = drive_peak_force(spec or {}) or STATIC_FORCE_MAX_N
     F = np.linspace(0.0, peak, STATIC_POINTS)
-    p = model.pressure(F)
-    S = model.travel(p)
-    F_in = np.maximum(model.L_p * (F - static.spring_force(model.F_ps0, model.k_ps, S)), 0.0)
+    op = model.operating_point(F)
+    p, S, F_in = op.pressure, op.travel, op.pushrod_force
     frame = pd.DataFrame({"time_s": np.linspace(0.0, 1.0, STATIC_POINTS),
                           "pedal_force_N": F, "pedal_travel_mm": S * 1e3,
                           "pushrod_force_N": F_in,
