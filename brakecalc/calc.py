@@ -19,7 +19,8 @@ JSON_FORMAT = "brakecalc-calc/1"
 
 @dataclass
 class CalcResult:
-    """Static characteristics (normal and degraded modes) and the checks of one system."""
+    """Static characteristics (normal and degraded modes) and the checks of one system; the
+    pedal-feel features of the normal mode."""
 
     params: BrakeSystem
     modes: dict[str, StaticResult]
@@ -60,6 +61,8 @@ class CalcResult:
 
 def calculate(params: BrakeSystem, n_points: int = 201) -> CalcResult:
     """Run the static calculation and the checks for one parameter set."""
-    modes = {m: static_characteristics(params, m, n_points=n_points) for m in MODES}
+    # the pedal-feel features of the normal mode only: nothing shows those of the others
+    modes = {m: static_characteristics(params, m, n_points=n_points,
+                                       with_features=m == "normal") for m in MODES}
     _, checks = run_checks(params, modes)
     return CalcResult(params, modes, checks)

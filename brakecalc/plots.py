@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from typing import Iterable, Mapping
 
+import numpy as np
 import pandas as pd
 import plotly.graph_objects as go
 
@@ -22,7 +23,7 @@ __all__ = [
     "COLORS", "axis_title", "style", "characteristic", "pressure_vs_pedal_force",
     "pressure_vs_pedal_travel", "deceleration_vs_pedal_travel", "pedal_force_vs_travel",
     "volume_budget", "time_series", "overlay", "metrics_by_region", "REGION_LABELS",
-    "diagnosis_overlay", "diagnosis_scores",
+    "diagnosis_overlay", "diagnosis_scores", "reference_marks", "log_ticks",
 ]
 
 #: Colour of each source; further labels cycle through PALETTE.
@@ -57,11 +58,14 @@ def axis_title(channel: str) -> str:
 
 
 def style(fig: go.Figure, title: str | None = None, height: int = 380) -> go.Figure:
-    """The house look: simple_white, light grid, legend on top, compact margins."""
+    """The house look: simple_white, light grid, compact margins, the legend at the foot of
+    the figure, under the x-axis title, where it can wrap to more rows without running into
+    the title (plotly widens the bottom margin for it)."""
     fig.update_layout(
         template="simple_white", title=title, height=height,
         margin=dict(l=60, r=20, t=60 if title else 30, b=50),
-        legend=dict(orientation="h", yanchor="bottom", y=1.0, xanchor="left", x=0.0),
+        legend=dict(orientation="h", yref="container", yanchor="bottom", y=0.0,
+                    xanchor="left", x=0.0),
         hovermode="closest",
     )
     fig.update_xaxes(showgrid=True, gridcolor="#e6e6e6", zeroline=False, mirror=True,
@@ -85,27 +89,125 @@ def _hover(x: str, y: str) -> str:
 
 
 def characteristic(curves, x: str, y: str, title: str | None = None,
-                   label: str = "model", dash: Mapping[str, str] | None = None) -> go.Figure:
+                   label: str = "model", dash: Mapping[str, str] | None = None,
+                   branches: str | None = None, summary: Mapping | None = None,
+                   degraded: bool = False) -> go.Figure:
     """``y`` against ``x`` for one curve or several (``{label: frame}``), as lines.
 
     A curve lacking either column is left out. Measured data is drawn as small markers.
+    ``branches`` names the input channel of records with a release (a hysteresis loop): each
+    curve is split by :func:`brakecalc.signals.split_branches` into its apply (with the hold,
+    solid) and its release (dotted, the same colour). ``summary`` (a static summary) and
+    ``degraded`` add the reference marks (:func:`reference_marks`).
     """
     fig = go.Figure()
     for i, (name, frame) in enumerate(_as_curves(curves, label).items()):
         if frame is None or x not in frame.columns or y not in frame.columns:
             continue
         measured = name == "measured"
-        fig.add_trace(go.Scatter(
-            x=frame[x], y=frame[y], name=name,
-            mode="markers" if measured else "lines",
-            marker=dict(size=3, color=_color(name, i)) if measured else None,
-            line=None if measured else dict(color=_color(name, i), width=2,
-                                            dash=(dash or {}).get(name, "solid")),
-            hovertemplate=_hover(x, y)))
+        parts = _branches(frame, branches) if branches else {None: frame}
+        for branch, part in parts.items():
+            line_dash = "dot" if branch == "release" else (dash or {}).get(name, "solid")
+            fig.add_trace(go.Scatter(
+                x=part[x], y=part[y], name=name if branch is None else f"{name}: {branch}",
+                legendgroup=name, mode="markers" if measured else "lines",
+                marker=dict(size=3, color=_color(name, i),
+                            symbol="circle-open" if branch == "release" else "circle")
+                if measured else None,
+                line=None if measured else dict(color=_color(name, i), width=2,
+                                                dash=line_dash),
+                hovertemplate=_hover(x, y)))
     fig.update_xaxes(title_text=axis_title(x))
     fig.update_yaxes(title_text=axis_title(y))
     fig.update_layout(showlegend=len(fig.data) > 1)
+    reference_marks(fig, x, y, summary, degraded)
     return style(fig, title)
+
+
+def _branches(frame: pd.DataFrame, channel: str) -> dict[str, pd.DataFrame]:
+    """A record's apply (hold included) and release samples; the release starts at the last
+    sample before it, so that the two lines meet. One part when there is no release."""
+    from brakecalc.signals import split_branches
+
+    if channel not in frame.columns or len(frame) < 3:
+        return {None: frame}
+    branch = np.asarray(split_branches(frame[channel].to_numpy(float)))
+    release = branch == "release"
+    if not release.any():
+        return {None: frame}
+    first = int(np.argmax(release))
+    keep_release = release.copy()
+    keep_release[max(first - 1, 0)] = True
+    return {"apply": frame[~release], "release": frame[keep_release]}
+
+
+#: Reference marks of the characteristics, from the checks (brakecalc.checks.CRITERIA)
+_MARK_STYLE = dict(color="#555555", width=1, dash="dash")
+
+
+def reference_marks(fig: go.Figure, x: str, y: str, summary: Mapping | None = None,
+                    degraded: bool = False) -> go.Figure:
+    """The marks engineers read a characteristic against, on the axes that carry them.
+
+    Lines (those within 1.15 times the curves' reach on their axis): the 500 N pedal force of
+    UN R13-H on a pedal-force axis; the 90 mm pedal travel
+    guideline (Limpert) on a travel axis; 0.9 g and the R13-H decelerations (type-0 6.43
+    m/s², and with ``degraded`` the assistance failure 2.44 and circuit failure 3.86 m/s²) on
+    a deceleration axis. Points, from a static ``summary``: the knee point on pressure against
+    pedal force, and the 0.9 g point on every chart whose axes it has.
+    """
+    from brakecalc.checks import CRITERIA, PEDAL_FORCE_LIMIT_N
+    from brakecalc.static import G
+
+    limit = {c.id: c for c in CRITERIA}
+    reach = {axis: max((float(np.nanmax(np.asarray(getattr(t, axis), float)))
+                        for t in fig.data if getattr(t, axis) is not None
+                        and len(getattr(t, axis))), default=0.0) for axis in ("x", "y")}
+
+    def vline(channel, value, text):
+        # a line far beyond the curves would squeeze them: only within 1.15 × their reach
+        if value > 1.15 * reach["x" if channel == x else "y"]:
+            return
+        if channel == x:
+            fig.add_vline(x=value, line=_MARK_STYLE, annotation_text=text,
+                          annotation_position="top left", annotation_font_size=10)
+        elif channel == y:
+            fig.add_hline(y=value, line=_MARK_STYLE, annotation_text=text,
+                          annotation_position="top left", annotation_font_size=10)
+
+    vline("pedal_force_N", PEDAL_FORCE_LIMIT_N, "500 N (R13-H)")
+    vline("pedal_travel_mm", limit["limpert_pedal_travel"].limit, "90 mm guideline")
+    if "deceleration_mps2" in (x, y):
+        vline("deceleration_mps2", 0.9 * G, "0.9 g")
+        vline("deceleration_mps2", limit["r13h_type0"].limit, "R13-H type-0 6.43 m/s²")
+        if degraded:
+            vline("deceleration_mps2", limit["r13h_assistance_failure"].limit,
+                  "R13-H assistance failure 2.44")
+            vline("deceleration_mps2", limit["r13h_circuit_failure"].limit,
+                  "R13-H circuit failure 3.86")
+    if summary:
+        knee = summary.get("knee_point") or {}
+        at_09g = {"pedal_force_N": summary.get("pedal_force_N_at_0_9g"),
+                  "pedal_travel_mm": summary.get("pedal_travel_mm_at_0_9g"),
+                  "deceleration_mps2": 0.9 * G,
+                  "pressure_bar": summary.get("pressure_bar_at_0_9g")}
+        at_09g["pressure_primary_bar"] = at_09g["pressure_bar"]
+        at_knee = {"pedal_force_N": knee.get("pedal_force_N"),
+                   "pressure_bar": knee.get("pressure_bar")}
+        at_knee["pressure_primary_bar"] = at_knee["pressure_bar"]
+        for name, point, symbol in (("knee point", at_knee, "diamond"),
+                                    ("0.9 g", at_09g, "x")):
+            px, py = point.get(x), point.get(y)
+            if px is None or py is None:
+                continue
+            fig.add_trace(go.Scatter(
+                x=[px], y=[py], name=name, mode="markers+text", text=[name],
+                textposition="bottom right", textfont=dict(size=10),
+                marker=dict(symbol=symbol, size=9, color="#111111"),
+                hovertemplate=f"{name}<br>" + _hover(x, y).replace(
+                    "<extra>%{fullData.name}</extra>", "<extra></extra>")))
+        fig.update_layout(showlegend=True)
+    return fig
 
 
 def _pressure(frame_or_curves) -> str:
@@ -118,38 +220,48 @@ def _pressure(frame_or_curves) -> str:
     return "pressure_bar"
 
 
-def pressure_vs_pedal_force(curves, title: str = "Pressure against pedal force") -> go.Figure:
-    """Line pressure against pedal force."""
-    return characteristic(curves, "pedal_force_N", _pressure(curves), title)
+def pressure_vs_pedal_force(curves, title: str = "Pressure against pedal force",
+                            **marks) -> go.Figure:
+    """Line pressure against pedal force (``marks``: ``summary``, ``degraded``, ``branches``
+    of :func:`characteristic`)."""
+    return characteristic(curves, "pedal_force_N", _pressure(curves), title, **marks)
 
 
-def pressure_vs_pedal_travel(curves, title: str = "Pressure against pedal travel") -> go.Figure:
+def pressure_vs_pedal_travel(curves, title: str = "Pressure against pedal travel",
+                             **marks) -> go.Figure:
     """Line pressure against pedal travel."""
-    return characteristic(curves, "pedal_travel_mm", _pressure(curves), title)
+    return characteristic(curves, "pedal_travel_mm", _pressure(curves), title, **marks)
 
 
-def deceleration_vs_pedal_travel(curves,
-                                 title: str = "Deceleration against pedal travel") -> go.Figure:
+def deceleration_vs_pedal_travel(curves, title: str = "Deceleration against pedal travel",
+                                 **marks) -> go.Figure:
     """Vehicle deceleration against pedal travel."""
-    return characteristic(curves, "pedal_travel_mm", "deceleration_mps2", title)
+    return characteristic(curves, "pedal_travel_mm", "deceleration_mps2", title, **marks)
 
 
-def pedal_force_vs_travel(curves, title: str = "Pedal force against pedal travel") -> go.Figure:
-    """Pedal force against pedal travel (the pedal feel; a loop when there is hysteresis)."""
-    return characteristic(curves, "pedal_travel_mm", "pedal_force_N", title)
+def pedal_force_vs_travel(curves, title: str = "Pedal force against pedal travel",
+                          **marks) -> go.Figure:
+    """Pedal force against pedal travel (the pedal feel; a loop when there is hysteresis:
+    ``branches`` draws its release dotted)."""
+    return characteristic(curves, "pedal_travel_mm", "pedal_force_N", title, **marks)
 
 
 def volume_budget(budget: pd.DataFrame, title: str | None = None) -> go.Figure:
     """Horizontal bars of the pedal travel each volume loss takes (``StaticResult.volume_budget``)."""
     frame = budget.sort_values("pedal_travel_mm")
+    if "loss" in frame.columns:  # a failed circuit's free stroke only where a circuit failed
+        frame = frame[(frame["loss"] != "failed_chamber") | (frame["pedal_travel_mm"] > 0)]
     fig = go.Figure(go.Bar(
         x=frame["pedal_travel_mm"], y=frame["description"], orientation="h",
         marker_color=PALETTE[0],
         customdata=frame[["volume_cm3", "share_percent"]].to_numpy(),
         text=[f"{v:.1f} mm" for v in frame["pedal_travel_mm"]], textposition="outside",
+        cliponaxis=False,
         hovertemplate="%{y}<br>pedal travel: %{x:.2f} mm<br>volume: %{customdata[0]:.3f} cm³"
                       "<br>share: %{customdata[1]:.1f} %<extra></extra>"))
-    fig.update_xaxes(title_text="Pedal travel taken [mm]")
+    # room right of the longest bar for its label ("10.5 mm")
+    longest = float(frame["pedal_travel_mm"].max()) if len(frame) else 0.0
+    fig.update_xaxes(title_text="Pedal travel taken [mm]", range=[0.0, 1.2 * longest or 1.0])
     fig.update_yaxes(title_text=None, showgrid=False)
     fig.update_layout(showlegend=False)
     return style(fig, title or "Volume budget: pedal travel taken by each loss",
@@ -211,8 +323,28 @@ def metrics_by_region(metrics: pd.DataFrame, channel: str, value: str = "rmse",
     return style(fig, title or f"{label} of {_NAMES.get(channel, channel).lower()} by region")
 
 
-#: Ticks of a log axis: 1-2-5 per decade, labelled in full (plotly's own "D2" shows 50 as "5")
-_LOG_TICKS = tuple(m * 10.0 ** e for e in range(-2, 5) for m in (1, 2, 5))
+def log_ticks(lo: float, hi: float, max_ticks: int = 8) -> list[float]:
+    """Ticks of a log axis from ``lo`` to ``hi`` (> 0), labelled in full: 1-2-5 per decade
+    while that gives at most ``max_ticks`` ticks, else 1 per decade, else every n-th decade.
+
+    Examples
+    --------
+    >>> log_ticks(0.8, 30)
+    [1.0, 2.0, 5.0, 10.0, 20.0]
+    >>> log_ticks(0.5, 4000)
+    [1.0, 10.0, 100.0, 1000.0]
+    """
+    import math
+
+    lo, hi = max(float(lo), 1e-12), max(float(hi), float(lo) * 1.0001, 1e-12)
+    first, last = math.floor(math.log10(lo)), math.ceil(math.log10(hi))
+    for mantissas in ((1, 2, 5), (1,)):
+        ticks = [m * 10.0 ** e for e in range(first, last + 1) for m in mantissas]
+        ticks = [t for t in ticks if lo <= t <= hi]
+        if len(ticks) <= max_ticks:
+            return ticks
+    step = math.ceil((last - first + 1) / max_ticks)
+    return [10.0 ** e for e in range(first, last + 1, step) if lo <= 10.0 ** e <= hi]
 
 
 def _diagnosis_models(result) -> list[tuple[str, pd.DataFrame, object]]:
@@ -279,8 +411,10 @@ def diagnosis_scores(result, title: str | None = None) -> go.Figure:
     fig.add_annotation(text="noise level", xref="paper", x=1.0, yref="y", y=0.0,
                        xanchor="right", yanchor="bottom", showarrow=False,
                        font=dict(size=11, color="#444444"))
+    scores = [s for t in fig.data for s in t.y if s is not None and s > 0] or [1.0]
+    ticks = log_ticks(min(min(scores), 1.0) / 1.3, max(scores) * 1.3)  # the noise line too
     fig.update_yaxes(title_text="Error score [-] (RMS residual / noise)", type="log",
-                     tickvals=_LOG_TICKS, ticktext=[f"{v:g}" for v in _LOG_TICKS])
+                     tickvals=ticks, ticktext=[f"{v:g}" for v in ticks])
     fig.update_xaxes(title_text="Region")
     fig.update_layout(barmode="group", showlegend=True)
     return style(fig, title or "Error score by region: original model and each step")

@@ -21,6 +21,7 @@ References
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 from types import SimpleNamespace
@@ -1418,12 +1419,14 @@ class StaticModel:
         """
         F = np.asarray(F_pedal, dtype=float)
         p = np.asarray(self.pressure(F), dtype=float)
-        S = np.asarray(self.chain(np.maximum(p, 1.0)).travel, dtype=float)
-        pre = p <= 0.0
+        S = np.array(self.chain(np.maximum(p, 1.0)).travel, dtype=float, ndmin=1)
+        pre = np.broadcast_to(p <= 0.0, np.shape(F)).reshape(S.shape)
         if np.any(pre):
-            u = _largest_below(lambda u_: self.pre_pressure(u_)[0], F, np.zeros_like(F),
-                               np.full_like(F, 2.0))
-            S = np.where(pre, self.pre_pressure(u)[1], S)
+            F_pre = np.broadcast_to(F, np.shape(p)).reshape(S.shape)[pre]
+            u = _largest_below(lambda u_: self.pre_pressure(u_)[0], F_pre, np.zeros_like(F_pre),
+                               np.full_like(F_pre, 2.0))
+            S[pre] = self.pre_pressure(u)[1]
+        S = S.reshape(np.shape(p))
         F_in = np.maximum(self.L_p * (F - spring_force(self.F_ps0, self.k_ps, S)), 0.0)
         return SimpleNamespace(pressure=p[()], travel=S[()], pushrod_force=F_in[()])
 
@@ -1436,13 +1439,20 @@ class StaticModel:
         p = _largest_below(lambda p_: self.chain(np.maximum(p_, 1.0)).travel, S,
                            np.zeros_like(S), np.full_like(S, 400.0 * BAR))
         p = np.where(S > S_start, p, 0.0)
-        F = np.asarray(self.pedal_force_for(p), dtype=float)
-        pre = S <= S_start
+        F = np.array(self.pedal_force_for(p), dtype=float, ndmin=1)
+        pre = np.array(S <= S_start, ndmin=1)
         if np.any(pre):
-            u = _largest_below(lambda u_: self.pre_pressure(u_)[1], S, np.zeros_like(S),
-                               np.full_like(S, 2.0))
-            F = np.where(pre, self.pre_pressure(u)[0], F)
-        return p[()], F[()]
+            S_pre = np.array(S, ndmin=1)[pre]
+            u = _largest_below(lambda u_: self.pre_pressure(u_)[1], S_pre,
+                               np.zeros_like(S_pre), np.full_like(S_pre, 2.0))
+            F[pre] = self.pre_pressure(u)[0]
+        return p[()], F.reshape(np.shape(S))[()]
+
+    @functools.cached_property
+    def _pre_pressure_ends(self) -> tuple[float, float]:
+        """Pushrod force [N] that starts the MC moving, and the MC stroke [m] at which the
+        pressure starts (:meth:`pre_pressure`)."""
+        return float(self.chain(0.0, 0.0).pushrod), float(self.mc_stroke(1.0))
 
     def pre_pressure(self, u):
         """Pedal force [N] and travel [m] before the pressure starts, along ``u`` in [0, 2].
@@ -1458,14 +1468,14 @@ class StaticModel:
         """
         u = np.asarray(u, dtype=float)
         b = self.si.booster
-        F_1 = float(self.chain(0.0, 0.0).pushrod)
+        F_1, x_start = self._pre_pressure_ends
         F_in = np.minimum(u, 1.0) * F_1
         standing = pedal_travel(0.0, self.A_mc,
                                 plunger_stroke(F_in, self.k_plunger, b.air_valve_clearance,
                                                b.threshold_force)
                                 + pedal_deflection(F_in, self.si.pedal.pushrod_stiffness),
                                 self.L_p)
-        moving = self.chain(0.0, (np.clip(u, 1.0, 2.0) - 1.0) * float(self.mc_stroke(1.0)))
+        moving = self.chain(0.0, (np.clip(u, 1.0, 2.0) - 1.0) * x_start)
         S = np.where(u <= 1.0, standing, moving.travel)
         F_in = np.where(u <= 1.0, F_in, moving.pushrod)
         return F_in / self.L_p + spring_force(self.F_ps0, self.k_ps, S), S
@@ -1585,7 +1595,8 @@ class StaticModel:
 
 def static_characteristics(params: BrakeSystem, mode: str = "normal", n_points: int = 201,
                            pedal_force_max: float | None = None,
-                           budget_pressure_bar: float | None = None) -> StaticResult:
+                           budget_pressure_bar: float | None = None,
+                           with_features: bool = True) -> StaticResult:
     """The static characteristic of a brake system: curve, key figures and volume budget.
 
     Parameters
@@ -1602,6 +1613,9 @@ def static_characteristics(params: BrakeSystem, mode: str = "normal", n_points: 
     budget_pressure_bar : float, optional
         Pressure of the volume budget [bar]; default the pressure for 0.9 g, else the
         highest pressure of the curve.
+    with_features : bool
+        Read the pedal-feel features from a fine curve (:func:`curve_features`, about half
+        the time of the call); without, ``features`` is empty.
 
     Returns
     -------
@@ -1684,7 +1698,8 @@ def static_characteristics(params: BrakeSystem, mode: str = "normal", n_points: 
         "total_volume_cm3": total * 1e6,
     }
     return StaticResult(params, mode, curve, summary, budget,
-                        features=curve_features(model, pedal_force_max))
+                        features=curve_features(model, pedal_force_max) if with_features
+                        else {})
 
 
 #: Points of the fine curve the features of a static characteristic are read from [-]

@@ -76,3 +76,108 @@ def test_diagnosis_scores_one_bar_group_per_model_with_the_final_model_after_a_r
     # a model has the same colour in both figures
     colours = {t.name: t.line.color for t in overlay.data if t.name != "measured"}
     assert all(colours[t.name] == t.marker.color for t in fig.data)
+
+
+# ------------------------------------------------------------------------------------------
+# The characteristics: legends, the volume budget, reference marks, loops, log ticks
+# ------------------------------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def calc():
+    from brakecalc.calc import calculate
+    from brakecalc.params import default
+
+    return calculate(default(), n_points=101)
+
+
+def test_the_legend_sits_at_the_foot_of_the_figure_not_under_the_title(calc):
+    curves = {m: r.curve for m, r in calc.modes.items()}
+    fig = plots.pressure_vs_pedal_force(curves)
+    legend = fig.layout.legend
+    # in the figure's own frame, at its bottom: a legend wrapping to more rows grows upwards
+    # into the bottom margin, which plotly widens, never into the title at the top
+    assert legend.yref == "container" and legend.y == 0.0 and legend.yanchor == "bottom"
+    assert fig.layout.title.text == "Pressure against pedal force"
+
+
+def test_volume_budget_keeps_its_labels_inside_and_leaves_out_an_empty_failed_stroke(calc):
+    budget = calc.normal.volume_budget
+    assert "failed_chamber" in set(budget["loss"])  # in the table, 0.0 mm in normal operation
+    fig = plots.volume_budget(budget)
+    bar = fig.data[0]
+    assert "free stroke of the failed circuit's piston" not in list(bar.y)
+    longest = budget["pedal_travel_mm"].max()
+    lo, hi = fig.layout.xaxis.range
+    assert lo == 0.0 and hi >= 1.15 * longest  # room for "10.5 mm" beside the longest bar
+    assert bar.cliponaxis is False
+    # with a circuit failed the free stroke is a real bar
+    failed = plots.volume_budget(calc.modes["primary_failed"].volume_budget)
+    assert "free stroke of the failed circuit's piston" in list(failed.data[0].y)
+
+
+def _lines(fig):
+    return {(s.type, round(s.x0 if s.x0 == s.x1 else s.y0, 3))
+            for s in fig.layout.shapes}
+
+
+def test_reference_marks_on_the_characteristics(calc):
+    s = calc.summary()
+    curves = {m: r.curve for m, r in calc.modes.items()}
+    fig = plots.pressure_vs_pedal_force(curves, summary=s, degraded=True)
+    assert (("line", 500.0) in _lines(fig))  # the R13-H pedal force
+    points = {t.name: (t.x[0], t.y[0]) for t in fig.data if t.name in ("knee point", "0.9 g")}
+    assert points["knee point"] == pytest.approx((s["knee_point"]["pedal_force_N"],
+                                                  s["knee_point"]["pressure_bar"]))
+    assert points["0.9 g"] == pytest.approx((s["pedal_force_N_at_0_9g"],
+                                             s["pressure_bar_at_0_9g"]))
+    decel = plots.deceleration_vs_pedal_travel(curves, summary=s, degraded=True)
+    assert {("line", 8.826), ("line", 6.43), ("line", 2.44), ("line", 3.86),
+            ("line", 90.0)} <= _lines(decel)
+    # without the degraded modes only the service-brake line; no knee on a travel chart
+    normal = plots.deceleration_vs_pedal_travel(calc.normal.curve, summary=s)
+    assert ("line", 6.43) in _lines(normal) and ("line", 2.44) not in _lines(normal)
+    assert "knee point" not in {t.name for t in normal.data}
+
+
+def test_a_reference_line_far_beyond_the_curves_is_left_out():
+    curve = pd.DataFrame({"pedal_force_N": [0.0, 100.0, 200.0],
+                          "pedal_travel_mm": [0.0, 20.0, 40.0]})
+    fig = plots.pedal_force_vs_travel(curve)
+    assert not fig.layout.shapes  # 500 N and 90 mm would squeeze a 200 N, 40 mm curve
+
+
+def test_a_hysteresis_loop_has_its_apply_and_release_drawn_apart():
+    t = np.linspace(0.0, 2.0, 201)
+    force = np.where(t <= 1.0, 300.0 * t, 300.0 * (2.0 - t))
+    travel = 0.25 * force + np.where(t > 1.0, 5.0, 0.0)  # the release 5 mm further out
+    loop = pd.DataFrame({"time_s": t, "pedal_force_N": force, "pedal_travel_mm": travel})
+    fig = plots.pedal_force_vs_travel(loop, branches="pedal_force_N")
+    by_name = {tr.name: tr for tr in fig.data}
+    assert set(by_name) == {"model: apply", "model: release"}
+    apply, release = by_name["model: apply"], by_name["model: release"]
+    assert apply.line.dash == "solid" and release.line.dash == "dot"
+    assert apply.line.color == release.line.color
+    assert max(apply.y) >= 290.0 and min(release.y) == pytest.approx(0.0)
+    assert min(apply.y) == pytest.approx(0.0) and max(release.y) >= 290.0
+    # the release starts where the apply ends: one loop, no gap
+    assert release.x[0] == apply.x[-1]
+    # a static curve (no release) stays one line
+    assert len(plots.pedal_force_vs_travel(loop.iloc[:101], branches="pedal_force_N").data) == 1
+
+
+@pytest.mark.parametrize("lo, hi, expected", [
+    (0.8, 30.0, [1.0, 2.0, 5.0, 10.0, 20.0]),
+    (0.5, 4000.0, [1.0, 10.0, 100.0, 1000.0]),
+    (1e-3, 1e12, [1e-3, 1e-1, 1e1, 1e3, 1e5, 1e7, 1e9, 1e11]),  # every other decade
+])
+def test_log_ticks_stay_readable(lo, hi, expected):
+    ticks = plots.log_ticks(lo, hi)
+    assert ticks == pytest.approx(expected)
+    assert len(ticks) <= 8
+
+
+def test_diagnosis_scores_ticks_follow_the_scores():
+    fig = plots.diagnosis_scores(_result(False))
+    ticks = list(fig.layout.yaxis.tickvals)
+    assert len(ticks) <= 8
+    assert list(fig.layout.yaxis.ticktext) == [f"{v:g}" for v in ticks]

@@ -168,11 +168,12 @@ curves = {"normal": result.normal.curve}
 if show_degraded:
     curves.update({mode.replace("_", " "): r.curve for mode, r in result.modes.items()
                    if mode != "normal"})
+marks = dict(summary=s, degraded=show_degraded)  # knee point, 0.9 g, 500 N, R13-H, 90 mm
 left, right = st.columns(2)
-left.plotly_chart(plots.pressure_vs_pedal_force(curves), width="stretch")
-right.plotly_chart(plots.pressure_vs_pedal_travel(curves), width="stretch")
-left.plotly_chart(plots.deceleration_vs_pedal_travel(curves), width="stretch")
-right.plotly_chart(plots.pedal_force_vs_travel(curves), width="stretch")
+left.plotly_chart(plots.pressure_vs_pedal_force(curves, **marks), width="stretch")
+right.plotly_chart(plots.pressure_vs_pedal_travel(curves, **marks), width="stretch")
+left.plotly_chart(plots.deceleration_vs_pedal_travel(curves, **marks), width="stretch")
+right.plotly_chart(plots.pedal_force_vs_travel(curves, **marks), width="stretch")
 st.plotly_chart(plots.volume_budget(
     result.normal.volume_budget,
     f"Volume budget at {s['volume_budget_pressure_bar']:.1f} bar: pedal travel taken by each loss"),

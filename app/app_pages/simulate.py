@@ -8,6 +8,7 @@ from brakecalc.configs import CONFIGS
 from brakecalc.dynamic.inputs import force_ramp, travel_ramp
 from brakecalc.features import extract_features
 from brakecalc.params import BrakeSystem, default, field_specs
+from display import number, tidy  # app/, next to the router
 from failures import error_text  # app/, next to the router
 from warm_up import warm_up_dynamic_model  # app/, next to the router
 
@@ -30,8 +31,11 @@ st.title("Simulate")
 st.caption(f"Parameter set: **{params.name}** (edit it on the Design page)")
 
 models = ["dynamic", "static"]
+# outside the form: choosing the profile at once changes the fields to the profile's own
+profile = st.radio("Input profile", list(PROFILES), horizontal=True)
+kind = PROFILES[profile]
 with st.form("simulate_setup"):
-    left, middle, right = st.columns(3)
+    left, right = st.columns(2)
     with left:
         config = st.selectbox("Configuration", list(CONFIGS), index=list(CONFIGS).index("full"),
                               format_func=lambda n: f"{n}: {CONFIGS[n].description}")
@@ -39,16 +43,17 @@ with st.form("simulate_setup"):
                          help="dynamic: the time-domain model with friction, damping and valve "
                               "hysteresis; static: the closed-form model at every instant "
                               "(no hysteresis)")
-    with middle:
-        profile = st.radio("Input profile", list(PROFILES))
-        kind = PROFILES[profile]
     with right:
         if kind == "force":
-            peak = st.number_input("Peak pedal force [N]", value=300.0, min_value=1.0)
-            rate = st.number_input("Apply rate [N/s]", value=200.0, min_value=1.0)
+            peak = st.number_input("Peak pedal force [N]", value=300.0, min_value=1.0,
+                                   key="force_peak")
+            rate = st.number_input("Apply rate [N/s]", value=200.0, min_value=1.0,
+                                   key="force_rate")
         else:
-            peak = st.number_input("Peak pedal travel [mm]", value=60.0, min_value=0.5)
-            rate = st.number_input("Pedal speed [mm/s]", value=50.0, min_value=0.5)
+            peak = st.number_input("Peak pedal travel [mm]", value=60.0, min_value=0.5,
+                                   key="travel_peak")
+            rate = st.number_input("Pedal speed [mm/s]", value=50.0, min_value=0.5,
+                                   key="travel_rate")
         hold = st.number_input("Hold at the peak [s]", value=1.0, min_value=0.0)
     st.form_submit_button("Simulate")
 
@@ -70,8 +75,10 @@ with tab_time:
         st.plotly_chart(plots.time_series(frame, channels), width="stretch")
 with tab_loops:
     left, right = st.columns(2)
-    left.plotly_chart(plots.pedal_force_vs_travel(frame), width="stretch")
-    right.plotly_chart(plots.pressure_vs_pedal_travel(frame), width="stretch")
+    # apply solid, release dotted, split by the input the profile drives
+    loops = dict(branches="pedal_travel_mm" if kind == "travel" else "pedal_force_N")
+    left.plotly_chart(plots.pedal_force_vs_travel(frame, **loops), width="stretch")
+    right.plotly_chart(plots.pressure_vs_pedal_travel(frame, **loops), width="stretch")
 
 st.subheader("Compare two parameter sets")
 st.caption("The current set against a copy with one parameter changed, same input profile.")
@@ -80,7 +87,7 @@ left, right = st.columns(2)
 path = left.selectbox("Parameter to change", list(specs), index=list(specs).index(
     "booster.boost_ratio"), format_func=lambda p: f"{p} [{specs[p].unit}]")
 spec = specs[path]
-value = right.number_input(f"New value [{spec.unit}]", value=float(params.get(path)) * 0.8,
+value = right.number_input(f"New value [{spec.unit}]", value=tidy(float(params.get(path)) * 0.8),
                            format="%g", help=f"{spec.description}. Allowed: {spec.allowed}",
                            key=f"changed_value_{path}")
 try:
@@ -100,8 +107,8 @@ label_a = f"current ({path} = {params.get(path):g})"
 label_b = f"changed ({path} = {value:g})"
 both = {label_a: frame, label_b: frame_b}
 left, right = st.columns(2)
-left.plotly_chart(plots.pressure_vs_pedal_force(both), width="stretch")
-right.plotly_chart(plots.pedal_force_vs_travel(both), width="stretch")
+left.plotly_chart(plots.pressure_vs_pedal_force(both, **loops), width="stretch")
+right.plotly_chart(plots.pedal_force_vs_travel(both, **loops), width="stretch")
 
 feature_rows = {label: extract_features(f, "pedal_travel_mm" if kind == "travel" else
                                         "pedal_force_N", p)
@@ -110,10 +117,8 @@ col_a, col_b = st.columns(2)
 for col, (label, feats), f in zip((col_a, col_b), feature_rows.items(), both.values()):
     with col:
         st.markdown(f"**{label}**")
-        st.metric("Peak pressure [bar]", f"{f['pressure_primary_bar'].max():.1f}")
-        st.metric("Peak pedal travel [mm]", f"{f['pedal_travel_mm'].max():.1f}")
-        travel50 = feats["travel_at_50_bar_mm"]
-        st.metric("Pedal travel at 50 bar [mm]", "not reached" if travel50 is None
-                  else f"{travel50:.1f}")
-        loop = feats["hysteresis_force_travel_J"]
-        st.metric("Force-travel loop area [J]", "—" if loop is None else f"{loop:.2f}")
+        st.metric("Peak pressure [bar]", number(f["pressure_primary_bar"].max(), 1))
+        st.metric("Peak pedal travel [mm]", number(f["pedal_travel_mm"].max(), 1))
+        st.metric("Pedal travel at 50 bar [mm]",
+                  number(feats["travel_at_50_bar_mm"], 1, missing="not reached"))
+        st.metric("Force-travel loop area [J]", number(feats["hysteresis_force_travel_J"], 2))
