@@ -216,7 +216,8 @@ class MasterCylinder(Group):
                     "before the centre valve or the compensation port closes)",
         json_schema_extra={"unit": "-", "source": f"{THESIS}, section 4.5 (the full-system rig "
                                                   "used a centre-valve MC)"})
-    bore: float = P(20.64, "mm", 10, 40, "Master cylinder bore (13/16 in)", f"{THESIS}, section 3.3.5")
+    bore: float = P(20.64, "mm", 10, 40, "Master cylinder bore",
+                    f"{THESIS}, section 3.3.5 (13/16 in)")
     efficiency: float = P(1.0, "-", 0.5, 1.0, "Mechanical efficiency η of pedal, booster and MC",
                           f"{THESIS}, Eq. 3.18 (the spreadsheet assumes 100 %)")
     primary_spring_rate: float = P(2400.0, "N/m", 0, 50000, "Primary (chamber 1) spring rate",
@@ -336,8 +337,8 @@ class Lines(Group):
     pipe_wall: float = P(0.7, "mm", 0.2, 3, "Steel pipe wall thickness", CORRECTED)
     pipe_length: float = P(7.5, "m", 0, 30, "Total steel pipe length", f"{CORRECTED}: 7-8 m")
     pipe_modulus: float = P(207.0, "GPa", 50, 400, "Pipe material elastic modulus", CORRECTED)
-    hose_length: float = P(1.6, "m", 0, 10, "Total flexible hose length (4 hoses × 0.4 m)",
-                           "assumed: typical passenger car")
+    hose_length: float = P(1.6, "m", 0, 10, "Total flexible hose length",
+                           "assumed: typical passenger car, 4 hoses × 0.4 m")
     hose_expansion: float = P(15.0, "mm³/(bar·m)", 0, 100, "Hose volume expansion coefficient K_BH",
                               f"{CORRECTED}: 1e-13 … 4e-13 m³/(Pa·m); FMVSS 106 low-expansion "
                               "hose ≈ 16 mm³/(bar·m)")
@@ -654,3 +655,25 @@ def preset(name: str = "thesis_car") -> BrakeSystem:
 def default() -> BrakeSystem:
     """The built-in default vehicle: the thesis car."""
     return preset("thesis_car")
+
+
+#: The end of a preset's name ("… (thesis car)"), which an edited copy no longer deserves
+PRESET_NAME_MARK = " (thesis car)"
+#: What marks the name of a parameter set whose values were edited
+EDITED_MARK = ", edited"
+
+
+def edited_name(name: str) -> str:
+    """The name of a parameter set edited from one called ``name``: a preset's mark dropped,
+    ``, edited`` added once.
+
+    Examples
+    --------
+    >>> edited_name("Honda Accord 1.8 diesel (thesis car)")
+    'Honda Accord 1.8 diesel, edited'
+    >>> edited_name(edited_name("my car"))
+    'my car, edited'
+    """
+    if name.endswith(PRESET_NAME_MARK):
+        name = name[: -len(PRESET_NAME_MARK)]
+    return name if name.endswith(EDITED_MARK) else f"{name}{EDITED_MARK}"

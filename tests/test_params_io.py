@@ -57,7 +57,8 @@ def test_workbook_has_one_row_per_parameter_with_unit_range_description_source(w
     assert len(rows) == 2 + len(field_specs())  # header, set name, fields
     bore = next(r for r in rows if r[1] == "bore")
     assert bore[:6] == ("master_cylinder", "bore", 20.64, "mm", 10, 40)
-    assert "13/16" in bore[6] and "3.3.5" in bore[7]
+    assert bore[6] == "Master cylinder bore"  # the meaning; the default's story is its source
+    assert "13/16" in bore[7] and "3.3.5" in bore[7]
 
 
 def test_other_units_are_converted(tmp_path, workbook):

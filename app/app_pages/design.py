@@ -10,7 +10,7 @@ import streamlit as st
 from brakecalc import plots
 from brakecalc.calc import calculate
 from brakecalc.fileio.params_io import params_to_json_dict, read_params, write_params
-from brakecalc.params import GROUPS, BrakeSystem, default, field_specs
+from brakecalc.params import GROUPS, BrakeSystem, default, edited_name, field_specs
 from failures import error_text  # app/, next to the router
 
 GROUP_TITLES = {"vehicle": "Vehicle", "pedal": "Pedal", "booster": "Booster",
@@ -111,6 +111,8 @@ for group, tab in zip(GROUPS, tabs):
             changed = {p: v for p, v in entered.items() if v != params.get(p)}
             if group == "vehicle" and name != params.name:
                 changed["name"] = name
+            elif changed:  # edited values: no longer the preset the name says
+                changed["name"] = edited_name(params.name)
             try:
                 new = params.with_values(changed) if changed else params
             except Exception as exc:  # noqa: BLE001 - an error box, never a traceback

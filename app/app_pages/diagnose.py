@@ -15,14 +15,15 @@ from brakecalc.channels import CHANNELS
 from brakecalc.diagnose import SIGNIFICANCE, diagnose
 from brakecalc.effects import CATALOGUE, active, without
 from brakecalc.fileio.reports import report_bytes
-from brakecalc.params import BrakeSystem, default, field_specs
+from brakecalc.params import BrakeSystem, default, edited_name, field_specs
 from failures import error_text  # app/, next to the router
 from rig_input import Keys, config_select, record_key, rig_record  # app/, next to the router
 from warm_up import warm_up_dynamic_model
 
 #: The record's session keys (tests put a file path under "diagnose_path").
 KEYS = Keys(path="diagnose_path", upload="diagnose_upload", mapping="diagnose_mapping")
-#: Session key of the last diagnosis: {"key", "file", "result", "report", "json"}
+#: Session key of the last diagnosis: {"key", "file", "result", "report" (built on the first
+#: download), "json"}
 RESULT = "diagnosis"
 STOP_REASONS = {
     "at_noise": "the residual reached the noise level",
@@ -31,6 +32,8 @@ STOP_REASONS = {
     "no_candidates": "no candidate effect was left to try (every one searched is in the model)",
 }
 NUMBER = st.column_config.NumberColumn(format="%.3g")
+#: A column of sentences: wide, so that they are read, not cut
+WORDS = st.column_config.TextColumn(width="large")
 
 
 def channel_name(channel: str) -> str:
@@ -83,23 +86,44 @@ def parameter_table(parameters: dict) -> pd.DataFrame:
                           if p.at_bound else "no"} for path, p in parameters.items()])
 
 
-def run(rig, params: BrakeSystem, config: str, max_steps: int, candidates: list):
-    """The diagnosis with its progress shown; None (after a message) when it cannot run."""
+def progress_fraction(info: dict, steps: int) -> float:
+    """Share of the search done when ``info`` (a progress report of
+    :func:`brakecalc.diagnose.diagnose`) arrives, out of ``steps`` steps that can be taken: the
+    candidate fits of each step finished, the backward pass ending its step."""
+    if info["stage"] == "done":
+        return 1.0
+    if info["stage"] == "fit":
+        done = info["step"] - 1 + (info["index"] - 1) / max(info["total"], 1)
+    elif info["stage"] == "backward":
+        done = info["step"]
+    else:
+        done = 0.0
+    return min(max(done / max(steps, 1), 0.0), 1.0)
+
+
+def run(rig, params: BrakeSystem, config: str, max_steps: int, candidates: list,
+        n_searched: int):
+    """The diagnosis with its progress shown; None (after a message) when it cannot run.
+
+    ``n_searched`` is the number of candidate effects searched: with fewer than ``max_steps``
+    the search ends after that many steps, and the bar counts against the smaller number.
+    """
     warm_up_dynamic_model()
     status = st.status("Running the diagnosis…", expanded=True)
     bar = status.progress(0.0, text="Simulating the starting model")
-    steps = max(max_steps, 1)
+    steps = max(min(max_steps, n_searched), 1)
 
     def progress(info: dict) -> None:
+        done = progress_fraction(info, steps)
+        if info["stage"] in ("fit", "backward"):
+            status.write(info["message"])  # the log, once; the bar says how far
         if info["stage"] == "fit":
-            done = (info["step"] - 1 + (info["index"] - 1) / max(info["total"], 1)) / steps
-            status.write(info["message"])
-        elif info["stage"] == "backward":
-            done = info["step"] / steps
-            status.write(info["message"])
+            text = (f"step {info['step']} of at most {steps}: candidate {info['index']} of "
+                    f"{info['total']}")
         else:
-            done = 1.0 if info["stage"] == "done" else 0.0
-        bar.progress(min(done, 1.0), text=info["message"])
+            text = info["message"] if info["stage"] != "backward" else f"step {info['step']}: " \
+                "backward pass"
+        bar.progress(done, text=text)
 
     try:
         result = diagnose(rig, params, config=config, max_steps=max_steps, progress=progress,
@@ -123,8 +147,9 @@ def show_verdict(result) -> None:
     cols = st.columns(4)
     cols[0].metric("Error score, starting model", f"{s0:.2f}",
                    help="RMS of the residual / sensor noise, all channels; 1 is at noise")
-    cols[1].metric("Error score, final model", f"{s1:.2f}", delta=f"{s1 - s0:+.2f}",
-                   delta_color="inverse")
+    change = round(s1 - s0, 2)  # a change that rounds to 0.00 is no change: no arrow
+    cols[1].metric("Error score, final model", f"{s1:.2f}",
+                   delta=f"{change:+.2f}" if change else None, delta_color="inverse")
     cols[2].metric("Effects added", ", ".join(kept) or "none")
     cols[3].metric("Model evaluations", f"{result.n_evaluations}",
                    help=f"{result.wall_time_s:.1f} s")
@@ -141,7 +166,8 @@ def show_step(number: int, step) -> None:
             st.warning(f"Ambiguous between {names}: this record cannot tell them apart. "
                        f"{how[0].upper()}{how[1:]} would separate them.")
         st.dataframe(parameter_table(step.parameters), hide_index=True, width="stretch",
-                     column_config={"value": NUMBER, "± stderr": NUMBER})
+                     column_config={"value": NUMBER, "± stderr": NUMBER, "meaning": WORDS,
+                                    "at a fit bound": WORDS})
         st.caption(f"Region it fixed most: **{plots.REGION_LABELS.get(step.region, step.region)}**"
                    f" · it lowered the BIC by {step.delta_bic:.1f} (an effect is added when it "
                    f"lowers it by more than {SIGNIFICANCE:g})")
@@ -157,6 +183,13 @@ def show_step(number: int, step) -> None:
                                        for c in step.candidates]),
                          hide_index=True, width="stretch",
                          column_config={"ΔBIC": NUMBER, "score after [-]": NUMBER})
+
+
+def report_workbook(entry: dict) -> bytes:
+    """The diagnosis report workbook of a session's result, built on the first download."""
+    if entry.get("report") is None:
+        entry["report"] = report_bytes(entry["result"])
+    return entry["report"]
 
 
 def show_result(entry: dict) -> None:
@@ -207,11 +240,14 @@ def show_result(entry: dict) -> None:
 
     with st.expander("Final parameters of the effects added"):
         st.dataframe(parameter_table(result.final_parameters), hide_index=True, width="stretch",
-                     column_config={"value": NUMBER, "± stderr": NUMBER})
+                     column_config={"value": NUMBER, "± stderr": NUMBER, "meaning": WORDS,
+                                    "at a fit bound": WORDS})
 
     stem = Path(entry["file"]).stem
     left, right = st.columns(2)
-    left.download_button("Download the report workbook (.xlsx)", entry["report"],
+    # the workbook is built when the button is pressed (it takes seconds), once per result
+    left.download_button("Download the report workbook (.xlsx)",
+                         lambda: report_workbook(entry),
                          file_name=f"{stem}_diagnosis.xlsx",
                          mime="application/vnd.openxmlformats-officedocument.spreadsheetml.sheet")
     right.download_button("Download the result (.json)", entry["json"],
@@ -240,6 +276,8 @@ removed_ids = st.multiselect(
     help="The diagnosis searches among the effects not in the model: take out the ones you doubt "
          "(as `brakecalc diagnose --without`).")
 start = without(params, removed_ids)
+if removed_ids:  # effects taken out: no longer the set the name says
+    start = start.with_values({"name": edited_name(params.name)})
 pool = [e for e in CATALOGUE if e not in active(start)]
 with st.expander("Search options"):
     keep_valid("diagnose_candidates", pool)
@@ -252,16 +290,19 @@ if not pool:
 key = json.dumps([record_key(KEYS), start.model_dump_json(), config, max_steps,
                   sorted(candidates)])
 if st.button("Run diagnosis", type="primary"):
-    result = run(rig, start, config, max_steps, candidates)
+    # a failed run leaves no result of other settings on the screen under its error
+    st.session_state.pop(RESULT, None)
+    result = run(rig, start, config, max_steps, candidates, len(candidates or pool))
     if result is not None:
         try:
             st.session_state[RESULT] = {
-                "key": key, "file": Path(path).name, "result": result,
-                "report": report_bytes(result),
+                "key": key, "file": Path(path).name, "result": result, "report": None,
                 "json": json.dumps(result.to_dict(), ensure_ascii=False, indent=2)}
         except Exception as exc:  # noqa: BLE001 - an error box, never a traceback
-            st.error(f"The diagnosis ran, but its report could not be made: "
-                     f"{error_text(exc, 'making the diagnosis report')}")
+            st.error(f"The diagnosis ran, but its result could not be written out: "
+                     f"{error_text(exc, 'writing the diagnosis result')}")
+    else:
+        st.stop()
 
 entry = st.session_state.get(RESULT)
 if entry is None:
