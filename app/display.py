@@ -1,4 +1,5 @@
-"""How the pages show numbers: inputs without float noise, features rounded to what they mean.
+"""How the pages show numbers: inputs without float noise, features and errors rounded to what
+they mean, tables to read (checks, metrics, features), and how far a diagnosis has come.
 
 Pages import this module from app/, the folder of the router script, which Streamlit puts on
 ``sys.path`` (the AppTest tests put it there too).
@@ -56,3 +57,83 @@ def number(value, digits: int | None = None, missing: str = MISSING) -> str:
         return missing
     value = float(value)
     return f"{value:.{decimals_for(value) if digits is None else digits}f}"
+
+
+#: Metrics of a comparison in words, in the order a table shows them
+METRIC_WORDS = {"rmse": "RMS error", "max_error": "largest error", "bias": "mean error"}
+
+
+def metrics_pivot(metrics, channel: str):
+    """One channel's errors as a table to read: one row per region (in words), for each model
+    its RMS, largest and mean error with the unit in the column name, and the samples.
+
+    ``metrics`` is :meth:`brakecalc.compare.ComparisonResult.metrics_frame`. Numbers are text,
+    about three significant digits; a region without samples shows ``—``.
+    """
+    import pandas as pd
+
+    from brakecalc.plots import REGION_LABELS
+
+    rows = metrics[metrics["channel"] == channel]
+    unit = rows["unit"].iloc[0] if len(rows) else ""
+    table = []
+    for region in [r for r in REGION_LABELS if r in set(rows["region"])]:
+        part = rows[rows["region"] == region]
+        row = {"region": REGION_LABELS[region]}
+        for _, r in part.iterrows():
+            for key, words in METRIC_WORDS.items():
+                row[f"{r['model']}: {words} [{unit}]"] = number(r[key])
+        row["samples"] = str(int(part["n"].max()))
+        table.append(row)
+    return pd.DataFrame(table)
+
+
+def features_table(features):
+    """A comparison's features to read: the feature in words with its unit, each source's
+    value rounded (``—`` where the record or model does not reach it), how it is extracted.
+
+    ``features`` is :meth:`brakecalc.compare.ComparisonResult.features_frame`.
+    """
+    import re
+
+    import pandas as pd
+
+    sources = [c for c in features.columns if c not in ("feature", "unit", "extracted as")]
+    rows = []
+    for _, f in features.iterrows():
+        words = re.sub(r"_(N|bar|mm|J|bar_per_N|bar_N|bar_mm)$", "", f["feature"])
+        rows.append({"feature": f"{words.replace('_', ' ')} [{f['unit']}]",
+                     **{s: number(f[s]) for s in sources},
+                     "extracted as": f["extracted as"]})
+    return pd.DataFrame(rows)
+
+
+def checks_table(checks):
+    """The checks to read (``result`` PASS, FAIL or n/a, then what, value against limit with
+    the unit, margin, document and source), numbers as text to two decimals, ``—`` for none.
+
+    ``checks`` is :func:`brakecalc.checks.evaluate`'s frame with a ``result`` column.
+    """
+    import pandas as pd
+
+    return pd.DataFrame([{
+        "result": c["result"], "check": c["description"],
+        "value": number(c["value"], 2), "limit": f"{c['comparison']} {number(c['limit'], 2)}",
+        "unit": c["unit"], "margin": number(c["margin"], 2),
+        "document": f"{c['document']} ({c['status']})", "source": c["source"],
+    } for _, c in checks.iterrows()])
+
+
+def progress_fraction(info: dict, steps: int) -> float:
+    """Share of the search done when ``info`` (a progress report of
+    :func:`brakecalc.diagnose.diagnose`) arrives, out of ``steps`` steps that can be taken: the
+    candidate fits of each step finished, the backward pass ending its step."""
+    if info["stage"] == "done":
+        return 1.0
+    if info["stage"] == "fit":
+        done = info["step"] - 1 + (info["index"] - 1) / max(info["total"], 1)
+    elif info["stage"] == "backward":
+        done = info["step"]
+    else:
+        done = 0.0
+    return min(max(done / max(steps, 1), 0.0), 1.0)

@@ -9,6 +9,7 @@ from brakecalc.channels import CHANNELS
 from brakecalc.compare import compare
 from brakecalc.fileio.reports import report_bytes
 from brakecalc.params import BrakeSystem, default
+from display import features_table, metrics_pivot  # app/, next to the router
 from failures import error_text  # app/, next to the router
 from rig_input import Keys, config_select, record_key, rig_record  # app/, next to the router
 from warm_up import warm_up_dynamic_model
@@ -76,11 +77,12 @@ channel = st.selectbox("Channel", list(dict.fromkeys(metrics["channel"])),
                        index=list(dict.fromkeys(metrics["channel"])).index(ref)
                        if ref in set(metrics["channel"]) else 0)
 st.plotly_chart(plots.metrics_by_region(metrics, channel), width="stretch", key="metrics_chart")
-st.dataframe(metrics, hide_index=True, width="stretch",
-             column_config={c: st.column_config.NumberColumn(format="%.3g")
-                            for c in ("rmse", "max_error", "bias")})
+st.dataframe(metrics_pivot(metrics, channel), hide_index=True, width="stretch")
+st.caption("Error = model − measurement. Mean error: its bias; largest error: its largest "
+           "absolute value. The report workbook has every channel.")
 st.subheader("Features")
-st.dataframe(result.features_frame(), hide_index=True, width="stretch")
+st.dataframe(features_table(result.features_frame()), hide_index=True, width="stretch",
+             column_config={"extracted as": st.column_config.TextColumn(width="large")})
 
 try:
     workbook = report(result, f"{rig_key}:{params.model_dump_json()}:{config}:{model}:{align_on}")

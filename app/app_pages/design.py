@@ -11,6 +11,7 @@ from brakecalc import plots
 from brakecalc.calc import calculate
 from brakecalc.fileio.params_io import params_to_json_dict, read_params, write_params
 from brakecalc.params import GROUPS, BrakeSystem, default, edited_name, field_specs
+from display import checks_table, number  # app/, next to the router
 from failures import error_text  # app/, next to the router
 
 GROUP_TITLES = {"vehicle": "Vehicle", "pedal": "Pedal", "booster": "Booster",
@@ -134,7 +135,7 @@ knee = s["knee_point"]
 
 
 def fmt(value, digits=1):
-    return "not reached" if value is None else f"{value:.{digits}f}"
+    return number(value, digits, missing="not reached")
 
 
 st.subheader("Key figures (normal operation)")
@@ -159,10 +160,8 @@ if n_fail:
     st.warning(f"{n_fail} check(s) fail.")
 else:
     st.success("Every applicable check passes.")
-st.dataframe(checks[["result", "description", "value", "comparison", "limit", "unit", "margin",
-                     "document", "source"]], hide_index=True, width="stretch",
-             column_config={"value": st.column_config.NumberColumn(format="%.2f"),
-                            "margin": st.column_config.NumberColumn(format="%.2f")})
+# a static table: its sentences wrap in their cells instead of being cut
+st.table(checks_table(checks))
 
 st.subheader("Characteristics")
 show_degraded = st.toggle("Show the degraded modes too (booster failed, one circuit failed)")

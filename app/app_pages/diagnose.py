@@ -16,6 +16,7 @@ from brakecalc.diagnose import SIGNIFICANCE, diagnose
 from brakecalc.effects import CATALOGUE, active, without
 from brakecalc.fileio.reports import report_bytes
 from brakecalc.params import BrakeSystem, default, edited_name, field_specs
+from display import progress_fraction  # app/, next to the router
 from failures import error_text  # app/, next to the router
 from rig_input import Keys, config_select, record_key, rig_record  # app/, next to the router
 from warm_up import warm_up_dynamic_model
@@ -84,21 +85,6 @@ def parameter_table(parameters: dict) -> pd.DataFrame:
                           "value": p.value, "± stderr": p.stderr, "unit": p.unit,
                           "at a fit bound": "yes — a look-alike may be absorbing something else"
                           if p.at_bound else "no"} for path, p in parameters.items()])
-
-
-def progress_fraction(info: dict, steps: int) -> float:
-    """Share of the search done when ``info`` (a progress report of
-    :func:`brakecalc.diagnose.diagnose`) arrives, out of ``steps`` steps that can be taken: the
-    candidate fits of each step finished, the backward pass ending its step."""
-    if info["stage"] == "done":
-        return 1.0
-    if info["stage"] == "fit":
-        done = info["step"] - 1 + (info["index"] - 1) / max(info["total"], 1)
-    elif info["stage"] == "backward":
-        done = info["step"]
-    else:
-        done = 0.0
-    return min(max(done / max(steps, 1), 0.0), 1.0)
 
 
 def run(rig, params: BrakeSystem, config: str, max_steps: int, candidates: list,

@@ -37,7 +37,10 @@ def test_design_page():
     assert "Apply master cylinder values" in labels(at.button)
     assert "Knee point pressure [bar]" in labels(at.metric)
     assert len(at.get("plotly_chart")) == 5  # four characteristics and the volume budget
-    assert len(at.dataframe) >= 1  # the checks
+    (checks,) = [t.value for t in at.table]  # a static table: its sentences wrap, never cut
+    assert "Service brake, type-0 test: MFDD with ≤ 500 N pedal force" in set(checks["check"])
+    assert set(checks["result"]) <= {"PASS", "FAIL", "n/a"}
+    assert "None" not in set(checks["margin"])
     assert {"Save parameters as .json", "Save parameters as .xlsx"} <= set(
         e.proto.label for e in at.get("download_button"))
 
@@ -59,6 +62,42 @@ def test_design_page_applies_a_valid_value():
     assert at.session_state["params"].master_cylinder.bore == 22.0
 
 
+def test_design_page_names_an_edited_set_as_edited():
+    at = page("design").run()
+    next(n for n in at.number_input if n.label == "bore [mm]").set_value(25.4)
+    next(b for b in at.button if b.label == "Apply master cylinder values").click().run()
+    assert not at.exception and not at.error
+    edited = at.session_state["params"]
+    assert edited.master_cylinder.bore == 25.4
+    assert edited.name == "Honda Accord 1.8 diesel, edited"  # not "(thesis car)" any more
+    assert "Honda Accord 1.8 diesel, edited" in at.caption[0].value
+    help_text = next(n for n in at.number_input if n.label == "bore [mm]").help
+    assert help_text.startswith("Master cylinder bore. Allowed")  # no "13/16 in" as its meaning
+
+
+def test_design_page_marks_the_characteristics():
+    at = page("design").run()
+    figures = _figures(at)
+    pressure_force = figures[0]
+    assert {"knee point", "0.9 g"} <= {t.get("name") for t in pressure_force["data"]}
+    shapes = pressure_force["layout"].get("shapes", [])
+    assert any(s.get("x0") == 500.0 for s in shapes)  # the R13-H pedal force
+
+
+def test_simulate_page_fields_follow_the_input_profile():
+    at = page("simulate").run()
+    assert "Peak pedal force [N]" in labels(at.number_input)
+    next(r for r in at.radio if r.label == "Input profile").set_value(
+        "Travel ramp (brake robot)").run()
+    assert not at.exception and not at.error
+    shown = labels(at.number_input)
+    assert {"Peak pedal travel [mm]", "Pedal speed [mm/s]"} <= set(shown)
+    assert "Peak pedal force [N]" not in shown  # without pressing Simulate
+    # the changed set's value: 0.8 × 6.4 without float noise
+    value = next(n for n in at.number_input if n.label.startswith("New value"))
+    assert value.value == 5.12 and repr(value.value) == "5.12"
+
+
 def test_simulate_page():
     at = page("simulate").run()
     assert not at.exception and not at.error
@@ -78,9 +117,18 @@ def _assert_comparison_shown(at):
     assert not at.exception, at.exception
     assert not at.error, [e.value for e in at.error]
     assert len(at.get("plotly_chart")) >= 3  # two overlays and the metrics chart
-    metric_tables = [d for d in at.dataframe if "rmse" in d.value.columns]
-    assert metric_tables and len(metric_tables[0].value) > 0
-    assert "pressure_primary_bar" in set(metric_tables[0].value["channel"])
+    # the errors of the chosen channel as a pivot: regions in words, units in the columns
+    metric_tables = [d.value for d in at.dataframe if "region" in d.value.columns
+                     and any("RMS error [bar]" in c for c in d.value.columns)]
+    assert metric_tables and "overall" in set(metric_tables[0]["region"])
+    assert "threshold and jump-in" in set(metric_tables[0]["region"])
+    features = next(d.value for d in at.dataframe if "feature" in d.value.columns)
+    assert "threshold force [N]" in set(features["feature"])
+    shown = features.drop(columns=["feature", "extracted as"]).to_numpy().ravel()
+    assert "None" not in set(shown)
+    # about three significant digits: 244, 31.5, 0.467 (not 244.4909, 31.518432)
+    assert all(len(v.lstrip("-").replace(".", "").lstrip("0")) <= 3 for v in shown
+               if "." in v)  # (2924 bar·N stays a whole number)
 
 
 def test_compare_page_with_the_sample_button():
@@ -255,12 +303,16 @@ def test_diagnose_page_reports_a_record_the_diagnosis_cannot_use(tmp_path):
                      + "".join(f"{0.01 * i},{10 * i},{i}\n" for i in range(5)))
     at = page("diagnose")
     at.session_state["diagnose_path"] = str(short)
+    # a result of an earlier run, which a failed run must not leave on the screen
+    at.session_state["diagnosis"] = {"key": "earlier", "file": "earlier.csv", "result": None,
+                                     "report": None, "json": "{}"}
     at.run()
     at.multiselect(key="diagnose_without").set_value(["pad_clearance"])
     _button(at.run(), "Run diagnosis").click().run()
     assert not at.exception
     assert any("could not run" in e.value and "needs at least 20" in e.value for e in at.error)
     assert "diagnosis" not in at.session_state
+    assert not any("Diagnosis of" in h.value for h in at.header)
     _button(at, "Use the sample data").click().run()  # the page keeps working
     assert not at.exception and "Run diagnosis" in labels(at.button)
 
