@@ -11,6 +11,7 @@ import pandas as pd
 
 from brakecalc.checks import run_checks
 from brakecalc.params import BrakeSystem
+from brakecalc.plausible import result_notes
 from brakecalc.jsonable import clean, records
 from brakecalc.static import MODES, StaticResult, static_characteristics
 
@@ -46,10 +47,18 @@ class CalcResult:
         return {mode: {k: clean(r.summary[k]) for k in keys}
                 for mode, r in self.modes.items() if mode != "normal"}
 
+    @property
+    def notes(self) -> list[str]:
+        """Results no car shows (:func:`brakecalc.plausible.result_notes`), mode by mode."""
+        return [note for mode, r in self.modes.items()
+                for note in result_notes(r.curve, "" if mode == "normal"
+                                         else f"{mode.replace('_', ' ')}: ")]
+
     def to_dict(self) -> dict:
         """The JSON document of ``brakecalc calc --json`` (schema in the README)."""
         return {
             "format": JSON_FORMAT,
+            "notes": self.notes,
             "summary": clean(self.summary()),
             "curve": records(self.normal.curve),
             "volume_budget": records(self.normal.volume_budget),

@@ -138,6 +138,9 @@ def fmt(value, digits=1):
     return number(value, digits, missing="not reached")
 
 
+for note in result.notes:  # results no car shows, though each value is in its range
+    st.warning(f"Note: {note}")
+
 st.subheader("Key figures (normal operation)")
 row1 = st.columns(5)
 row1[0].metric("Pedal ratio [-]", fmt(s["pedal_ratio"], 2))

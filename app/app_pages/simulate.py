@@ -8,6 +8,7 @@ from brakecalc.configs import CONFIGS
 from brakecalc.dynamic.inputs import force_ramp, travel_ramp
 from brakecalc.features import extract_features
 from brakecalc.params import BrakeSystem, default, field_specs
+from brakecalc.plausible import result_notes
 from display import number, tidy  # app/, next to the router
 from failures import error_text  # app/, next to the router
 from warm_up import warm_up_dynamic_model  # app/, next to the router
@@ -65,6 +66,9 @@ with st.spinner("Simulating…"):
     except Exception as exc:  # noqa: BLE001 - an error box, never a traceback
         st.error(error_text(exc, "simulating"))
         st.stop()
+
+for note in result_notes(frame):  # a result no car shows, though each value is in its range
+    st.warning(f"Note: {note}")
 
 tab_time, tab_loops = st.tabs(["Time series", "Hysteresis loops"])
 with tab_time:

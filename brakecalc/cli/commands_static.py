@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import textwrap
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -111,6 +112,9 @@ def calc(params_file, without, out, as_json, points):
         click.echo(json.dumps(result.to_dict(), ensure_ascii=False))
     else:
         click.echo(summary_text(result))
+        for note in result.notes:
+            click.echo("\n" + textwrap.fill(note, 92, initial_indent="note: ",
+                                            subsequent_indent="      "))
         if out:
             click.echo(f"\nresults written to {out}")
 

@@ -32,13 +32,16 @@ from brakecalc.dynamic import _kernels as K
 from brakecalc.configs import Config, get_config, not_applicable
 from brakecalc.dynamic.inputs import MAX_PEDAL_FORCE_N, MAX_STEPS, Drive
 from brakecalc.dynamic.model import Model, build_model
-from brakecalc.errors import ParameterError, SolverError
+from brakecalc.errors import BrakecalcError, ParameterError, SolverError
 from brakecalc.params import BrakeSystem
+from brakecalc.plausible import result_notes
 
 BAR = 1e5
 G = static.G
 #: the production integration step, the longest allowed [s] (docs/design/numerics.md)
 STEP_S = 1e-3
+#: Step of :func:`simulate`'s second try when 1 ms steps do not converge [s]
+RETRY_STEP_S = 0.25e-3
 #: rows per call of the static adhesion limit (bounds its temporaries on long runs)
 DECELERATION_CHUNK = 50_000
 
@@ -140,6 +143,7 @@ def _result(frame: pd.DataFrame, info: SolverInfo, model: Model, drive: Drive,
             notes: list[str], summary_frame: pd.DataFrame | None = None) -> DynamicResult:
     """The result object, with the model's effects split into acting and not applicable."""
     missing = not_applicable(model.config, model.effects)
+    notes = [*notes, *result_notes(frame if summary_frame is None else summary_frame)]
     return DynamicResult(frame, info, model.config.name,
                          tuple(e for e in model.effects if e not in missing), drive, notes,
                          summary_frame=summary_frame, effects_not_applicable=missing,
@@ -172,9 +176,11 @@ def _integrate(model: Model, drive: Drive, times: np.ndarray, quasi: bool):
     if failed >= 0:
         raise SolverError(
             f"the dynamic model did not converge at t = {times[failed]:.4f} s "
-            f"(configuration {model.config.name!r}, drive {drive.description}); try a smaller "
-            f"step (--rate-hz) or check parameters that make the system singular, such as a "
-            f"zero compliance with zero damping")
+            f"(configuration {model.config.name!r}, drive {drive.description}"
+            f"{'' if quasi else f', steps of {times[1] - times[0]:.3g} s'}); try a slower "
+            f"drive (a lower apply rate or pedal speed), the rate-independent limit "
+            f"(brakecalc simulate --quasi-static) or the static model, or check parameters "
+            f"that make the system singular, such as a zero compliance with zero damping")
     return states, targets, wall
 
 
@@ -387,8 +393,8 @@ def simulate(params: BrakeSystem | Model, config: str | Config | None = "full",
     rate_hz : float
         Output sample rate [Hz]
     step_s : float, optional
-        Integration step [s], at most and by default :data:`STEP_S` (1 ms), whatever the
-        output rate: the output is sampled from the integration (interpolated between steps
+        Integration step [s], at most and by default :data:`STEP_S` (1 ms; where those steps
+        do not converge, :data:`RETRY_STEP_S`), whatever the output rate: the output is sampled from the integration (interpolated between steps
         when ``rate_hz`` is above 1/step_s or off its grid), and :meth:`DynamicResult.summary`
         is computed from the integration itself, so neither depends on ``rate_hz``.
 
@@ -409,7 +415,7 @@ def simulate(params: BrakeSystem | Model, config: str | Config | None = "full",
     n_out = int(math.floor(drive.duration * rate_hz + 1e-9)) + 1
     _check_size(n_out, f"the output at {rate_hz:g} Hz over {drive.duration:g} s",
                 "lower --rate-hz (rate_hz) or shorten the drive")
-    h, times, states, targets, wall = _run_steps(model, drive, step_s)
+    h, times, states, targets, wall = _run_steps_or_finer(model, drive, step_s)
     full = _frame(model, states, times, targets, drive.kind)
     notes = _end_stops(model, states, full, drive.kind)
     info = SolverInfo("implicit_euler_return_mapping", wall, len(times) - 1,
@@ -417,6 +423,23 @@ def simulate(params: BrakeSystem | Model, config: str | Config | None = "full",
     del states
     frame = _sample(full, np.arange(n_out) / rate_hz)
     return _result(frame, info, model, drive, notes, _summary_columns(full, frame))
+
+
+def _run_steps_or_finer(model: Model, drive: Drive, step_s: float | None):
+    """:func:`_run_steps`; without ``step_s``, a run whose 1 ms steps do not converge is run
+    again at :data:`RETRY_STEP_S` (a stiff moment often converges at a finer step); if that
+    fails as well, or would be too large, the first failure is raised."""
+    if step_s is not None:
+        return _run_steps(model, drive, step_s)
+    try:
+        return _run_steps(model, drive, None)
+    except DriveLimitError:
+        raise
+    except SolverError as first:
+        try:
+            return _run_steps(model, drive, RETRY_STEP_S)
+        except BrakecalcError:
+            raise first from None
 
 
 def _run_steps(model: Model, drive: Drive, step_s: float | None):

@@ -151,3 +151,32 @@ def test_the_pushrod_solve_converges_superlinearly(params, monkeypatch):
         assert x_in == pytest.approx(target_mm * 1e-3 / model.q[K.L_P], abs=1e-9)
         counts.append(len(calls))
     assert max(counts) <= 20, counts
+
+
+def test_a_failed_run_advises_only_options_that_exist(params, monkeypatch):
+    from brakecalc.cli.commands_dynamic import simulate as simulate_command
+
+    monkeypatch.setattr(solver_module.K, "run", lambda *args: 5)
+    with pytest.raises(SolverError) as info:
+        simulate(params, "full", force_ramp(100.0))
+    message = str(info.value)
+    options = {o for p in simulate_command.params for o in p.opts}
+    advised = {w.strip("(),;") for w in message.split() if w.startswith(("--", "(--"))}
+    assert advised and advised <= options, advised - options
+    assert "--rate-hz" not in message  # the output rate: it does not change the step
+
+
+def test_a_run_that_fails_at_1_ms_is_run_again_at_a_finer_step(params, monkeypatch):
+    real_run = K.run
+    calls = []
+
+    def first_fails(q, s0, times, *rest):
+        calls.append(times[1] - times[0])
+        if len(calls) == 1:
+            return 5
+        return real_run(q, s0, times, *rest)
+
+    monkeypatch.setattr(solver_module.K, "run", first_fails)
+    result = simulate(params, "full", force_ramp(100.0, 200.0, 0.1))
+    assert calls == pytest.approx([1e-3, solver_module.RETRY_STEP_S])
+    assert result.solver.step_s == pytest.approx(solver_module.RETRY_STEP_S)
