@@ -57,21 +57,51 @@ def axis_title(channel: str) -> str:
     return f"{_NAMES[channel]} [{_UNITS[channel]}]"
 
 
+#: plotly's ``simple_white`` look, written out: the template given by name (or as an object)
+#: is validated and copied into every figure, 0.1 s each, more than all the rest of a chart
+_LAYOUT = dict(
+    autotypenumbers="strict", font=dict(color="rgb(36,36,36)"), hoverlabel=dict(align="left"),
+    paper_bgcolor="white", plot_bgcolor="white", title=dict(x=0.05),
+    colorway=["#1F77B4", "#FF7F0E", "#2CA02C", "#D62728", "#9467BD", "#8C564B", "#E377C2",
+              "#7F7F7F", "#BCBD22", "#17BECF"],
+    annotationdefaults=dict(arrowhead=0, arrowwidth=1),
+)
+#: The axes of the house look: simple_white's with a light grid, ticks outside, a frame
+_AXIS = dict(gridcolor="#e6e6e6", linecolor="rgb(36,36,36)", showgrid=True, showline=True,
+             ticks="outside", title=dict(standoff=15), zerolinecolor="rgb(36,36,36)",
+             automargin=True, zeroline=False, mirror=True)
+
+
+_BASE_LAYOUT: go.Layout | None = None
+
+
+def _base_layout() -> go.Layout:
+    """The house layout, validated once (assigning a built layout is 10 ms; setting the same
+    properties on each figure, 60 ms)."""
+    global _BASE_LAYOUT
+    if _BASE_LAYOUT is None:
+        _BASE_LAYOUT = go.Layout(
+            _LAYOUT, template="none", height=380, margin=dict(l=60, r=20, t=60, b=50),
+            legend=dict(orientation="h", yref="container", yanchor="bottom", y=0.0,
+                        xanchor="left", x=0.0),
+            hovermode="closest", xaxis=_AXIS, yaxis=_AXIS)
+    return _BASE_LAYOUT
+
+
 def style(fig: go.Figure, title: str | None = None, height: int = 380) -> go.Figure:
     """The house look: simple_white, light grid, compact margins, the legend at the foot of
     the figure, under the x-axis title, where it can wrap to more rows without running into
-    the title (plotly widens the bottom margin for it)."""
-    fig.update_layout(
-        template="simple_white", title=title, height=height,
-        margin=dict(l=60, r=20, t=60 if title else 30, b=50),
-        legend=dict(orientation="h", yref="container", yanchor="bottom", y=0.0,
-                    xanchor="left", x=0.0),
-        hovermode="closest",
-    )
-    fig.update_xaxes(showgrid=True, gridcolor="#e6e6e6", zeroline=False, mirror=True,
-                     ticks="outside")
-    fig.update_yaxes(showgrid=True, gridcolor="#e6e6e6", zeroline=False, mirror=True,
-                     ticks="outside")
+    the title (plotly widens the bottom margin for it). What the builder set on the layout
+    (axis titles and ranges, shapes, bar mode, ...) stays."""
+    own = fig.layout.to_plotly_json()
+    own.pop("template", None)
+    subplots = any(k.startswith(("xaxis", "yaxis")) and k[5:].isdigit() for k in own)
+    fig.layout = _base_layout()
+    fig.update_layout(own, title=dict(text=title, x=0.05), height=height,
+                      margin_t=60 if title else 30)
+    if subplots:  # every axis of the subplots
+        fig.update_xaxes(**_AXIS)
+        fig.update_yaxes(**_AXIS)
     return fig
 
 
@@ -164,16 +194,25 @@ def reference_marks(fig: go.Figure, x: str, y: str, summary: Mapping | None = No
                         for t in fig.data if getattr(t, axis) is not None
                         and len(getattr(t, axis))), default=0.0) for axis in ("x", "y")}
 
+    shapes, notes = [], []
+
     def vline(channel, value, text):
         # a line far beyond the curves would squeeze them: only within 1.15 × their reach
-        if value > 1.15 * reach["x" if channel == x else "y"]:
+        if channel not in (x, y) or value > 1.15 * reach["x" if channel == x else "y"]:
             return
+        # as add_vline / add_hline draw them, in one layout update (each of those is 40 ms)
         if channel == x:
-            fig.add_vline(x=value, line=_MARK_STYLE, annotation_text=text,
-                          annotation_position="top left", annotation_font_size=10)
-        elif channel == y:
-            fig.add_hline(y=value, line=_MARK_STYLE, annotation_text=text,
-                          annotation_position="top left", annotation_font_size=10)
+            shapes.append(dict(type="line", xref="x", yref="y domain", x0=value, x1=value,
+                               y0=0, y1=1, line=_MARK_STYLE))
+            notes.append(dict(text=text, xref="x", yref="y domain", x=value, y=1,
+                              xanchor="right", yanchor="top", showarrow=False,
+                              font=dict(size=10)))
+        else:
+            shapes.append(dict(type="line", xref="x domain", yref="y", x0=0, x1=1,
+                               y0=value, y1=value, line=_MARK_STYLE))
+            notes.append(dict(text=text, xref="x domain", yref="y", x=0, y=value,
+                              xanchor="left", yanchor="bottom", showarrow=False,
+                              font=dict(size=10)))
 
     vline("pedal_force_N", PEDAL_FORCE_LIMIT_N, "500 N (R13-H)")
     vline("pedal_travel_mm", limit["limpert_pedal_travel"].limit, "90 mm guideline")
@@ -185,6 +224,9 @@ def reference_marks(fig: go.Figure, x: str, y: str, summary: Mapping | None = No
                   "R13-H assistance failure 2.44")
             vline("deceleration_mps2", limit["r13h_circuit_failure"].limit,
                   "R13-H circuit failure 3.86")
+    if shapes:
+        fig.update_layout(shapes=[*fig.layout.shapes, *shapes],
+                          annotations=[*fig.layout.annotations, *notes])
     if summary:
         knee = summary.get("knee_point") or {}
         at_09g = {"pedal_force_N": summary.get("pedal_force_N_at_0_9g"),

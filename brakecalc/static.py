@@ -1363,7 +1363,47 @@ class StaticModel:
     def mc_stroke(self, p):
         """Stroke of the pushrod-driven (primary) piston [m] at line pressure [Pa]: the volume
         losses over the MC area, dead stroke and a failed circuit's free stroke included."""
-        return sum(self.losses(p).values()) / self.A_mc
+        return self.total_volume(p) / self.A_mc
+
+    @functools.cached_property
+    def _volume_terms(self) -> SimpleNamespace:
+        """The constants of :func:`volume_losses` in this mode, gathered by how they depend on
+        the pressure (:meth:`total_volume`)."""
+        si, w = self.si, self.wheels
+        mc, f, r, lines, fluid = si.master_cylinder, si.front, si.rear, si.lines, si.fluid
+        A_f, A_r = float(piston_area(f.piston_diameter)), float(piston_area(r.piston_diameter))
+        n_f, n_r = w.front * f.pistons_per_caliper, w.rear * r.pistons_per_caliper
+        share = (w.front + w.rear) / 4.0
+        D_in = lines.pipe_outer_diameter - 2 * lines.pipe_wall
+        K_pipe = float(pipe_loss_coefficient(D_in, lines.pipe_wall, lines.pipe_modulus))
+        return SimpleNamespace(
+            fixed=mc.dead_stroke * self.A_mc + self.free_stroke * self.A_mc,
+            linear=(mc.compliance + K_pipe * lines.pipe_length * share
+                    + lines.hose_expansion * lines.hose_length * share
+                    + w.front * f.caliper_compliance + w.rear * r.caliper_compliance
+                    + n_f * A_f * f.pad_compressibility + n_r * A_r * r.pad_compressibility
+                    + fluid.volume * share / fluid.bulk_modulus),
+            clearances=((n_f * A_f * f.running_clearance, f.threshold_pressure),
+                        (n_r * A_r * r.running_clearance, r.threshold_pressure)),
+            seal_initial=(mc.seal_count * mc.seal_volume_initial
+                          + n_f * f.seal_volume_initial + n_r * r.seal_volume_initial),
+            seal_rate=(mc.seal_count * mc.seal_volume_rate + n_f * f.seal_volume_rate
+                       + n_r * r.seal_volume_rate),
+            air=fluid.entrained_air * share, p_atm=si.booster.atmospheric_pressure)
+
+    def total_volume(self, p):
+        """The sum of :meth:`losses` [m³] at line pressure [Pa], with the constants gathered
+        once (:meth:`_volume_terms`): the equations of :func:`volume_losses`, a few array
+        operations instead of some sixty, as the force chain needs it at every pressure."""
+        c = self._volume_terms
+        p = np.asarray(p, dtype=float)
+        p_pos = np.maximum(p, 0.0)
+        V = c.fixed + c.linear * p
+        for volume, p_threshold in c.clearances:
+            if volume:
+                V = V + clearance_loss(1.0, 1.0, volume, p_pos, p_threshold)
+        V = V + seal_deformation_loss(c.seal_initial, c.seal_rate, p_pos)
+        return V + air_compression_loss(c.air, p_pos, c.p_atm)
 
     def mc_spring_force(self, p):
         """Force of the MC spring the pushrod holds [N] at line pressure [Pa] (Eq. 3.1): the
@@ -1626,7 +1666,10 @@ def static_characteristics(params: BrakeSystem, mode: str = "normal", n_points: 
     if pedal_force_max is None:
         pedal_force_max = max(500.0, 1.3 * (knee["pedal_force_N"] or 0.0))
     F_pedal = np.linspace(0.0, pedal_force_max, int(n_points))
-    op = model.operating_point(F_pedal)
+    # the regulation's 500 N in the same solve as the curve's forces (one bisection, not two)
+    op_all = model.operating_point(np.r_[F_pedal, 500.0])
+    op = SimpleNamespace(**{k: v[:-1] for k, v in vars(op_all).items()})
+    at_500 = SimpleNamespace(**{k: float(v[-1]) for k, v in vars(op_all).items()})
     p = op.pressure
     F_f, F_r = model.brake_forces(p)
     a = model.deceleration(p)
@@ -1672,7 +1715,6 @@ def static_characteristics(params: BrakeSystem, mode: str = "normal", n_points: 
         "share_percent": 100 * stroke * model.L_p / travel_total if travel_total > 0 else 0.0,
     } for name, (vol, stroke) in rows.items()])
     compliance = (sum(model.losses(budget_p + 1e5).values()) - total) / 1e5
-    at_500 = model.operating_point(500.0)
     summary = {
         "name": params.name,
         "mode": mode,

@@ -8,9 +8,11 @@ import pandas as pd
 import streamlit as st
 
 from brakecalc import plots
-from brakecalc.calc import calculate
+from brakecalc.calc import CalcResult
+from brakecalc.checks import evaluate
 from brakecalc.fileio.params_io import params_to_json_dict, read_params, write_params
 from brakecalc.params import GROUPS, BrakeSystem, default, edited_name, field_specs
+from brakecalc.static import MODES, static_characteristics
 from display import checks_table, number  # app/, next to the router
 from failures import error_text  # app/, next to the router
 
@@ -19,9 +21,25 @@ GROUP_TITLES = {"vehicle": "Vehicle", "pedal": "Pedal", "booster": "Booster",
                 "rear": "Rear brakes", "lines": "Lines", "fluid": "Fluid", "effects": "Effects"}
 
 
-@st.cache_data(show_spinner=False, max_entries=64)
-def calculation(params_json: str):
-    return calculate(BrakeSystem.model_validate_json(params_json))
+#: Points of a characteristic the page only reads key figures from (a degraded mode whose
+#: curve is not shown): its figures are the same at any number of points
+FIGURES_ONLY_POINTS = 11
+
+
+@st.cache_data(show_spinner=False, max_entries=128)
+def characteristic(params_json: str, mode: str, n_points: int):
+    """One mode's static characteristic, without the pedal-feel features (not shown here)."""
+    return static_characteristics(BrakeSystem.model_validate_json(params_json), mode,
+                                  n_points=n_points, with_features=False)
+
+
+def calculation(params_json: str, degraded_curves: bool) -> CalcResult:
+    """The static calculation as the page shows it: the normal curve and the checks, and the
+    degraded modes' curves only when they are drawn (:func:`brakecalc.calc.calculate` less
+    what is not on the screen)."""
+    modes = {mode: characteristic(params_json, mode, 201 if mode == "normal" or degraded_curves
+                                  else FIGURES_ONLY_POINTS) for mode in MODES}
+    return CalcResult(BrakeSystem.model_validate_json(params_json), modes, evaluate(modes))
 
 
 @st.cache_data(show_spinner=False, max_entries=16)
@@ -89,7 +107,8 @@ with st.expander("Load, save or reset the parameter set"):
         st.download_button("Save parameters as .json",
                            json.dumps(params_to_json_dict(params), indent=2, ensure_ascii=False),
                            file_name="brakecalc_parameters.json", mime="application/json")
-        st.download_button("Save parameters as .xlsx", parameter_workbook(params_json),
+        # the workbook is written when the button is pressed, not on every change
+        st.download_button("Save parameters as .xlsx", lambda: parameter_workbook(params_json),
                            file_name="brakecalc_parameters.xlsx",
                            mime="application/vnd.openxmlformats-officedocument.spreadsheetml.sheet")
 
@@ -126,7 +145,8 @@ for group, tab in zip(GROUPS, tabs):
 
 with st.spinner("Calculating…"):
     try:
-        result = calculation(params.model_dump_json())
+        result = calculation(params.model_dump_json(),
+                             st.session_state.get("show_degraded", False))
     except Exception as exc:  # noqa: BLE001 - an error box, never a traceback
         st.error(error_text(exc, "calculating the characteristic"))
         st.stop()
@@ -167,7 +187,8 @@ else:
 st.table(checks_table(checks))
 
 st.subheader("Characteristics")
-show_degraded = st.toggle("Show the degraded modes too (booster failed, one circuit failed)")
+show_degraded = st.toggle("Show the degraded modes too (booster failed, one circuit failed)",
+                          key="show_degraded")
 curves = {"normal": result.normal.curve}
 if show_degraded:
     curves.update({mode.replace("_", " "): r.curve for mode, r in result.modes.items()
