@@ -110,16 +110,20 @@ def features_table(features):
 
 def checks_table(checks):
     """The checks to read (``result`` PASS, FAIL or n/a, then what, value against limit with
-    the unit, margin, document and source), numbers as text to two decimals, ``—`` for none.
+    the unit, margin, document and source), numbers as text to two decimals, ``—`` for none,
+    ready for ``st.table`` (Markdown cells).
 
     ``checks`` is :func:`brakecalc.checks.evaluate`'s frame with a ``result`` column.
     """
     import pandas as pd
 
+    # a static table's cells are Markdown: ">= 6.43" would be a quotation and "-" a bullet
+    signs = {">=": "≥", "<=": "≤"}
     return pd.DataFrame([{
         "result": c["result"], "check": c["description"],
-        "value": number(c["value"], 2), "limit": f"{c['comparison']} {number(c['limit'], 2)}",
-        "unit": c["unit"], "margin": number(c["margin"], 2),
+        "value": number(c["value"], 2),
+        "limit": f"{signs.get(c['comparison'], c['comparison'])} {number(c['limit'], 2)}",
+        "unit": "–" if c["unit"] == "-" else c["unit"], "margin": number(c["margin"], 2),
         "document": f"{c['document']} ({c['status']})", "source": c["source"],
     } for _, c in checks.iterrows()])
 

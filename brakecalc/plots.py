@@ -10,6 +10,7 @@ overlay several (two parameter sets, measured and predicted, ...).
 
 from __future__ import annotations
 
+import math
 from typing import Iterable, Mapping
 
 import numpy as np
@@ -96,6 +97,10 @@ def style(fig: go.Figure, title: str | None = None, height: int = 380) -> go.Fig
     own = fig.layout.to_plotly_json()
     own.pop("template", None)
     subplots = any(k.startswith(("xaxis", "yaxis")) and k[5:].isdigit() for k in own)
+    # the legend at the foot takes height from the plot: give it back, a row per two entries
+    shown = [t for t in fig.data if t.showlegend is not False and t.name]
+    if own.get("showlegend", True) and len(shown) > 2:
+        height += 22 * (math.ceil(len(shown) / 2) - 1)
     fig.layout = _base_layout()
     fig.update_layout(own, title=dict(text=title, x=0.05), height=height,
                       margin_t=60 if title else 30)
@@ -121,14 +126,15 @@ def _hover(x: str, y: str) -> str:
 def characteristic(curves, x: str, y: str, title: str | None = None,
                    label: str = "model", dash: Mapping[str, str] | None = None,
                    branches: str | None = None, summary: Mapping | None = None,
-                   degraded: bool = False) -> go.Figure:
+                   degraded: bool = False, marks: bool = False) -> go.Figure:
     """``y`` against ``x`` for one curve or several (``{label: frame}``), as lines.
 
     A curve lacking either column is left out. Measured data is drawn as small markers.
     ``branches`` names the input channel of records with a release (a hysteresis loop): each
     curve is split by :func:`brakecalc.signals.split_branches` into its apply (with the hold,
-    solid) and its release (dotted, the same colour). ``summary`` (a static summary) and
-    ``degraded`` add the reference marks (:func:`reference_marks`).
+    solid) and its release (dotted, the same colour). ``marks`` adds the reference marks
+    (:func:`reference_marks`), with the points of a static ``summary`` and, with ``degraded``,
+    the degraded modes' limits.
     """
     fig = go.Figure()
     for i, (name, frame) in enumerate(_as_curves(curves, label).items()):
@@ -150,7 +156,8 @@ def characteristic(curves, x: str, y: str, title: str | None = None,
     fig.update_xaxes(title_text=axis_title(x))
     fig.update_yaxes(title_text=axis_title(y))
     fig.update_layout(showlegend=len(fig.data) > 1)
-    reference_marks(fig, x, y, summary, degraded)
+    if marks:
+        reference_marks(fig, x, y, summary, degraded)
     return style(fig, title)
 
 
@@ -264,8 +271,8 @@ def _pressure(frame_or_curves) -> str:
 
 def pressure_vs_pedal_force(curves, title: str = "Pressure against pedal force",
                             **marks) -> go.Figure:
-    """Line pressure against pedal force (``marks``: ``summary``, ``degraded``, ``branches``
-    of :func:`characteristic`)."""
+    """Line pressure against pedal force (``marks``: ``marks``, ``summary``, ``degraded``,
+    ``branches`` of :func:`characteristic`)."""
     return characteristic(curves, "pedal_force_N", _pressure(curves), title, **marks)
 
 
@@ -354,7 +361,8 @@ def metrics_by_region(metrics: pd.DataFrame, channel: str, value: str = "rmse",
     fig = go.Figure()
     for i, (model, part) in enumerate(rows.groupby("model", sort=False)):
         fig.add_trace(go.Bar(
-            x=part["region"], y=part[value], name=model, marker_color=_color(model, i),
+            x=[REGION_LABELS.get(r, r) for r in part["region"]], y=part[value], name=model,
+            marker_color=_color(model, i),
             customdata=part[["n"]].to_numpy(),
             hovertemplate=f"%{{x}}<br>{value}: %{{y:.3g}} {unit}<br>samples: %{{customdata[0]}}"
                           "<extra>%{fullData.name}</extra>"))
@@ -376,7 +384,6 @@ def log_ticks(lo: float, hi: float, max_ticks: int = 8) -> list[float]:
     >>> log_ticks(0.5, 4000)
     [1.0, 10.0, 100.0, 1000.0]
     """
-    import math
 
     lo, hi = max(float(lo), 1e-12), max(float(hi), float(lo) * 1.0001, 1e-12)
     first, last = math.floor(math.log10(lo)), math.ceil(math.log10(hi))
@@ -420,11 +427,9 @@ def diagnosis_overlay(result, y: str, x: str = "time_s", title: str | None = Non
     if x == "time_s":  # a time series reads better as a line than as a cloud of markers
         fig.update_traces(mode="lines", line=dict(color=COLORS["measured"], width=1),
                           selector=dict(name="measured"))
-    style(fig, title or f"{_NAMES.get(y, y)} against {_NAMES.get(x, x).lower()}", height=440)
-    # below the plot: a legend of several steps on top would run into the title
-    fig.update_layout(legend=dict(orientation="h", yanchor="top", y=-0.2, xanchor="left", x=0.0),
-                      margin=dict(b=110))
-    return fig
+    # the legend of the steps at the foot of the figure, as every figure has it (style)
+    return style(fig, title or f"{_NAMES.get(y, y)} against {_NAMES.get(x, x).lower()}",
+                 height=440)
 
 
 def diagnosis_scores(result, title: str | None = None) -> go.Figure:

@@ -123,18 +123,19 @@ def _lines(fig):
 def test_reference_marks_on_the_characteristics(calc):
     s = calc.summary()
     curves = {m: r.curve for m, r in calc.modes.items()}
-    fig = plots.pressure_vs_pedal_force(curves, summary=s, degraded=True)
+    assert not plots.pressure_vs_pedal_force(curves).layout.shapes  # marks only when asked
+    fig = plots.pressure_vs_pedal_force(curves, marks=True, summary=s, degraded=True)
     assert (("line", 500.0) in _lines(fig))  # the R13-H pedal force
     points = {t.name: (t.x[0], t.y[0]) for t in fig.data if t.name in ("knee point", "0.9 g")}
     assert points["knee point"] == pytest.approx((s["knee_point"]["pedal_force_N"],
                                                   s["knee_point"]["pressure_bar"]))
     assert points["0.9 g"] == pytest.approx((s["pedal_force_N_at_0_9g"],
                                              s["pressure_bar_at_0_9g"]))
-    decel = plots.deceleration_vs_pedal_travel(curves, summary=s, degraded=True)
+    decel = plots.deceleration_vs_pedal_travel(curves, marks=True, summary=s, degraded=True)
     assert {("line", 8.826), ("line", 6.43), ("line", 2.44), ("line", 3.86),
             ("line", 90.0)} <= _lines(decel)
     # without the degraded modes only the service-brake line; no knee on a travel chart
-    normal = plots.deceleration_vs_pedal_travel(calc.normal.curve, summary=s)
+    normal = plots.deceleration_vs_pedal_travel(calc.normal.curve, marks=True, summary=s)
     assert ("line", 6.43) in _lines(normal) and ("line", 2.44) not in _lines(normal)
     assert "knee point" not in {t.name for t in normal.data}
 
@@ -142,8 +143,10 @@ def test_reference_marks_on_the_characteristics(calc):
 def test_a_reference_line_far_beyond_the_curves_is_left_out():
     curve = pd.DataFrame({"pedal_force_N": [0.0, 100.0, 200.0],
                           "pedal_travel_mm": [0.0, 20.0, 40.0]})
-    fig = plots.pedal_force_vs_travel(curve)
+    fig = plots.pedal_force_vs_travel(curve, marks=True)
     assert not fig.layout.shapes  # 500 N and 90 mm would squeeze a 200 N, 40 mm curve
+    longer = curve.assign(pedal_travel_mm=curve["pedal_travel_mm"] * 2.2)  # to 88 mm
+    assert len(plots.pedal_force_vs_travel(longer, marks=True).layout.shapes) == 1
 
 
 def test_a_hysteresis_loop_has_its_apply_and_release_drawn_apart():

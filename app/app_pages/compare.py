@@ -67,7 +67,8 @@ left.plotly_chart(plots.overlay(result, "pedal_force_N", ref), width="stretch",
                   key="overlay_force")
 right.plotly_chart(plots.overlay(result, "pedal_travel_mm", ref), width="stretch",
                    key="overlay_travel")
-with st.expander("Time series"):
+# drawn only when asked for: every channel of every source is the page's largest figure
+if st.toggle("Show the time series of every channel", key="compare_time_series"):
     st.plotly_chart(plots.time_series({"measured": result.measured, **result.predictions}),
                     width="stretch", key="overlay_time")
 
@@ -75,22 +76,19 @@ st.subheader("Errors by region")
 metrics = result.metrics_frame()
 channel = st.selectbox("Channel", list(dict.fromkeys(metrics["channel"])),
                        index=list(dict.fromkeys(metrics["channel"])).index(ref)
-                       if ref in set(metrics["channel"]) else 0)
+                       if ref in set(metrics["channel"]) else 0, format_func=plots.axis_title)
 st.plotly_chart(plots.metrics_by_region(metrics, channel), width="stretch", key="metrics_chart")
-st.dataframe(metrics_pivot(metrics, channel), hide_index=True, width="stretch")
+# static tables: every cell whole (a data frame cuts long cells and scrolls wide ones)
+st.table(metrics_pivot(metrics, channel).set_index("region"))
 st.caption("Error = model − measurement. Mean error: its bias; largest error: its largest "
            "absolute value. The report workbook has every channel.")
 st.subheader("Features")
-st.dataframe(features_table(result.features_frame()), hide_index=True, width="stretch",
-             column_config={"extracted as": st.column_config.TextColumn(width="large")})
+st.table(features_table(result.features_frame()).set_index("feature"))
 
-try:
-    workbook = report(result, f"{rig_key}:{params.model_dump_json()}:{config}:{model}:{align_on}")
-except Exception as exc:  # noqa: BLE001 - an error box, never a traceback
-    st.error(f"The report workbook could not be made: {error_text(exc, 'making the report')}")
-else:
-    st.download_button("Download the report workbook (.xlsx)", workbook,
-                       file_name=f"{Path(path).stem}_comparison.xlsx",
-                       mime="application/vnd.openxmlformats-officedocument.spreadsheetml.sheet")
+report_key = f"{rig_key}:{params.model_dump_json()}:{config}:{model}:{align_on}"
+# the workbook (seconds for a long record) is written when the button is pressed
+st.download_button("Download the report workbook (.xlsx)", lambda: report(result, report_key),
+                   file_name=f"{Path(path).stem}_comparison.xlsx",
+                   mime="application/vnd.openxmlformats-officedocument.spreadsheetml.sheet")
 with st.expander("Import provenance"):
     st.json({k: v for k, v in meta.items() if k != "metadata"} | {"metadata": meta.get("metadata")})

@@ -173,7 +173,8 @@ row2[0].metric("Pressure at 0.9 g [bar]", fmt(s["pressure_bar_at_0_9g"]))
 row2[1].metric("Pedal force at 0.9 g [N]", fmt(s["pedal_force_N_at_0_9g"]))
 row2[2].metric("Pedal travel at 0.9 g [mm]", fmt(s["pedal_travel_mm_at_0_9g"]))
 row2[3].metric("Deceleration at 500 N [m/s²]", fmt(s["deceleration_mps2_at_500N"], 2))
-row2[4].metric("System compliance [mm³/bar]", fmt(s["system_compliance_mm3_per_bar"]))
+row2[4].metric("Compliance [mm³/bar]", fmt(s["system_compliance_mm3_per_bar"]),
+               help="System compliance dV/dp at the volume budget's pressure")
 
 st.subheader("Checks")
 checks = result.checks.copy()
@@ -193,7 +194,8 @@ curves = {"normal": result.normal.curve}
 if show_degraded:
     curves.update({mode.replace("_", " "): r.curve for mode, r in result.modes.items()
                    if mode != "normal"})
-marks = dict(summary=s, degraded=show_degraded)  # knee point, 0.9 g, 500 N, R13-H, 90 mm
+# knee point, 0.9 g, 500 N, R13-H, 90 mm
+marks = dict(marks=True, summary=s, degraded=show_degraded)
 left, right = st.columns(2)
 left.plotly_chart(plots.pressure_vs_pedal_force(curves, **marks), width="stretch")
 right.plotly_chart(plots.pressure_vs_pedal_travel(curves, **marks), width="stretch")

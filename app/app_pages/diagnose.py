@@ -54,13 +54,21 @@ def keep_valid(key: str, options: list) -> None:
 
 
 def error_table(error) -> pd.DataFrame:
-    """Score and RMSE of every channel, overall and per region; units in the column names."""
+    """Score and RMSE of every channel, overall and per region the record has samples of
+    (:func:`empty_regions` names the others); units in the column names."""
     rows = [("overall", error.score, error.rmse)]
-    rows += [(region, v.score, v.rmse) for region, v in error.regions.items()]
+    rows += [(region, v.score, v.rmse) for region, v in error.regions.items()
+             if v.score is not None]
     return pd.DataFrame([{"region": plots.REGION_LABELS.get(region, region), "score [-]": score,
                           **{f"RMSE {channel_name(c)} [{CHANNELS[c].unit}]": value
                              for c, value in rmse.items()}}
                          for region, score, rmse in rows])
+
+
+def empty_regions(error) -> str:
+    """The regions without samples in the record, in words, for a caption ('' if none)."""
+    empty = [plots.REGION_LABELS.get(r, r) for r, v in error.regions.items() if v.score is None]
+    return f"The record has no samples in: {', '.join(empty)}." if empty else ""
 
 
 def before_after_table(step) -> pd.DataFrame:
@@ -83,8 +91,15 @@ def parameter_table(parameters: dict) -> pd.DataFrame:
     specs = field_specs()
     return pd.DataFrame([{"parameter": path, "meaning": specs[path].description,
                           "value": p.value, "± stderr": p.stderr, "unit": p.unit,
-                          "at a fit bound": "yes — a look-alike may be absorbing something else"
-                          if p.at_bound else "no"} for path, p in parameters.items()])
+                          "at a fit bound": "yes" if p.at_bound else "no"}
+                         for path, p in parameters.items()])
+
+
+def bound_caption(parameters: dict) -> None:
+    """What a parameter at its fit bound means, under its table, when there is one."""
+    if any(p.at_bound for p in parameters.values()):
+        st.caption("A parameter at a fit bound: a look-alike effect may be absorbing something "
+                   "else.")
 
 
 def run(rig, params: BrakeSystem, config: str, max_steps: int, candidates: list,
@@ -152,8 +167,8 @@ def show_step(number: int, step) -> None:
             st.warning(f"Ambiguous between {names}: this record cannot tell them apart. "
                        f"{how[0].upper()}{how[1:]} would separate them.")
         st.dataframe(parameter_table(step.parameters), hide_index=True, width="stretch",
-                     column_config={"value": NUMBER, "± stderr": NUMBER, "meaning": WORDS,
-                                    "at a fit bound": WORDS})
+                     column_config={"value": NUMBER, "± stderr": NUMBER, "meaning": WORDS})
+        bound_caption(step.parameters)
         st.caption(f"Region it fixed most: **{plots.REGION_LABELS.get(step.region, step.region)}**"
                    f" · it lowered the BIC by {step.delta_bic:.1f} (an effect is added when it "
                    f"lowers it by more than {SIGNIFICANCE:g})")
@@ -194,6 +209,8 @@ def show_result(entry: dict) -> None:
     table = error_table(result.initial_error)
     st.dataframe(table, hide_index=True, width="stretch",
                  column_config={c: NUMBER for c in table.columns if c != "region"})
+    if empty_regions(result.initial_error):
+        st.caption(empty_regions(result.initial_error))
 
     st.subheader("Steps")
     if not result.steps:
@@ -226,8 +243,8 @@ def show_result(entry: dict) -> None:
 
     with st.expander("Final parameters of the effects added"):
         st.dataframe(parameter_table(result.final_parameters), hide_index=True, width="stretch",
-                     column_config={"value": NUMBER, "± stderr": NUMBER, "meaning": WORDS,
-                                    "at a fit bound": WORDS})
+                     column_config={"value": NUMBER, "± stderr": NUMBER, "meaning": WORDS})
+        bound_caption(result.final_parameters)
 
     stem = Path(entry["file"]).stem
     left, right = st.columns(2)

@@ -118,13 +118,14 @@ def _assert_comparison_shown(at):
     assert not at.error, [e.value for e in at.error]
     assert len(at.get("plotly_chart")) >= 3  # two overlays and the metrics chart
     # the errors of the chosen channel as a pivot: regions in words, units in the columns
-    metric_tables = [d.value for d in at.dataframe if "region" in d.value.columns
-                     and any("RMS error [bar]" in c for c in d.value.columns)]
-    assert metric_tables and "overall" in set(metric_tables[0]["region"])
-    assert "threshold and jump-in" in set(metric_tables[0]["region"])
-    features = next(d.value for d in at.dataframe if "feature" in d.value.columns)
-    assert "threshold force [N]" in set(features["feature"])
-    shown = features.drop(columns=["feature", "extracted as"]).to_numpy().ravel()
+    # (static tables: every cell whole)
+    metric_tables = [t.value for t in at.table
+                     if any("RMS error [bar]" in c for c in t.value.columns)]
+    assert metric_tables and "overall" in set(metric_tables[0].index)
+    assert "threshold and jump-in" in set(metric_tables[0].index)
+    features = next(t.value for t in at.table if "extracted as" in t.value.columns)
+    assert "threshold force [N]" in set(features.index)
+    shown = features.drop(columns=["extracted as"]).to_numpy().ravel()
     assert "None" not in set(shown)
     # about three significant digits: 244, 31.5, 0.467 (not 244.4909, 31.518432)
     assert all(len(v.lstrip("-").replace(".", "").lstrip("0")) <= 3 for v in shown
@@ -225,7 +226,10 @@ def test_diagnose_page_runs_the_diagnosis_on_the_sample():
     # where the starting model disagrees: score and RMSE with units, overall and per region
     table = next(d.value for d in at.dataframe if "score [-]" in d.value.columns)
     assert "RMSE primary pressure [bar]" in table.columns
-    assert {"overall", "below 10 bar", "hold", "release"} <= set(table["region"])
+    assert {"overall", "below 10 bar", "release"} <= set(table["region"])
+    # the sample has no hold: no row of None, a caption says so
+    assert "hold" not in set(table["region"]) and not table.isna().any().any()
+    assert any("no samples in: hold" in c.value for c in at.caption)
 
     # the step: fitted parameter with its stderr and unit, error before and after
     fitted = next(d.value for d in at.dataframe if "± stderr" in d.value.columns)
