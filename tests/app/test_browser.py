@@ -94,10 +94,19 @@ def test_upload_a_rig_file_and_see_the_comparison(app_url, filled_template, tmp_
                 timeout=PAGE_TIMEOUT_MS)
             expect(page.locator(".js-plotly-plot").first).to_be_visible(timeout=PAGE_TIMEOUT_MS)
             expect(page.get_by_text("Errors by region")).to_be_visible(timeout=PAGE_TIMEOUT_MS)
-            expect(page.locator("[data-testid='stDataFrame']").first).to_be_visible(
+            # the errors and the features as static tables, every cell whole
+            expect(page.locator("[data-testid='stTable']").first).to_be_visible(
                 timeout=PAGE_TIMEOUT_MS)
             expect(page.get_by_text("Download the report workbook (.xlsx)")).to_be_visible(
                 timeout=PAGE_TIMEOUT_MS)
+            # the workbook is written when the button is pressed
+            with page.expect_download(timeout=PAGE_TIMEOUT_MS) as download:
+                page.get_by_text("Download the report workbook (.xlsx)").click()
+            report = tmp_path / "report.xlsx"
+            download.value.save_as(report)
+            import openpyxl
+
+            assert "metrics" in {s.lower() for s in openpyxl.load_workbook(report).sheetnames}
             assert page.locator(".js-plotly-plot").count() >= 3
             assert page.locator("[data-testid='stException']").count() == 0
             page.wait_for_timeout(1500)  # let the charts finish drawing for the screenshot
