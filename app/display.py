@@ -122,7 +122,7 @@ def checks_table(checks):
     return pd.DataFrame([{
         "result": c["result"], "check": c["description"],
         "value": number(c["value"], 2),
-        "limit": f"{signs.get(c['comparison'], c['comparison'])} {number(c['limit'], 2)}",
+        "limit": f"{signs.get(c['comparison'], c['comparison'])}\u00a0{number(c['limit'], 2)}",
         "unit": "–" if c["unit"] == "-" else c["unit"], "margin": number(c["margin"], 2),
         "document": f"{c['document']} ({c['status']})", "source": c["source"],
     } for _, c in checks.iterrows()])

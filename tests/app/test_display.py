@@ -70,7 +70,7 @@ def test_checks_table_keeps_every_sentence_whole():
     table = checks_table(checks)
     assert list(table["check"]) == list(checks["description"])  # whole, not cut
     assert list(table["source"]) == list(checks["source"])
-    assert table["limit"].iloc[0] == "≥ 6.43"  # not ">=", a Markdown quotation in st.table
+    assert table["limit"].iloc[0] == "≥\u00a06.43"  # not ">=", a Markdown quotation in st.table
     assert "-" not in set(table["unit"])  # a Markdown bullet
     assert not table.isin(["None", "nan"]).any().any()
 
