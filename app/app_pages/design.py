@@ -55,6 +55,31 @@ def use_params(params: BrakeSystem) -> None:
     st.session_state["params_version"] = st.session_state.get("params_version", 0) + 1
 
 
+def apply_group(group: str, version: int) -> None:
+    """Apply button of a group's form (a callback, run before the page): the values entered
+    there into the parameter set, or a message (shown under the form) why not."""
+    params: BrakeSystem = st.session_state["params"]
+    entered = {s.path: st.session_state[f"{s.path}@{version}"]
+               for s in field_specs().values() if s.group == group}
+    changed = {p: v for p, v in entered.items() if v != params.get(p)}
+    name_key = f"name@{version}"
+    if group == "vehicle" and st.session_state.get(name_key, params.name) != params.name:
+        changed["name"] = st.session_state[name_key]
+    elif changed:  # edited values: no longer the preset the name says
+        changed["name"] = edited_name(params.name)
+    if not changed:
+        st.session_state["form_message"] = (group, "info", "Nothing changed.")
+        return
+    try:
+        new = params.with_values(changed)
+    except Exception as exc:  # noqa: BLE001 - an error box, never a traceback
+        st.session_state["form_message"] = (group, "error",
+                                            error_text(exc, f"applying the {group} values"))
+        return
+    st.session_state["params"] = new
+    st.session_state.pop(name_key, None)  # the name field shows the set's new name
+
+
 def field_widget(spec, value, key):
     unit = "" if spec.unit == "-" else f" [{spec.unit}]"
     label = f"{spec.name.replace('_', ' ')}{unit}"
@@ -114,34 +139,23 @@ with st.expander("Load, save or reset the parameter set"):
 
 st.subheader("Parameters")
 specs = field_specs()
+# what the last Apply said (apply_group runs before this run of the page)
+message = st.session_state.pop("form_message", None)
 tabs = st.tabs([GROUP_TITLES[g] for g in GROUPS])
 for group, tab in zip(GROUPS, tabs):
     with tab, st.form(f"form_{group}"):
         if group == "vehicle":
-            name = st.text_input("name of this parameter set", value=params.name,
-                                 key=f"name@{version}")
-        entered = {}
+            st.text_input("name of this parameter set", value=params.name, key=f"name@{version}")
         columns = st.columns(3)
         group_specs = [s for s in specs.values() if s.group == group]
         for i, spec in enumerate(group_specs):
             with columns[i % 3]:
-                entered[spec.path] = field_widget(spec, params.get(spec.path),
-                                                  key=f"{spec.path}@{version}")
-        if st.form_submit_button(f"Apply {GROUP_TITLES[group].lower()} values"):
-            changed = {p: v for p, v in entered.items() if v != params.get(p)}
-            if group == "vehicle" and name != params.name:
-                changed["name"] = name
-            elif changed:  # edited values: no longer the preset the name says
-                changed["name"] = edited_name(params.name)
-            try:
-                new = params.with_values(changed) if changed else params
-            except Exception as exc:  # noqa: BLE001 - an error box, never a traceback
-                st.error(error_text(exc, f"applying the {group} values"))
-            else:
-                if changed:
-                    st.session_state["params"] = new
-                    st.rerun()
-                st.info("Nothing changed.")
+                field_widget(spec, params.get(spec.path), key=f"{spec.path}@{version}")
+        # a callback: the new set is in place before the page runs again, in one run
+        st.form_submit_button(f"Apply {GROUP_TITLES[group].lower()} values",
+                              on_click=apply_group, args=(group, version))
+        if message and message[0] == group:
+            (st.error if message[1] == "error" else st.info)(message[2])
 
 with st.spinner("Calculating…"):
     try:

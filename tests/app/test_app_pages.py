@@ -73,6 +73,16 @@ def test_design_page_names_an_edited_set_as_edited():
     assert "Honda Accord 1.8 diesel, edited" in at.caption[0].value
     help_text = next(n for n in at.number_input if n.label == "bore [mm]").help
     assert help_text.startswith("Master cylinder bore. Allowed")  # no "13/16 in" as its meaning
+    # the name field follows: applying vehicle values later keeps the new name
+    assert at.text_input[0].value == "Honda Accord 1.8 diesel, edited"
+    next(n for n in at.number_input if n.label == "wheelbase [mm]").set_value(2800.0)
+    next(b for b in at.button if b.label == "Apply vehicle values").click().run()
+    assert not at.exception and not at.error
+    assert at.session_state["params"].vehicle.wheelbase == 2800.0  # engineering units, mm
+    assert at.session_state["params"].name == "Honda Accord 1.8 diesel, edited"
+    # nothing changed: said so under the form
+    next(b for b in at.button if b.label == "Apply vehicle values").click().run()
+    assert any(i.value == "Nothing changed." for i in at.info)
 
 
 def test_design_page_marks_the_characteristics():
