@@ -13,7 +13,7 @@ import pandas as pd
 import pytest
 
 from brakecalc.configs import CONFIGS
-from brakecalc.params import field_specs
+from brakecalc.params import BrakeSystem, field_specs
 from brakecalc.validation import (MeasureError, Record, SuiteError, load_suite, parse_measure,
                                   run)
 from brakecalc.validation import measures
@@ -48,7 +48,7 @@ def test_every_row_parses(suite):
     for row in suite:
         assert row.config in CONFIGS or row.config in PROPOSED_CONFIGS, row.id
         assert parse_measure(row.measure.text).unit == row.unit, row.id
-        unknown = [path for path in row.changes if path not in specs]
+        unknown = [path for path in row.changes if path not in specs and path != "preset"]
         assert not unknown or not row.expressible, (row.id, unknown)
         if row.expressible:
             assert row.measure.implemented, row.id
@@ -125,7 +125,7 @@ def test_parse_measure_refuses_bad_measures_with_the_reason():
 def test_runner_on_a_handful_of_rows(suite):
     ids = ["pad_stiffness_front", "pedal_output_98N", "spreadsheet_b4_knee_pressure",
            "rig_no_booster_58bar_800N", "amesim_air_spring_1800_travel_150N",
-           "reaction_disc_flat_plunger_4000N"]
+           "reaction_disc_flat_plunger_4000N", "reaction_disc_stiffness_compression"]
     result = run(suite, ids=ids)
     frame = result.to_frame().set_index("id")
     # the trend's baseline is run with it
@@ -138,7 +138,9 @@ def test_runner_on_a_handful_of_rows(suite):
         assert row["unit"] == by_id[row_id].unit
         assert row["within_band"] in (True, False)
     assert frame.loc["rig_no_booster_58bar_800N", "static_value"] is not None
-    assert frame.loc["reaction_disc_flat_plunger_4000N", "status"] == "not expressible"
+    assert frame.loc["reaction_disc_stiffness_compression", "status"] == "not expressible"
+    # the FEA law at 4000 N: its end point, 2.4 mm (thesis 6.7)
+    assert frame.loc["reaction_disc_flat_plunger_4000N", "model_value"] == pytest.approx(2.4)
     # by hand: k = A / C = π/4 · 0.057² m² / 1.8e-11 m/Pa = 1.4178e8 N/m
     assert frame.loc["pad_stiffness_front", "model_value"] == pytest.approx(1.4178e8, rel=1e-3)
     # by hand: 98.1 N × 311.5/119.7 = 255.3 N (no preload on the pedal spring)
@@ -149,7 +151,7 @@ def test_runner_on_a_handful_of_rows(suite):
     trend = frame.loc["amesim_air_spring_1800_travel_150N"]
     assert trend["trend_model"] in ("+", "-", "0") and trend["trend_right"] in (True, False)
     doc = result.to_dict()
-    assert doc["format"] == "brakecalc-validation/1" and len(doc["rows"]) == len(frame)
+    assert doc["format"] == "brakecalc-validate/1" and len(doc["rows"]) == len(frame)
 
 
 # ---- malformed suites -------------------------------------------------------------------------
@@ -178,6 +180,8 @@ def test_a_good_row_loads(tmp_path):
     ("pressure_primary_bar@pedal_force_N=800", "pressure_primary_bar@800", "measure",
      "does not follow the grammar"),
     (",dynamic,no_booster,", ",dynamic,no_such_rig,", "config", "unknown configuration"),
+    (",,pressure_primary_bar", ',"{""preset"": ""thesis_bike""}",pressure_primary_bar',
+     "changes", "unknown preset 'thesis_bike'"),
     (",58,bar,,,,yes,", ",58,bar,,+,,yes,", "baseline_id", "needs a baseline_id"),
     (",yes,,,", ",no,,,", "missing", "says what it lacks"),
 ])
@@ -189,6 +193,18 @@ def test_a_malformed_row_names_file_line_id_and_column(tmp_path, old, new, colum
     message = str(err.value)
     assert str(path) in message and "line 2 (id a_row)" in message
     assert f"column {column!r}" in message and words in message
+
+
+def test_a_row_starts_from_the_preset_it_names(suite):
+    from brakecalc.validation.suite import parameter_set
+
+    road = parameter_set({"preset": "thesis_car_road", "vehicle.road_adhesion": 0.8})
+    assert road.lines.rear_restriction == 2.0 and road.vehicle.front_axle_load == 10320.0
+    assert road.vehicle.road_adhesion == 0.8
+    assert parameter_set({}) == BrakeSystem()
+    # the car-road rows use it
+    car_rows = [r for r in suite if r.study.startswith("vehicle_") and r.config == "full"]
+    assert car_rows and all(r.changes.get("preset") == "thesis_car_road" for r in car_rows)
 
 
 def test_a_pipe_and_an_over_long_field_are_refused_with_one_message(tmp_path):
@@ -218,3 +234,25 @@ def test_wrong_header_and_repeated_ids_are_refused(tmp_path):
 def test_a_release_level_above_the_peak_is_not_reached():
     rec = ramp_hold_release()
     assert parse_measure("pressure_primary_bar@pedal_force_N=120;release").evaluate(rec) is None
+
+
+def test_a_fault_in_one_threaded_run_is_raised_and_the_rest_not_waited_for(suite, monkeypatch):
+    import time
+
+    from brakecalc.validation import runner
+
+    calls = []
+
+    def broken(params, config, spec):
+        calls.append(config)
+        if len(calls) == 2:
+            raise RuntimeError("a fault no input explains")
+        if len(calls) > 2:
+            time.sleep(0.2)  # the other worker is slow: the fault is seen while it works
+        return real(params, config, spec)
+
+    real = runner.dynamic_record
+    monkeypatch.setattr(runner, "dynamic_record", broken)
+    with pytest.raises(RuntimeError, match="no input explains"):
+        run(suite, studies=["air_valve_spring", "mc_seal_friction"], workers=2)
+    assert len(calls) < 9  # the study's nine dynamic runs were not all made

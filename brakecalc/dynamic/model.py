@@ -35,6 +35,7 @@ from brakecalc.dynamic import _kernels as K
 from brakecalc.configs import Config, get_config
 from brakecalc.effects import active, resolve
 from brakecalc.params import BrakeSystem
+from brakecalc.reaction_disc import band_of_jump_in, jump_in_of
 
 #: contact stiffness of the rest stops (pistons at rest, the caged primary spring) [N/m]
 STOP_STIFFNESS = 1e7
@@ -45,8 +46,6 @@ STOP_STIFFNESS = 1e7
 END_STOP_STIFFNESS = 1e8
 #: contact stiffness when the plunger bottoms on the valve body (knee, failed booster) [N/m]
 PLUNGER_CONTACT_STIFFNESS = 1e6
-#: the jump-in law's contact band, as a share of the jump-in force [-]
-JUMP_IN_BAND = 0.1
 #: fluid in each chamber of a master cylinder with its outlets closed (the mc_only rig) [m³]
 CLOSED_CHAMBER_FLUID = 5e-6
 
@@ -96,7 +95,7 @@ def build_model(params: BrakeSystem, config: str | Config = "full") -> Model:
     if config.booster != "absent":
         _booster(q, si, config.booster, params.effects.booster_knee)
     else:
-        q[K.B_KPL] = 1.0  # unused; keeps divisions finite
+        q[K.B_KAV] = q[K.B_KAPP] = 1.0  # unused; keeps divisions finite
         q[K.B_SOPEN] = 1.0
     return Model(params, config, si, q, active(params), wheels)
 
@@ -109,6 +108,7 @@ def _master_cylinder(q: np.ndarray, si: SimpleNamespace) -> None:
     q[K.K2], q[K.F2] = mc.secondary_spring_rate, mc.secondary_spring_preload
     q[K.FS1], q[K.FC1] = mc.primary_stiction, mc.primary_coulomb
     q[K.FS2], q[K.FC2] = mc.secondary_stiction, mc.secondary_coulomb
+    q[K.FP1], q[K.FP2] = mc.primary_friction_rate, mc.secondary_friction_rate
     q[K.C1] = q[K.C2] = mc.damping
     # end stops: the primary piston bottoms on the secondary when its chamber is emptied, the
     # secondary at the end of the bore (docs/design/numerics.md, "End stops")
@@ -185,12 +185,9 @@ def _booster(q: np.ndarray, si: SimpleNamespace, state: str, knee: bool) -> None
     q[K.B_ON] = 1.0
     q[K.B_B] = b.boost_ratio
     q[K.B_FTH] = b.threshold_force
-    q[K.B_FJI] = b.jump_in_pressure * q[K.A_MC] / mc.efficiency
-    q[K.B_BAND] = 0.0
-    if q[K.B_FJI] > 0:
-        # the band must keep the lap force rising slower than the input (monotone chain)
-        q[K.B_BAND] = max(JUMP_IN_BAND * q[K.B_FJI],
-                          2.0 * (q[K.B_FJI] / b.boost_ratio - b.threshold_force))
+    start, full = jump_in_of(b)  # the reaction disc meets the plunger
+    q[K.B_FJI] = full
+    q[K.B_BAND] = band_of_jump_in(start, full, b.boost_ratio, b.threshold_force)
     q[K.B_AD] = math.pi / 4 * b.diaphragm_diameter ** 2 * b.diaphragm_area_factor
     depression = b.vacuum if state == "assisting" else 0.0
     q[K.B_KNEE] = 1.0 if (knee or depression == 0.0) else 0.0
@@ -198,11 +195,58 @@ def _booster(q: np.ndarray, si: SimpleNamespace, state: str, knee: bool) -> None
     q[K.B_DPMAX] = depression if q[K.B_KNEE] else 1e12
     q[K.B_DPREF] = max(b.vacuum, 1e3)
     q[K.B_FR0], q[K.B_KR] = b.return_spring_preload, b.return_spring_rate
-    # the air-valve spring and the rest of the plunger's stiffness act in parallel
-    q[K.B_KPL] = b.air_valve_spring_rate + b.plunger_stiffness
-    q[K.B_SAV] = b.air_valve_clearance
-    q[K.B_SVV] = b.vacuum_valve_clearance
+    # the valve chain (_kernels.plunger_stroke): air-valve spring, poppet spring until the
+    # vacuum valve seats after its clearance, then the poppet's force on the valve body
+    k_av, k_vv, s_vv = b.air_valve_spring_rate, b.vacuum_valve_spring_rate, b.vacuum_valve_clearance
+    q[K.B_KAV], q[K.B_KAPP] = k_av, k_av + k_vv
+    q[K.B_FPP], q[K.B_SVV], q[K.B_SAV] = b.vacuum_valve_spring_preload, s_vv, b.air_valve_clearance
+    q[K.B_G0] = b.threshold_force - b.vacuum_valve_spring_preload - (k_av + k_vv) * s_vv
     q[K.B_TAUF] = b.fill_time_constant
     q[K.B_TAUE] = b.exhaust_time_constant
     q[K.B_SOPEN] = b.valve_opening_stroke
     q[K.B_KC] = PLUNGER_CONTACT_STIFFNESS
+
+
+def pushrod_damping(params: BrakeSystem, config: str | Config = "full",
+                    pressure_bar: float = 20.0) -> float:
+    r"""Viscous damping at the pushrod [N·s/m] (its force on the primary piston against the
+    piston's speed): the master-cylinder pistons' damping and the caliper lines' laminar
+    restrictions as one equivalent coefficient.
+
+    .. math:: c = c_1 + c_2 r^2 + A_{mc}^2 \sum_g R_g \left(\phi_g s_{c(g)}\right)^2
+
+    The power a steady apply at pushrod speed v dissipates, over v². The floating piston moves
+    at r v, r = C_2 / (C_1 + C_2) the secondary circuit's share of the two circuits'
+    compliances C_c (node and calipers, at ``pressure_bar`` [bar]); circuit c takes the flow
+    A_mc s_c v (s_1 = 1 - r, s_2 = r) and its caliper group g the share φ_g of it that its
+    compliance has, through the group's restriction R_g. This is the single damping
+    coefficient the thesis's AMESim rig models fit per configuration (Appendix C: 20, 52, 60 and
+    42 N·s/m for the MC alone, one front, one rear, one front and one rear caliper [1]_).
+
+    Examples
+    --------
+    >>> from brakecalc.params import default
+    >>> [round(pushrod_damping(default(), c)) for c in ("mc_only", "mc_front", "mc_rear")]
+    [20, 52, 60]
+    """
+    model = build_model(params, config)
+    q = model.q
+    p = pressure_bar * 1e5
+    circuit, groups = [0.0, 0.0], {}
+    for c in range(2):
+        if q[K.node_index(c, K.N_FAILED)] > 0.0:
+            continue
+        circuit[c] = K.node_volume(q, c, p)[1]
+        for g in (2 * c, 2 * c + 1):
+            if q[K.group_index(g, K.G_ON)] > 0.0:
+                groups[g] = K.group_volume(q, g, p)[1]
+                circuit[c] += groups[g]
+    total = circuit[0] + circuit[1]
+    r = circuit[1] / total if total > 0.0 else 0.0
+    share = (1.0 - r, r)
+    c_eq = q[K.C1] + q[K.C2] * r ** 2
+    for g, compliance in groups.items():
+        c = g // 2
+        phi = compliance / circuit[c]
+        c_eq += q[K.A_MC] ** 2 * q[K.group_index(g, K.G_R)] * (phi * share[c]) ** 2
+    return float(c_eq)

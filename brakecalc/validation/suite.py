@@ -19,7 +19,7 @@ from typing import Any
 
 from brakecalc.configs import CONFIGS
 from brakecalc.errors import BrakecalcError, InputFileError
-from brakecalc.params import default, field_specs
+from brakecalc.params import PRESETS, BrakeSystem, field_specs, preset
 from brakecalc.validation.measures import Measure, MeasureError, parse_measure
 
 SUITE_PATH = Path(__file__).with_name("thesis_results.csv")
@@ -35,7 +35,7 @@ COLUMNS: dict[str, str] = {
     "model": "static, dynamic or both: the brakecalc model that should reproduce it",
     "config": "a configuration of brakecalc.configs, or one of PROPOSED_CONFIGS",
     "drive": "JSON: force_ramp, travel_ramp or dead_weights (empty for component rows)",
-    "changes": "JSON object: parameter path → value in the parameter's own unit",
+    "changes": "JSON object: parameter path → value in the parameter's own unit; \"preset\": a named preset to start from (default thesis_car)",
     "measure": "what is read (brakecalc.validation.measures grammar)",
     "value": "the thesis's number (empty: a trend-only row)",
     "unit": "unit of value, the measure's unit",
@@ -103,6 +103,12 @@ class Band:
         if self.kind == "relative":
             return abs(model - value) <= self.size * abs(value)
         return abs(model - value) <= self.size
+
+    def half_width(self, value: float | None) -> float | None:
+        """Half the band's width around ``value`` in the row's unit (None for a bound)."""
+        if self.kind == "bound" or value is None:
+            return None
+        return self.size * abs(value) if self.kind == "relative" else self.size
 
 
 DEFAULT_BAND = Band("relative", 0.10, text="±10 %")
@@ -361,6 +367,13 @@ def _check_drive(text: str, config: str, bad) -> dict | None:
     return drive
 
 
+def parameter_set(changes: dict) -> BrakeSystem:
+    """A row's parameter set: the preset its changes name (key ``preset``; the thesis car by
+    default) with the other changes applied."""
+    rest = {k: v for k, v in changes.items() if k != "preset"}
+    return preset(changes.get("preset", "thesis_car")).with_values(rest)
+
+
 def _check_changes(text: str, expressible: bool, bad) -> dict:
     if not text:
         return {}
@@ -373,17 +386,34 @@ def _check_changes(text: str, expressible: bool, bad) -> dict:
         bad("changes", "must be a JSON object of parameter path → value")
         return {}
     specs = field_specs()
-    unknown = [k for k in changes if k not in specs]
+    name = changes.get("preset", "thesis_car")
+    if name not in PRESETS:
+        bad("changes", f"unknown preset {name!r}; available: {', '.join(PRESETS)}")
+        return changes
+    unknown = [k for k in changes if k not in specs and k != "preset"]
     if unknown and expressible:
         bad("changes", f"unknown parameter path(s) {', '.join(unknown)}: a change that needs a "
                        "parameter brakecalc does not have yet belongs in a row with "
                        "expressible = no")
     if expressible and not unknown:
         try:
-            default().with_values(changes)
+            parameter_set(changes)
         except BrakecalcError as exc:
             bad("changes", str(exc))
     return changes
+
+
+def parse_band(text: str, unit: str) -> Band:
+    """A band text of the suite (``±10 %``, ``±1.2 mm``, ``>= 210``) as a :class:`Band`.
+
+    >>> parse_band("±1.2 mm", "mm").half_width(2.0), parse_band("±10 %", "bar").half_width(70.0)
+    (1.2, 7.0)
+    """
+    problems: list[str] = []
+    band = _check_band(text, unit, lambda column, message: problems.append(message))
+    if problems:
+        raise SuiteError(f"band {text!r}: {'; '.join(problems)}")
+    return band
 
 
 def _check_band(text: str, unit: str, bad) -> Band:
