@@ -504,7 +504,10 @@ def test_curve_columns_and_ranges():
         assert col in c.columns
     assert len(c) == 11
     assert c["pedal_force_N"].iloc[-1] == 200.0
-    assert_allclose(c["pushrod_force_N"], c["pedal_force_N"] * L_P, rtol=1e-5)
+    # the pushrod force is the pedal's less the pedal return spring at the travel (Eq. 3.13)
+    assert_allclose(c["pushrod_force_N"],
+                    (c["pedal_force_N"] - 222.0 * c["pedal_travel_mm"] * 1e-3) * L_P,
+                    rtol=1e-5)  # L_P to 6 digits
     # at 89.07 bar (below the 103.2 bar knee): travel 68.44 mm, MC stroke 23.06 mm, so
     # F_in = (200 − 222 · 68.44e-3) · 2.60234 = 480.97 N, F_out = 6.4 · 480.97 = 3078.19 N,
     # p = (3078.19 − (70 + 2400 · 11.53e-3)) N / 334.587 mm² = 2980.52/334.587 = 89.08 bar
@@ -823,7 +826,10 @@ def test_removing_an_effect_removes_exactly_its_budget_rows(normal, effect, rows
 def test_dynamic_only_effects_leave_the_static_curve_alone(normal, effect):
     reduced = static_characteristics(without(default(), effect))
     assert_allclose(reduced.curve["pressure_bar"], normal.curve["pressure_bar"])
-    assert_allclose(reduced.curve["pedal_travel_mm"], normal.curve["pedal_travel_mm"])
+    # below the pressure start the travel is the booster's valve chain, whose poppet-spring
+    # preload is booster_hysteresis's parameter: compared where the pressure has started
+    on = normal.curve["pressure_bar"] > 0
+    assert_allclose(reduced.curve["pedal_travel_mm"][on], normal.curve["pedal_travel_mm"][on])
 
 
 def test_without_booster_knee_the_assist_never_saturates():
@@ -952,13 +958,16 @@ def test_volume_budget_sums_to_total(values, p_bar, mode, split):
     assert b["volume_cm3"].sum() == pytest.approx(s["total_volume_cm3"], rel=1e-12)
     m = StaticModel(params, mode)
     travel_mm = float(m.travel(p_bar * BAR)) * 1e3
-    # pedal travel = L_p·(ΣV/A_mc + strokes) (zero at zero pressure: nothing has moved)
-    # (the free stroke of a failed circuit's piston is a row of the budget too)
-    strokes = sum(float(x) for x in m.strokes(p_bar * BAR).values())
-    expected = (m.L_p * (s["total_volume_cm3"] * 1e-6 / m.A_mc + strokes) * 1e3
-                if p_bar > 0 else 0.0)
+    # pedal travel = L_p·(ΣV/A_mc + strokes); at 0 the travel at which the pressure starts,
+    # the limit p → 0+ (1 Pa) (the free stroke of a failed circuit's piston is a row of the
+    # budget too)
+    p_eval = max(p_bar * BAR, 1.0)
+    strokes = sum(float(x) for x in m.strokes(p_eval).values())
+    V = sum(float(v) for v in m.losses(p_eval).values())
+    expected = m.L_p * (V / m.A_mc + strokes) * 1e3
     assert travel_mm == pytest.approx(expected, rel=1e-12, abs=1e-12)
-    if p_bar > 0:
+    if p_bar * BAR >= 1.0:
+        assert V * 1e6 == pytest.approx(s["total_volume_cm3"], rel=1e-12)
         assert b["pedal_travel_mm"].sum() == pytest.approx(travel_mm, rel=1e-12)
 
 
@@ -1077,3 +1086,79 @@ def test_model_vectorised_equals_scalar(forces, mode):
     assert_allclose(p, [float(m.pressure(f)) for f in forces], rtol=1e-12)
     assert_allclose(m.travel(p), [float(m.travel(x)) for x in p], rtol=1e-12)
     assert_allclose(m.deceleration(p), [float(m.deceleration(x)) for x in p], rtol=1e-12)
+
+
+# ------------------------------------------------------------------------------------------
+# Below the pressure start, and the pushrod force on the curve
+# ------------------------------------------------------------------------------------------
+
+def test_pushrod_force_subtracts_the_pedal_return_spring(normal):
+    # at 157.5 N: the pressure calculation's F_in, (F_app − F_ps(S_p))·L_p, not 157.5 · 2.602
+    m = StaticModel(default())
+    op = m.operating_point(157.5)
+    S = float(op.travel)
+    assert float(op.pushrod_force) == pytest.approx((157.5 - 222.0 * S) * L_P, rel=1e-5)
+    assert float(op.pushrod_force) == pytest.approx(float(m.pushrod_force_for(op.pressure)),
+                                                    rel=1e-9)
+    assert float(op.pushrod_force) < 157.5 * L_P - 20.0  # 409.9 N without the spring
+    c = normal.curve
+    # where the pressure rises with the pushrod force (on the jump-in's plateau, F_in from the
+    # 70 N threshold to F_jump/B = 78.4 N, one pressure has many pushrod forces)
+    on = c["pushrod_force_N"] > m.F_jump / m.B
+    assert on.sum() > 150
+    assert_allclose(c["pushrod_force_N"][on],
+                    m.pushrod_force_for(c["pressure_bar"][on].to_numpy() * BAR), rtol=1e-6)
+
+
+def test_travel_below_the_boost_threshold_is_what_the_springs_allow():
+    m = StaticModel(default())
+    # the valve chain (plunger_stroke): the plunger moves once the pushrod force passes the
+    # springs' net preload G_0 = 70 − 40 − (1500 + 1000)·3e-3 = 22.5 N, at 2500 N/m, to its
+    # lap point (3 mm) at 30 N; the pushrod (2e6 N/m) deflects; F_in = (F − 222 S)·L_p.
+    # 10 N at the pedal: S = L_p (10 L_p c − G_0/2500)/(1 + 222 L_p² c), c = 1/2500 + 1/2e6,
+    # = 2.310 mm (F_in = 24.69 N, inside 22.5 … 30 N)
+    c = 1 / 2500 + 1 / 2e6
+    S_hand = L_P * (10.0 * L_P * c - 22.5 / 2500) / (1 + 222.0 * L_P * L_P * c)
+    op = m.operating_point(10.0)
+    assert float(op.pressure) == 0.0
+    assert float(op.travel) == pytest.approx(S_hand, rel=1e-5)
+    assert float(op.travel) == pytest.approx(2.310e-3, abs=0.001e-3)
+    # 20 N: F_in = 40.9 N, past the lap point, in the dead band up to the 70 N threshold:
+    # S = L_p (3e-3 + 20 L_p/2e6)/(1 + 222 L_p²/2e6) = 7.869 mm
+    S_band = L_P * (3e-3 + 20.0 * L_P / 2e6) / (1 + 222.0 * L_P * L_P / 2e6)
+    assert float(m.operating_point(20.0).travel) == pytest.approx(S_band, rel=1e-5)
+    # a 5 N preload holds the pedal up to 5 N
+    held = StaticModel(default().with_values({"pedal.return_spring_preload": 5.0}))
+    assert float(held.operating_point(4.9).travel) == 0.0
+    assert float(held.operating_point(5.5).travel) > 0.0
+    # travel rises with force and meets the pressure start without a jump
+    F = np.linspace(0.0, 40.0, 4001)
+    S = m.operating_point(F).travel * 1e3
+    assert np.all(np.diff(S) >= -1e-9)
+    assert np.max(np.diff(S)) < 1.0  # mm per 0.01 N step: no 0 ↔ 16 mm jump
+    F_0 = float(m.pedal_force_for(0.0))
+    assert float(m.operating_point(F_0 - 1e-6).travel) == pytest.approx(
+        float(m.travel(0.0)), abs=1e-6)
+
+
+@pytest.mark.parametrize("mode", ["normal", "booster_failed", "primary_failed",
+                                  "secondary_failed"])
+def test_travel_drive_inverts_the_force_drive_in_every_mode(mode):
+    m = StaticModel(default(), mode)
+    F = np.linspace(0.0, 400.0, 801)
+    op = m.operating_point(F)
+    p, F_back = m.pressure_at_travel(op.travel)
+    moved = op.travel > 0
+    # where the travel rises with the force, the force is recovered; on the jump-in's plateau
+    # only the pushrod's deflection moves (L_p²/k_pr = 0.0034 mm/N), and one travel has a
+    # range of forces
+    rising = np.diff(op.travel) > 1e-5
+    steep = np.r_[False, rising] & np.r_[rising, False] & moved
+    assert_allclose(F_back[steep], F[steep], rtol=1e-3, atol=0.05)
+    assert np.all(np.diff(F_back) >= -1e-9)
+
+
+def test_curve_travel_starts_before_the_pressure(normal):
+    c = normal.curve
+    below = (c["pressure_bar"] == 0) & (c["pedal_force_N"] > 5.0)
+    assert below.any() and (c.loc[below, "pedal_travel_mm"] > 0).all()

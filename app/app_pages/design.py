@@ -8,9 +8,12 @@ import pandas as pd
 import streamlit as st
 
 from brakecalc import plots
-from brakecalc.calc import calculate
+from brakecalc.calc import CalcResult
+from brakecalc.checks import evaluate
 from brakecalc.fileio.params_io import params_to_json_dict, read_params, write_params
-from brakecalc.params import GROUPS, BrakeSystem, default, field_specs
+from brakecalc.params import GROUPS, BrakeSystem, default, edited_name, field_specs
+from brakecalc.static import MODES, static_characteristics
+from display import checks_table, number  # app/, next to the router
 from failures import error_text  # app/, next to the router
 
 GROUP_TITLES = {"vehicle": "Vehicle", "pedal": "Pedal", "booster": "Booster",
@@ -18,9 +21,25 @@ GROUP_TITLES = {"vehicle": "Vehicle", "pedal": "Pedal", "booster": "Booster",
                 "rear": "Rear brakes", "lines": "Lines", "fluid": "Fluid", "effects": "Effects"}
 
 
-@st.cache_data(show_spinner=False, max_entries=64)
-def calculation(params_json: str):
-    return calculate(BrakeSystem.model_validate_json(params_json))
+#: Points of a characteristic the page only reads key figures from (a degraded mode whose
+#: curve is not shown): its figures are the same at any number of points
+FIGURES_ONLY_POINTS = 11
+
+
+@st.cache_data(show_spinner=False, max_entries=128)
+def characteristic(params_json: str, mode: str, n_points: int):
+    """One mode's static characteristic, without the pedal-feel features (not shown here)."""
+    return static_characteristics(BrakeSystem.model_validate_json(params_json), mode,
+                                  n_points=n_points, with_features=False)
+
+
+def calculation(params_json: str, degraded_curves: bool) -> CalcResult:
+    """The static calculation as the page shows it: the normal curve and the checks, and the
+    degraded modes' curves only when they are drawn (:func:`brakecalc.calc.calculate` less
+    what is not on the screen)."""
+    modes = {mode: characteristic(params_json, mode, 201 if mode == "normal" or degraded_curves
+                                  else FIGURES_ONLY_POINTS) for mode in MODES}
+    return CalcResult(BrakeSystem.model_validate_json(params_json), modes, evaluate(modes))
 
 
 @st.cache_data(show_spinner=False, max_entries=16)
@@ -34,6 +53,31 @@ def use_params(params: BrakeSystem) -> None:
     """Make `params` the current set; the form widgets are rebuilt with its values."""
     st.session_state["params"] = params
     st.session_state["params_version"] = st.session_state.get("params_version", 0) + 1
+
+
+def apply_group(group: str, version: int) -> None:
+    """Apply button of a group's form (a callback, run before the page): the values entered
+    there into the parameter set, or a message (shown under the form) why not."""
+    params: BrakeSystem = st.session_state["params"]
+    entered = {s.path: st.session_state[f"{s.path}@{version}"]
+               for s in field_specs().values() if s.group == group}
+    changed = {p: v for p, v in entered.items() if v != params.get(p)}
+    name_key = f"name@{version}"
+    if group == "vehicle" and st.session_state.get(name_key, params.name) != params.name:
+        changed["name"] = st.session_state[name_key]
+    elif changed:  # edited values: no longer the preset the name says
+        changed["name"] = edited_name(params.name)
+    if not changed:
+        st.session_state["form_message"] = (group, "info", "Nothing changed.")
+        return
+    try:
+        new = params.with_values(changed)
+    except Exception as exc:  # noqa: BLE001 - an error box, never a traceback
+        st.session_state["form_message"] = (group, "error",
+                                            error_text(exc, f"applying the {group} values"))
+        return
+    st.session_state["params"] = new
+    st.session_state.pop(name_key, None)  # the name field shows the set's new name
 
 
 def field_widget(spec, value, key):
@@ -88,42 +132,35 @@ with st.expander("Load, save or reset the parameter set"):
         st.download_button("Save parameters as .json",
                            json.dumps(params_to_json_dict(params), indent=2, ensure_ascii=False),
                            file_name="brakecalc_parameters.json", mime="application/json")
-        st.download_button("Save parameters as .xlsx", parameter_workbook(params_json),
+        # the workbook is written when the button is pressed, not on every change
+        st.download_button("Save parameters as .xlsx", lambda: parameter_workbook(params_json),
                            file_name="brakecalc_parameters.xlsx",
                            mime="application/vnd.openxmlformats-officedocument.spreadsheetml.sheet")
 
 st.subheader("Parameters")
 specs = field_specs()
+# what the last Apply said (apply_group runs before this run of the page)
+message = st.session_state.pop("form_message", None)
 tabs = st.tabs([GROUP_TITLES[g] for g in GROUPS])
 for group, tab in zip(GROUPS, tabs):
     with tab, st.form(f"form_{group}"):
         if group == "vehicle":
-            name = st.text_input("name of this parameter set", value=params.name,
-                                 key=f"name@{version}")
-        entered = {}
+            st.text_input("name of this parameter set", value=params.name, key=f"name@{version}")
         columns = st.columns(3)
         group_specs = [s for s in specs.values() if s.group == group]
         for i, spec in enumerate(group_specs):
             with columns[i % 3]:
-                entered[spec.path] = field_widget(spec, params.get(spec.path),
-                                                  key=f"{spec.path}@{version}")
-        if st.form_submit_button(f"Apply {GROUP_TITLES[group].lower()} values"):
-            changed = {p: v for p, v in entered.items() if v != params.get(p)}
-            if group == "vehicle" and name != params.name:
-                changed["name"] = name
-            try:
-                new = params.with_values(changed) if changed else params
-            except Exception as exc:  # noqa: BLE001 - an error box, never a traceback
-                st.error(error_text(exc, f"applying the {group} values"))
-            else:
-                if changed:
-                    st.session_state["params"] = new
-                    st.rerun()
-                st.info("Nothing changed.")
+                field_widget(spec, params.get(spec.path), key=f"{spec.path}@{version}")
+        # a callback: the new set is in place before the page runs again, in one run
+        st.form_submit_button(f"Apply {GROUP_TITLES[group].lower()} values",
+                              on_click=apply_group, args=(group, version))
+        if message and message[0] == group:
+            (st.error if message[1] == "error" else st.info)(message[2])
 
 with st.spinner("Calculating…"):
     try:
-        result = calculation(params.model_dump_json())
+        result = calculation(params.model_dump_json(),
+                             st.session_state.get("show_degraded", False))
     except Exception as exc:  # noqa: BLE001 - an error box, never a traceback
         st.error(error_text(exc, "calculating the characteristic"))
         st.stop()
@@ -132,8 +169,11 @@ knee = s["knee_point"]
 
 
 def fmt(value, digits=1):
-    return "not reached" if value is None else f"{value:.{digits}f}"
+    return number(value, digits, missing="not reached")
 
+
+for note in result.notes:  # results no car shows, though each value is in its range
+    st.warning(f"Note: {note}")
 
 st.subheader("Key figures (normal operation)")
 row1 = st.columns(5)
@@ -147,7 +187,8 @@ row2[0].metric("Pressure at 0.9 g [bar]", fmt(s["pressure_bar_at_0_9g"]))
 row2[1].metric("Pedal force at 0.9 g [N]", fmt(s["pedal_force_N_at_0_9g"]))
 row2[2].metric("Pedal travel at 0.9 g [mm]", fmt(s["pedal_travel_mm_at_0_9g"]))
 row2[3].metric("Deceleration at 500 N [m/s²]", fmt(s["deceleration_mps2_at_500N"], 2))
-row2[4].metric("System compliance [mm³/bar]", fmt(s["system_compliance_mm3_per_bar"]))
+row2[4].metric("Compliance [mm³/bar]", fmt(s["system_compliance_mm3_per_bar"]),
+               help="System compliance dV/dp at the volume budget's pressure")
 
 st.subheader("Checks")
 checks = result.checks.copy()
@@ -157,22 +198,23 @@ if n_fail:
     st.warning(f"{n_fail} check(s) fail.")
 else:
     st.success("Every applicable check passes.")
-st.dataframe(checks[["result", "description", "value", "comparison", "limit", "unit", "margin",
-                     "document", "source"]], hide_index=True, width="stretch",
-             column_config={"value": st.column_config.NumberColumn(format="%.2f"),
-                            "margin": st.column_config.NumberColumn(format="%.2f")})
+# a static table: its sentences wrap in their cells instead of being cut
+st.table(checks_table(checks))
 
 st.subheader("Characteristics")
-show_degraded = st.toggle("Show the degraded modes too (booster failed, one circuit failed)")
+show_degraded = st.toggle("Show the degraded modes too (booster failed, one circuit failed)",
+                          key="show_degraded")
 curves = {"normal": result.normal.curve}
 if show_degraded:
     curves.update({mode.replace("_", " "): r.curve for mode, r in result.modes.items()
                    if mode != "normal"})
+# knee point, 0.9 g, 500 N, R13-H, 90 mm
+marks = dict(marks=True, summary=s, degraded=show_degraded)
 left, right = st.columns(2)
-left.plotly_chart(plots.pressure_vs_pedal_force(curves), width="stretch")
-right.plotly_chart(plots.pressure_vs_pedal_travel(curves), width="stretch")
-left.plotly_chart(plots.deceleration_vs_pedal_travel(curves), width="stretch")
-right.plotly_chart(plots.pedal_force_vs_travel(curves), width="stretch")
+left.plotly_chart(plots.pressure_vs_pedal_force(curves, **marks), width="stretch")
+right.plotly_chart(plots.pressure_vs_pedal_travel(curves, **marks), width="stretch")
+left.plotly_chart(plots.deceleration_vs_pedal_travel(curves, **marks), width="stretch")
+right.plotly_chart(plots.pedal_force_vs_travel(curves, **marks), width="stretch")
 st.plotly_chart(plots.volume_budget(
     result.normal.volume_budget,
     f"Volume budget at {s['volume_budget_pressure_bar']:.1f} bar: pedal travel taken by each loss"),
