@@ -38,9 +38,9 @@ def test_calc_text_prints_checks_and_budget_sensibly(capsys):
     assert "(limit ≤ 90 mm; Limpert" in limpert
     # normal operation: no row for the free stroke of a failed circuit's piston
     assert "failed circuit" not in out
-    # the pushrod-side strokes have no volume
+    # the pushrod-side strokes have no volume: the plunger at lap, 3 mm × 2.602 = 7.8 mm pedal
     plunger = next(line for line in lines if "booster input-rod stroke" in line)
-    assert "cm³" not in plunger and "10.4 mm pedal" in plunger
+    assert "cm³" not in plunger and "7.8 mm pedal" in plunger
     # JSON keeps every row
     _, doc, _ = run(capsys, "calc", "--json")
     rows = {r["loss"]: r for r in json.loads(doc)["volume_budget"]}
