@@ -31,7 +31,7 @@ from .result import DiagnosisResult, ErrorBlock, Removal, Step, verdict
 from .scoring import AT_NOISE, SIGNIFICANCE, Score, alternatives_of, bic, dispersion, n_eff, \
     region_fixed
 
-__all__ = ["diagnose", "NOISE_SHARE_MAX"]
+__all__ = ["diagnose", "estimate_noise", "NOISE_SHARE_MAX"]
 
 #: A channel whose noise exceeds this share of its range (1st to 99th percentile) is too noisy
 #: for a diagnosis to mean anything [-]
@@ -75,6 +75,19 @@ def _start(search: Search, params: BrakeSystem) -> Fit:
     except SolverError as exc:
         raise BrakecalcError(f"the starting model cannot be simulated with this record's input: "
                              f"{exc}") from None
+    estimate_noise(record, first)
+    return search.evaluate((), {})
+
+
+def estimate_noise(record, first: dict) -> None:
+    """Set ``record.sigma``: each channel's sensor noise from the residual of a first model
+    run (:func:`brakecalc.signals.noise_sigma`, against the channel's full scale).
+
+    Raises
+    ------
+    BrakecalcError
+        A channel whose noise exceeds :data:`NOISE_SHARE_MAX` of its range.
+    """
     for c in record.channels:
         # the full scale from the 99th percentile: one spike must not set the noise floor
         full_scale = float(np.nanpercentile(np.abs(record.y[c]), 99)) or 1.0
@@ -85,7 +98,6 @@ def _start(search: Search, params: BrakeSystem) -> Fit:
                 f"the record's {c} is too noisy to diagnose: its noise ({record.sigma[c]:.3g} "
                 f"{CHANNELS[c].unit}) is {record.sigma[c] / span:.0%} of its range "
                 f"({span:.3g} {CHANNELS[c].unit}); allowed: at most {NOISE_SHARE_MAX:.0%}")
-    return search.evaluate((), {})
 
 
 def _scores(search: Search, current: Fit, present: dict[str, Fit]

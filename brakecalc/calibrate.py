@@ -1,0 +1,642 @@
+"""Calibration: the base parameters and the sensor terms of a real rig record, fitted.
+
+A real record is not the model at its nominal values: the car is a few per cent off its
+drawings (within the tolerances of :mod:`brakecalc.tolerances`), each sensor has a zero
+offset, a gain error and a delay. :func:`calibrate` drives the dynamic model with the record's
+input, and fits, with bounded :func:`scipy.optimize.least_squares` on the full simulation,
+
+* the free base parameters, each with its tolerance as a prior (the tolerance is 2 σ of it)
+  and bounded at :data:`SPAN` tolerances, so that a parameter the record pins down can end
+  outside its tolerance (a finding), and one it cannot stays near its design value;
+* per compared channel: a zero offset (its start from the record's rest at the beginning, where
+  there is one), a gain (±5 % as a prior) and a delay against the driving channel.
+
+The driving channel's own offset is read from its rest and taken out before the model is
+driven (its gain is the reference, 1). Standard errors come from the Jacobian; terms the record
+cannot separate (|correlation| ≥ :data:`GROUP_CORRELATION`) are reported as groups.
+
+Usage::
+
+    from brakecalc.calibrate import calibrate
+    result = calibrate(read_rig_data("rig.xlsx"), default())
+    result.verdict; result.to_dict()        # `brakecalc calibrate --json`
+    result.params; result.corrected(rig)    # the calibrated model and the record it explains
+
+The method and its figures are in ``docs/design/calibration.md``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+
+from brakecalc.channels import CHANNELS
+from brakecalc.errors import BrakecalcError, ParameterError, SolverError
+from brakecalc.jsonable import clean
+from brakecalc.params import BrakeSystem, field_specs
+from brakecalc.tolerances import SENSOR_GAIN_TOLERANCE, Tolerance, free_paths, tolerances_for
+
+__all__ = ["calibrate", "CalibrationResult", "SensorTerms", "CalibratedParameter",
+           "rest_rows", "JSON_FORMAT", "SPAN", "GROUP_CORRELATION", "DELAY_MAX_S"]
+
+JSON_FORMAT = "brakecalc-calibrate/1"
+#: A base parameter is fitted within this many tolerances of its nominal value [-]
+SPAN = 3.0
+#: The tolerance is taken as this many standard deviations of the prior [-]
+PRIOR_SIGMAS = 2.0
+#: Terms whose estimates correlate at least this much cannot be told apart [-]
+GROUP_CORRELATION = 0.95
+#: Largest delay of a channel against the driving channel [s]
+DELAY_MAX_S = 0.05
+#: Scale of the delay in the fit [s]
+DELAY_SCALE_S = 0.01
+#: Forward-difference step of a base parameter, in tolerances [-] (the full model's χ² is
+#: smooth only above the grain of its 1 ms step)
+DIFF_STEP = 0.1
+#: Forward-difference step of a sensor term, in its fit scale [-]
+SENSOR_DIFF_STEP = 1e-3
+#: Largest number of least-squares function evaluations [-]
+MAX_NFEV = 30
+#: A delay shorter than this share of the sample interval is not reported as a finding (the
+#: model's 1 ms step and the interpolation leave a fraction of a sample) [-]
+DELAY_RESOLUTION = 0.25
+#: Fewest leading samples at rest that give a channel's offset [-]
+MIN_REST_ROWS = 10
+#: The input is at rest while it stays within this many noise σ of its first value [-]
+REST_SIGMAS = 5.0
+#: An offset or delay is reported as a finding beyond this many standard errors of zero [-]
+FINDING_SIGMAS = 3.0
+
+
+def rest_rows(x: np.ndarray, sigma: float) -> int:
+    """How many leading samples of the driving channel are at rest [-].
+
+    The input stays within :data:`REST_SIGMAS` noise σ (and 1 % of its range) of its median
+    over the first samples; 0 when fewer than :data:`MIN_REST_ROWS` do.
+
+    Examples
+    --------
+    >>> rng = np.random.default_rng(0)
+    >>> x = np.r_[np.zeros(50), np.linspace(0, 60, 100)] + rng.normal(0, 0.05, 150) + 0.4
+    >>> 48 <= rest_rows(x, 0.05) <= 52
+    True
+    """
+    x = np.asarray(x, float)
+    if x.size < MIN_REST_ROWS:
+        return 0
+    level = float(np.median(x[:MIN_REST_ROWS]))
+    span = float(np.nanmax(x) - np.nanmin(x))
+    band = max(REST_SIGMAS * sigma, 0.01 * span)
+    moved = np.flatnonzero(np.abs(x - level) > band)
+    n = int(moved[0]) if moved.size else x.size
+    return n if n >= MIN_REST_ROWS else 0
+
+
+@dataclass(frozen=True)
+class SensorTerms:
+    """One channel's sensor: reads ``gain × true(t - delay) + offset``."""
+
+    channel: str
+    offset: float  # [channel unit]
+    offset_stderr: float | None
+    gain: float = 1.0  # [-]
+    gain_stderr: float | None = None
+    delay_s: float = 0.0  # [s], positive: the channel lags the driving channel
+    delay_stderr: float | None = None
+    from_rest: bool = False  # the offset was started from the record's rest
+    driving: bool = False  # the channel the model is driven with (gain and delay reference)
+
+    def true_values(self, t: np.ndarray, measured: np.ndarray) -> np.ndarray:
+        """The quantity the sensor measured, from its reading [channel unit]."""
+        values = (np.asarray(measured, float) - self.offset) / self.gain
+        if self.delay_s == 0.0:
+            return values
+        return np.interp(t + self.delay_s, t, values)
+
+    def to_dict(self) -> dict:
+        return {"offset": {"value": clean(self.offset), "unit": CHANNELS[self.channel].unit,
+                           "stderr": clean(self.offset_stderr), "from_rest": self.from_rest},
+                "gain": {"value": clean(self.gain), "stderr": clean(self.gain_stderr)},
+                "delay_s": clean(self.delay_s), "delay_stderr_s": clean(self.delay_stderr),
+                "driving": self.driving}
+
+
+@dataclass(frozen=True)
+class CalibratedParameter:
+    """One calibrated base parameter, in its engineering unit."""
+
+    path: str
+    value: float
+    nominal: float
+    unit: str
+    stderr: float | None
+    tolerance: float  # share of the nominal value [-]
+    source: str
+    group: int | None = None  # index into CalibrationResult.groups when not separable
+
+    @property
+    def deviation(self) -> float:
+        """(value - nominal) / nominal [-]."""
+        return (self.value - self.nominal) / self.nominal
+
+    @property
+    def within_tolerance(self) -> bool:
+        return abs(self.value - self.nominal) <= self.tolerance * abs(self.nominal) * (1 + 1e-9)
+
+    def to_dict(self) -> dict:
+        return {"value": clean(self.value), "nominal": clean(self.nominal), "unit": self.unit,
+                "stderr": clean(self.stderr), "tolerance": clean(self.tolerance),
+                "within_tolerance": self.within_tolerance, "deviation": clean(self.deviation),
+                "separable": self.group is None, "source": self.source}
+
+
+@dataclass
+class CalibrationResult:
+    """What a calibration found: the base parameters, the sensors, the errors, the verdict."""
+
+    config: str
+    input_channel: str
+    record: object  # the Record the fit ran on
+    nominal_params: BrakeSystem
+    params: BrakeSystem  # the calibrated set
+    parameters: dict[str, CalibratedParameter]
+    sensors: dict[str, SensorTerms]
+    groups: list[dict]
+    initial_error: object  # ErrorBlock
+    final_error: object
+    noise: dict[str, float]
+    initial_prediction: pd.DataFrame
+    final_prediction: pd.DataFrame  # as the sensors would read it
+    tolerances: dict[str, Tolerance]
+    n_evaluations: int = 0
+    wall_time_s: float = 0.0
+    notes: list[str] = field(default_factory=list)
+    verdict: str = ""
+
+    def corrected(self, rig):
+        """The record with the sensor terms taken out: what the calibrated model explains.
+
+        Every channel with sensor terms is ``(reading - offset) / gain``, shifted back by its
+        delay; the rest of the record and its metadata are kept.
+        """
+        from brakecalc.fileio.rigdata import RigData
+
+        data = rig.data.copy()
+        t = data["time_s"].to_numpy(float)
+        for c, s in self.sensors.items():
+            if c in data.columns:
+                values = data[c].to_numpy(float)
+                ok = np.isfinite(values)
+                out = values.copy()
+                out[ok] = s.true_values(t[ok], values[ok])
+                data[c] = out
+        return RigData(data=data, meta=dict(getattr(rig, "meta", {}) or {}))
+
+    def findings(self) -> list[str]:
+        """The base parameters outside their tolerance, in words (separable ones only)."""
+        out = []
+        for p in self.parameters.values():
+            if p.within_tolerance or p.group is not None:
+                continue
+            word = "above" if p.deviation > 0 else "below"
+            out.append(f"{_title(p.path)} {abs(p.deviation):.1%} {word} its design value "
+                       f"({p.nominal:.4g} → {p.value:.4g} {p.unit}, tolerance "
+                       f"±{p.tolerance:.1%})")
+        return out
+
+    def to_dict(self) -> dict:
+        """The JSON document of ``brakecalc calibrate --json`` (README)."""
+        return {"format": JSON_FORMAT, "config": self.config,
+                "input_channel": self.input_channel, "n_samples": len(self.record.time),
+                "noise": {c: {"value": clean(v), "unit": CHANNELS[c].unit}
+                          for c, v in self.noise.items()},
+                "initial_error": self.initial_error.to_dict(),
+                "final_error": self.final_error.to_dict(),
+                "parameters": {p: v.to_dict() for p, v in self.parameters.items()},
+                "sensors": {c: s.to_dict() for c, s in self.sensors.items()},
+                "groups": clean(self.groups), "findings": self.findings(),
+                "verdict": self.verdict, "n_evaluations": self.n_evaluations,
+                "wall_time_s": clean(self.wall_time_s), "notes": list(self.notes)}
+
+    def summary(self) -> dict:
+        return {"verdict": self.verdict, "config": self.config,
+                "initial_score": self.initial_error.score, "final_score": self.final_error.score,
+                "n_evaluations": self.n_evaluations, "wall_time_s": self.wall_time_s}
+
+    def parameters_frame(self) -> pd.DataFrame:
+        """One row per calibrated base parameter."""
+        return pd.DataFrame([{"parameter": p.path, **{k: v for k, v in p.to_dict().items()}}
+                             for p in self.parameters.values()])
+
+    def sensors_frame(self) -> pd.DataFrame:
+        """One row per channel: offset, gain, delay, each with its standard error."""
+        return pd.DataFrame([{"channel": c, "offset": s.offset, "offset_unit":
+                              CHANNELS[c].unit, "offset_stderr": s.offset_stderr,
+                              "gain": s.gain, "gain_stderr": s.gain_stderr,
+                              "delay_s": s.delay_s, "delay_stderr_s": s.delay_stderr,
+                              "from_rest": s.from_rest, "driving": s.driving}
+                             for c, s in self.sensors.items()])
+
+
+def _title(path: str) -> str:
+    """A parameter as the verdict names it: its field name in words, and its path."""
+    return f"{path.split('.')[-1].replace('_', ' ')} ({path})"
+
+
+# ----------------------------------------------------------------------------- the fit
+
+@dataclass(frozen=True)
+class _Layout:
+    """The fit vector: base parameters, then per channel offset, gain, delay (scaled)."""
+
+    base: tuple[str, ...]
+    nominal: np.ndarray  # [parameter unit]
+    share: np.ndarray  # tolerance shares [-]
+    channels: tuple[str, ...]
+    offset_scale: np.ndarray  # [channel unit] per fit unit
+
+    @property
+    def k(self) -> int:
+        return len(self.base) + 3 * len(self.channels)
+
+    def names(self) -> list[str]:
+        return list(self.base) + [f"{c}.{term}" for term in ("offset", "gain", "delay")
+                                  for c in self.channels]
+
+    def split(self, u: np.ndarray):
+        kb, nc = len(self.base), len(self.channels)
+        values = self.nominal * (1.0 + self.share * u[:kb])
+        offsets = u[kb:kb + nc] * self.offset_scale
+        gains = 1.0 + SENSOR_GAIN_TOLERANCE * u[kb + nc:kb + 2 * nc]
+        delays = DELAY_SCALE_S * u[kb + 2 * nc:]
+        return values, offsets, gains, delays
+
+    def scale(self) -> np.ndarray:
+        """Physical units per fit unit, term by term."""
+        nc = len(self.channels)
+        return np.r_[self.nominal * self.share, self.offset_scale,
+                     np.full(nc, SENSOR_GAIN_TOLERANCE), np.full(nc, DELAY_SCALE_S)]
+
+
+class _Problem:
+    """The residual of a calibration and its Jacobian; model runs cached by base values."""
+
+    def __init__(self, record, params: BrakeSystem, config: str, layout: _Layout, workers: int):
+        from brakecalc.diagnose.evaluation import Evaluator
+
+        self.record = record
+        self.params = params
+        self.layout = layout
+        self.ev = Evaluator(record, config)
+        self.workers = workers
+        self._cache: dict[tuple, dict | None] = {}
+
+    def params_at(self, values: np.ndarray) -> BrakeSystem:
+        if not self.layout.base:
+            return self.params
+        return self.params.with_values({p: float(v) for p, v in zip(self.layout.base, values)})
+
+    def model(self, values: np.ndarray) -> dict | None:
+        """The model's channels at the record's samples (None where it fails)."""
+        key = tuple(np.round(values, 12))
+        if key not in self._cache:
+            try:
+                self._cache[key] = self.ev.full(self.params_at(values))
+            except (SolverError, ParameterError):
+                self._cache[key] = None
+            if len(self._cache) > 64:
+                self._cache.pop(next(iter(self._cache)))
+        return self._cache[key]
+
+    def readings(self, prediction: dict, offsets, gains, delays) -> dict:
+        """What the sensors would read of a model prediction."""
+        t = self.record.time
+        out = {}
+        for c, o, g, d in zip(self.layout.channels, offsets, gains, delays):
+            p = prediction[c]
+            shifted = p if d == 0.0 else np.interp(t - d, t, p)
+            out[c] = g * shifted + o
+        return out
+
+    def data_residual(self, u: np.ndarray) -> np.ndarray:
+        values, offsets, gains, delays = self.layout.split(u)
+        prediction = self.model(values)
+        if prediction is None:
+            return np.full(self.record.n, 1e3)
+        return self.ev.residual(self.readings(prediction, offsets, gains, delays))
+
+    def prior(self, u: np.ndarray) -> np.ndarray:
+        kb, nc = len(self.layout.base), len(self.layout.channels)
+        return PRIOR_SIGMAS * np.r_[u[:kb], u[kb + nc:kb + 2 * nc]]
+
+    def residual(self, u: np.ndarray) -> np.ndarray:
+        return np.r_[self.data_residual(u), self.prior(u)]
+
+    def data_jacobian(self, u: np.ndarray, hi: np.ndarray) -> np.ndarray:
+        """Forward differences: base parameters by model runs (in threads), sensor terms on
+        the cached model run."""
+        kb = len(self.layout.base)
+        r0 = self.data_residual(u)
+        steps = np.where(np.arange(len(u)) < kb, DIFF_STEP, SENSOR_DIFF_STEP)
+        steps = np.where(u + steps > hi, -steps, steps)
+
+        def column(i: int) -> np.ndarray:
+            v = u.copy()
+            v[i] += steps[i]
+            return (self.data_residual(v) - r0) / steps[i]
+
+        base_cols = []
+        if kb:
+            if self.workers > 1 and kb > 1:
+                with ThreadPoolExecutor(max_workers=self.workers,
+                                        thread_name_prefix="brakecalc-calibrate") as pool:
+                    base_cols = list(pool.map(column, range(kb)))
+            else:
+                base_cols = [column(i) for i in range(kb)]
+        sensor_cols = [column(i) for i in range(kb, len(u))]
+        return np.column_stack(base_cols + sensor_cols)
+
+    def jacobian_fn(self, hi: np.ndarray):
+        kb, nc = len(self.layout.base), len(self.layout.channels)
+        prior = np.zeros((kb + nc, self.layout.k))
+        for j in range(kb):
+            prior[j, j] = PRIOR_SIGMAS
+        for j in range(nc):
+            prior[kb + j, kb + nc + j] = PRIOR_SIGMAS
+
+        def jac(u: np.ndarray) -> np.ndarray:
+            return np.vstack([self.data_jacobian(u, hi), prior])
+
+        return jac, prior
+
+
+def _bounds(layout: _Layout, record) -> tuple[np.ndarray, np.ndarray]:
+    specs = field_specs()
+    lo, hi = [], []
+    for path, nominal, share in zip(layout.base, layout.nominal, layout.share):
+        spec = specs[path]
+        a = nominal * (1 - SPAN * share)
+        b = nominal * (1 + SPAN * share)
+        if spec.ge is not None:
+            a = max(a, spec.ge)
+        if spec.le is not None:
+            b = min(b, spec.le)
+        lo.append((a / nominal - 1) / share)
+        hi.append((b / nominal - 1) / share)
+    for c, scale in zip(layout.channels, layout.offset_scale):
+        y = record.y[c]
+        span = float(np.nanpercentile(y, 99) - np.nanpercentile(y, 1)) or 1.0
+        lo.append(-0.2 * span / scale)
+        hi.append(0.2 * span / scale)
+    nc = len(layout.channels)
+    lo += [-SPAN] * nc + [-DELAY_MAX_S / DELAY_SCALE_S] * nc
+    hi += [SPAN] * nc + [DELAY_MAX_S / DELAY_SCALE_S] * nc
+    return np.array(lo, float), np.array(hi, float)
+
+
+def _groups(corr: np.ndarray, names: list[str]) -> list[list[int]]:
+    """Connected sets of terms whose |correlation| is at least :data:`GROUP_CORRELATION`."""
+    k = len(names)
+    seen, out = set(), []
+    for i in range(k):
+        if i in seen:
+            continue
+        stack, members = [i], []
+        while stack:
+            j = stack.pop()
+            if j in seen:
+                continue
+            seen.add(j)
+            members.append(j)
+            stack += [m for m in range(k) if m not in seen and abs(corr[j, m]) >= GROUP_CORRELATION]
+        if len(members) > 1:
+            out.append(sorted(members))
+    return out
+
+
+def _checked_free(params: BrakeSystem, table: dict[str, Tolerance], free) -> list[str]:
+    paths = free_paths(table, free)
+    specs = field_specs()
+    for path in paths:
+        value = params.get(path)
+        if specs[path].kind != "float" or value is None or not math.isfinite(value) or value == 0:
+            raise ParameterError(
+                f"{path} = {value!r} cannot be calibrated: a tolerance is a share of the "
+                "nominal value, so the nominal value must be a number other than 0")
+    return paths
+
+
+def calibrate(rig, params: BrakeSystem, config: str | None = None, free=None,
+              tolerances: dict | None = None, workers: int | None = None,
+              progress=None) -> CalibrationResult:
+    """Fit the base parameters (within their tolerances) and the sensor terms to a record.
+
+    Parameters
+    ----------
+    rig : RigData
+        Measured record in canonical channels (``read_rig_data``), driven by its pedal travel
+        when it has one, else its pedal force
+    params : BrakeSystem
+        The model at its design values
+    config : str, optional
+        Configuration (:data:`brakecalc.configs.CONFIGS`); None: the record's, else ``full``
+    free : str or list of str, optional
+        Base parameters to fit (``--free``); default every ``default_free`` entry of the
+        tolerance table
+    tolerances : dict, optional
+        Path → tolerance share overriding the defaults (a parameter file's ``tolerance``
+        column: :func:`brakecalc.fileio.params_io.read_tolerances`)
+    workers : int, optional
+        Threads for the Jacobian's model runs [-] (default: the cores, at most 4)
+    progress : callable, optional
+        Called with ``{"stage", "message"}`` at each stage
+
+    Returns
+    -------
+    CalibrationResult
+
+    Raises
+    ------
+    BrakecalcError
+        The record cannot drive the model, a free parameter has no tolerance or a zero
+        nominal value, a channel is too noisy.
+    """
+    from brakecalc.compare import record_context
+    from brakecalc.configs import get_config
+    from brakecalc.diagnose.evaluation import default_workers
+    from brakecalc.diagnose.record import prepare_record
+    from brakecalc.diagnose.result import ErrorBlock
+    from brakecalc.diagnose.search import estimate_noise
+    from brakecalc.fileio.rigdata import RigData
+    from brakecalc.signals import noise_sigma
+
+    say = progress or (lambda info: None)
+    t_start = time.perf_counter()
+    config, notes = record_context(rig, params, config)
+    config = get_config(config).name
+    table = tolerances_for(tolerances)
+    base = _checked_free(params, table, free)
+    workers = workers or default_workers()
+
+    # the driving channel: its offset from its rest, taken out before the model is driven
+    data = rig.data
+    drive_channel = rig.input_channel
+    if drive_channel not in data.columns or "time_s" not in data.columns:
+        prepare_record(rig)  # raises the diagnosis's message for a record it cannot use
+    x = data[drive_channel].to_numpy(float)
+    finite = x[np.isfinite(x)]
+    x_sigma = noise_sigma(finite) if finite.size else 0.0
+    n_rest = rest_rows(finite, x_sigma)
+    if n_rest:
+        rest = finite[:n_rest]
+        x_offset = float(np.median(rest))
+        x_offset_err = float(1.2533 * np.std(rest) / math.sqrt(n_rest))
+    else:
+        x_offset, x_offset_err = 0.0, None
+        notes.append(f"the record does not start at rest: the offset of its {drive_channel} "
+                     "(the driving channel) is taken as 0")
+    driving = SensorTerms(drive_channel, x_offset, x_offset_err, from_rest=bool(n_rest),
+                          driving=True)
+    shifted = RigData(data=data.assign(**{drive_channel: x - x_offset}),
+                      meta=dict(getattr(rig, "meta", {}) or {}))
+    record = prepare_record(shifted)
+
+    say({"stage": "start", "message": f"simulating the model driven by the record's "
+                                      f"{record.input_channel}"})
+    from brakecalc.diagnose.evaluation import Evaluator
+
+    try:
+        first = Evaluator(record, config).full(params)
+    except SolverError as exc:
+        raise BrakecalcError(f"the starting model cannot be simulated with this record's input: "
+                             f"{exc}") from None
+    estimate_noise(record, first)
+    channels = record.channels
+    rest_idx = np.arange(len(record.time)) < n_rest
+    start_offsets = []
+    for c in channels:
+        if n_rest:
+            d = (record.y[c] - first[c])[rest_idx]
+            start_offsets.append(float(np.nanmedian(d)) if np.isfinite(d).any() else 0.0)
+        else:
+            start_offsets.append(0.0)
+    layout = _Layout(tuple(base), np.array([params.get(p) for p in base], float),
+                     np.array([table[p].share for p in base], float), channels,
+                     np.array([record.sigma[c] for c in channels], float))
+    problem = _Problem(record, params, config, layout, workers)
+    lo, hi = _bounds(layout, record)
+    u0 = np.zeros(layout.k)
+    kb, nc = len(base), len(channels)
+    u0[kb:kb + nc] = np.clip(np.array(start_offsets) / layout.offset_scale, lo[kb:kb + nc] * 0.99,
+                             hi[kb:kb + nc] * 0.99)
+    initial_error = ErrorBlock.of(record, first)
+    jac, prior_rows = problem.jacobian_fn(hi)
+    say({"stage": "fit", "message": f"fitting {kb} base parameters and the sensors of "
+                                    f"{len(channels)} channels"})
+    from scipy.optimize import least_squares
+
+    sol = least_squares(problem.residual, u0, jac=jac, bounds=(lo, hi), x_scale=1.0,
+                        method="trf", ftol=1e-6, xtol=1e-6, max_nfev=MAX_NFEV)
+    u = sol.x
+    values, offsets, gains, delays = layout.split(u)
+    prediction = problem.model(values)
+    if prediction is None:  # cannot happen at a point the fit accepted, unless at u0
+        raise BrakecalcError("the calibrated model cannot be simulated with this record's input")
+    readings = problem.readings(prediction, offsets, gains, delays)
+    final_error = ErrorBlock.of(record, readings)
+
+    # standard errors and groups
+    from brakecalc.diagnose.scoring import n_eff
+
+    J = np.asarray(sol.jac, float)[:record.n]
+    r = problem.data_residual(u)
+    chi2 = float(r @ r)
+    s2 = max(chi2 / max(record.n - layout.k, 1), 1.0) * record.n / n_eff(r, nc)
+    info_data = J.T @ J
+    cov = np.linalg.pinv(info_data / s2 + prior_rows.T @ prior_rows)
+    scale = layout.scale()
+    err = np.sqrt(np.clip(np.diag(cov), 0.0, None)) * scale
+    cov_data = np.linalg.pinv(info_data)
+    d = np.sqrt(np.clip(np.diag(cov_data), 1e-300, None))
+    corr = cov_data / np.outer(d, d)
+    names = layout.names()
+    groups = []
+    member_of = {}
+    for gi, members in enumerate(_groups(corr, names)):
+        sub = corr[np.ix_(members, members)]
+        off_diag = np.abs(sub[~np.eye(len(members), dtype=bool)])
+        groups.append({"members": [names[m] for m in members],
+                       "correlation": float(off_diag.max())})
+        for m in members:
+            member_of[names[m]] = gi
+    specs = field_specs()
+    parameters = {p: CalibratedParameter(p, float(v), float(nom), specs[p].unit, float(e),
+                                         table[p].share, table[p].source, member_of.get(p))
+                  for p, v, nom, e in zip(base, values, layout.nominal, err[:kb])}
+    sensors = {drive_channel: driving}
+    for j, c in enumerate(channels):
+        sensors[c] = SensorTerms(c, float(offsets[j]), float(err[kb + j]), float(gains[j]),
+                                 float(err[kb + nc + j]), float(delays[j]),
+                                 float(err[kb + 2 * nc + j]), from_rest=bool(n_rest))
+    result = CalibrationResult(
+        config=config, input_channel=record.input_channel, record=record,
+        nominal_params=params, params=problem.params_at(values), parameters=parameters,
+        sensors=sensors, groups=groups, initial_error=initial_error, final_error=final_error,
+        noise=dict(record.sigma),
+        initial_prediction=pd.DataFrame({"time_s": record.time, **first}),
+        final_prediction=pd.DataFrame({"time_s": record.time, **readings}),
+        tolerances=table, n_evaluations=problem.ev.n_evaluations,
+        wall_time_s=time.perf_counter() - t_start, notes=notes)
+    result.verdict = calibration_verdict(result)
+    say({"stage": "done", "message": result.verdict})
+    return result
+
+
+def calibration_verdict(res: CalibrationResult) -> str:
+    """What the calibration found, in a few sentences."""
+    from brakecalc.diagnose.scoring import AT_NOISE, NEAR_NOISE
+
+    s0, s1 = res.initial_error.score, res.final_error.score
+    parts = [f"Calibrated {len(res.parameters)} base parameters and the sensors of "
+             f"{len(res.sensors) - 1} channels (score {s0:.2f} → {s1:.2f})."]
+    findings = res.findings()
+    if findings:
+        parts.append("Outside tolerance: " + "; ".join(findings) + ".")
+    moved = [f"{p.path} {p.deviation:+.1%}" for p in res.parameters.values()
+             if p.within_tolerance and p.group is None and p.stderr
+             and abs(p.value - p.nominal) > FINDING_SIGMAS * p.stderr]
+    if moved:
+        parts.append("Within tolerance: " + ", ".join(moved) + ".")
+    for g in res.groups:
+        base = [m for m in g["members"] if m in res.parameters]
+        if base:
+            parts.append(f"Not separable by this record: {', '.join(g['members'])} "
+                         f"(correlation {g['correlation']:.2f}); only their combination is "
+                         "calibrated.")
+    sensed = []
+    for c, s in res.sensors.items():
+        unit = CHANNELS[c].unit
+        if s.offset_stderr and abs(s.offset) > FINDING_SIGMAS * s.offset_stderr:
+            sensed.append(f"{c} offset {s.offset:+.3g} {unit}")
+        if not s.driving and s.gain_stderr and abs(s.gain - 1) > FINDING_SIGMAS * s.gain_stderr:
+            sensed.append(f"{c} gain {s.gain:.3f}")
+        if (not s.driving and s.delay_stderr
+                and abs(s.delay_s) > max(FINDING_SIGMAS * s.delay_stderr,
+                                         DELAY_RESOLUTION / res.record.rate_hz)):
+            sensed.append(f"{c} delay {s.delay_s * 1e3:+.1f} ms")
+    if sensed:
+        parts.append("Sensors: " + ", ".join(sensed) + ".")
+    if s1 <= AT_NOISE:
+        parts.append("The calibrated model fits the record within noise.")
+    elif s1 <= NEAR_NOISE:
+        parts.append(f"The rest is close to the noise (score {s1:.2f}).")
+    else:
+        parts.append(f"A residual above noise remains (score {s1:.2f}): an effect the model "
+                     "lacks or has too much of; run brakecalc diagnose.")
+    return " ".join(parts)
+
