@@ -41,7 +41,7 @@ from brakecalc.jsonable import clean
 from brakecalc.params import BrakeSystem, field_specs
 from brakecalc.tolerances import SENSOR_GAIN_TOLERANCE, Tolerance, free_paths, tolerances_for
 
-__all__ = ["calibrate", "CalibrationResult", "SensorTerms", "CalibratedParameter",
+__all__ = ["calibrate", "calibration_text", "CalibrationResult", "SensorTerms", "CalibratedParameter",
            "rest_rows", "JSON_FORMAT", "SPAN", "GROUP_CORRELATION", "DELAY_MAX_S"]
 
 JSON_FORMAT = "brakecalc-calibrate/1"
@@ -62,6 +62,10 @@ DIFF_STEP = 0.1
 SENSOR_DIFF_STEP = 1e-3
 #: Largest number of least-squares function evaluations [-]
 MAX_NFEV = 30
+#: Least-squares termination: relative change of the cost, and of the scaled terms [-]; the
+#: cost is about n/2 at the noise, so 1e-4 of it is far below one unit of χ²
+FTOL = 1e-4
+XTOL = 1e-4
 #: A delay shorter than this share of the sample interval is not reported as a finding (the
 #: model's 1 ms step and the interpolation leave a fraction of a sample) [-]
 DELAY_RESOLUTION = 0.25
@@ -232,6 +236,28 @@ class CalibrationResult:
         """One row per calibrated base parameter."""
         return pd.DataFrame([{"parameter": p.path, **{k: v for k, v in p.to_dict().items()}}
                              for p in self.parameters.values()])
+
+    def write(self, path, refuse_overwrite_of=None):
+        """Write the calibrated parameter set (``.xlsx`` or ``.json``), readable with
+        ``--params``: the calibrated values, the tolerances used in the ``tolerance``
+        column / key, and the sensor terms in their own sheet / key (``sensors``)."""
+        from pathlib import Path
+
+        from brakecalc.errors import InputFileError
+        from brakecalc.fileio.params_io import write_params_json, write_params_workbook
+
+        suffix = Path(path).suffix.lower()
+        if suffix == ".xlsx":
+            rows = self.sensors_frame().to_dict("records")
+            return write_params_workbook(self.params, path, refuse_overwrite_of,
+                                         tolerances=self.tolerances, sensors=rows)
+        if suffix == ".json":
+            return write_params_json(self.params, path, refuse_overwrite_of,
+                                     tolerances=self.tolerances,
+                                     sensors={c: clean(s.to_dict())
+                                              for c, s in self.sensors.items()})
+        raise InputFileError(f"the calibrated parameter file is .xlsx or .json, not "
+                             f"{Path(path).name!r}")
 
     def sensors_frame(self) -> pd.DataFrame:
         """One row per channel: offset, gain, delay, each with its standard error."""
@@ -541,7 +567,7 @@ def calibrate(rig, params: BrakeSystem, config: str | None = None, free=None,
     from scipy.optimize import least_squares
 
     sol = least_squares(problem.residual, u0, jac=jac, bounds=(lo, hi), x_scale=1.0,
-                        method="trf", ftol=1e-6, xtol=1e-6, max_nfev=MAX_NFEV)
+                        method="trf", ftol=FTOL, xtol=XTOL, max_nfev=MAX_NFEV)
     u = sol.x
     values, offsets, gains, delays = layout.split(u)
     prediction = problem.model(values)
@@ -595,6 +621,42 @@ def calibrate(rig, params: BrakeSystem, config: str | None = None, free=None,
     result.verdict = calibration_verdict(result)
     say({"stage": "done", "message": result.verdict})
     return result
+
+
+def calibration_text(res: CalibrationResult) -> str:
+    """The readable report of a calibration (plain text, one line per fact)."""
+    def num(v, digits=4):
+        return "—" if v is None or v != v else f"{v:.{digits}g}"
+
+    lines = [f"brakecalc calibration: {len(res.record.time)} samples, driven by "
+             f"{res.input_channel}, configuration {res.config!r}",
+             "  noise estimate: " + ", ".join(f"{c} {num(v, 3)} {CHANNELS[c].unit}"
+                                              for c, v in res.noise.items()),
+             "", "Base parameters (value ± standard error; nominal, tolerance):"]
+    for p in res.parameters.values():
+        flag = "" if p.within_tolerance else "  OUTSIDE TOLERANCE"
+        if p.group is not None:
+            flag += f"  (not separable: group {p.group + 1})"
+        lines.append(f"  {p.path:<42} {num(p.value)} ± {num(p.stderr, 2)} {p.unit}; "
+                     f"nominal {num(p.nominal)}, {p.deviation:+.2%} (±{p.tolerance:.1%}){flag}")
+    lines += ["", "Sensors (reading = gain × true(t - delay) + offset):"]
+    for c, t in res.sensors.items():
+        unit = CHANNELS[c].unit
+        if t.driving:
+            lines.append(f"  {c:<24} offset {num(t.offset, 3)} ± {num(t.offset_stderr, 2)} "
+                         f"{unit} (driving channel: gain and delay are the reference)")
+            continue
+        lines.append(f"  {c:<24} offset {num(t.offset, 3)} ± {num(t.offset_stderr, 2)} {unit}, "
+                     f"gain {t.gain:.4f} ± {num(t.gain_stderr, 2)}, delay "
+                     f"{t.delay_s * 1e3:.2f} ± {num((t.delay_stderr or 0) * 1e3, 2)} ms")
+    for i, g in enumerate(res.groups, start=1):
+        lines.append(f"  group {i} (not separable, correlation {g['correlation']:.3f}): "
+                     + ", ".join(g["members"]))
+    lines += [f"  note: {note}" for note in res.notes]
+    lines += ["", f"  score {num(res.initial_error.score, 3)} → {num(res.final_error.score, 3)}",
+              "", f"Verdict: {res.verdict}",
+              f"({res.n_evaluations} model evaluations, {res.wall_time_s:.1f} s)"]
+    return "\n".join(lines)
 
 
 def calibration_verdict(res: CalibrationResult) -> str:

@@ -47,17 +47,20 @@ def test_json_round_trip_is_lossless(tmp_path):
     path = write_params(params, tmp_path / "p.json")
     assert read_params(path) == params
     doc = json.loads(path.read_text())
-    assert doc["parameters"]["master_cylinder"]["bore"] == {"value": 20.64, "unit": "mm"}
+    assert doc["parameters"]["master_cylinder"]["bore"] == {"value": 20.64, "unit": "mm",
+                                                            "tolerance": 0.005}
 
 
 def test_workbook_has_one_row_per_parameter_with_unit_range_description_source(workbook):
     rows = list(openpyxl.load_workbook(workbook)[SHEET].values)
     assert rows[0] == ("group", "name", "value", "unit", "allowed_min", "allowed_max",
-                       "description", "source")
+                       "description", "source", "tolerance")
     assert len(rows) == 2 + len(field_specs())  # header, set name, fields
     bore = next(r for r in rows if r[1] == "bore")
     assert bore[:6] == ("master_cylinder", "bore", 20.64, "mm", 10, 40)
     assert "13/16" in bore[6] and "3.3.5" in bore[7]
+    assert bore[8] == 0.005  # ±0.5 %, brakecalc.tolerances
+    assert next(r for r in rows if r[1] == "wheelbase")[8] is None
 
 
 def test_other_units_are_converted(tmp_path, workbook):

@@ -39,6 +39,9 @@ COMMANDS = {
                  "Simulate a pedal apply-hold-release with the dynamic model."),
     "compare": ("brakecalc.cli.commands_compare:compare",
                 "Compare the static and dynamic models with a rig record."),
+    "calibrate": ("brakecalc.cli.commands_calibrate:calibrate",
+                  "Fit the base parameters within their tolerances and the sensor terms to a "
+                  "rig record."),
     "diagnose": ("brakecalc.cli.commands_diagnose:diagnose",
                  "Find the catalogue effect the model is missing to explain a rig record."),
     "app": ("brakecalc.cli.commands_app:app",

@@ -40,7 +40,10 @@ from brakecalc.params import (GROUPS, BrakeSystem, FieldSpec, field_specs,
                               unknown_parameter_message, validate)
 
 SHEET = "parameters"
-HEADER = ("group", "name", "value", "unit", "allowed_min", "allowed_max", "description", "source")
+HEADER = ("group", "name", "value", "unit", "allowed_min", "allowed_max", "description", "source",
+          "tolerance")
+#: The sheet of a calibrated parameter file that holds the sensor terms
+SENSOR_SHEET = "sensors"
 JSON_FORMAT = "brakecalc-parameters/1"
 PARAMETERS_FORMAT_PREFIX = "brakecalc-parameters/"
 SET_NAME = "name"  # the row (group left empty) that holds the parameter set's name
@@ -59,10 +62,21 @@ MAX_REPORTED = 20
 
 # ------------------------------------------------------------------------------- writing
 
-def parameter_rows(params: BrakeSystem) -> list[tuple]:
-    """Rows of the parameter sheet, header first: one per field, the set name first."""
+def _tolerance_shares(tolerances) -> dict[str, float]:
+    """Path → tolerance share, from a tolerance table or a plain mapping (None: the defaults)."""
+    from brakecalc.tolerances import TOLERANCES
+
+    table = TOLERANCES if tolerances is None else tolerances
+    return {p: float(getattr(t, "share", t)) for p, t in table.items()}
+
+
+def parameter_rows(params: BrakeSystem, tolerances=None) -> list[tuple]:
+    """Rows of the parameter sheet, header first: one per field, the set name first; the
+    ``tolerance`` column holds the share of the nominal value a calibration fits within
+    (default :data:`brakecalc.tolerances.TOLERANCES`)."""
+    shares = _tolerance_shares(tolerances)
     rows: list[tuple] = [HEADER, ("", SET_NAME, params.name, "-", None, None,
-                                  "Name of this parameter set", "")]
+                                  "Name of this parameter set", "", None)]
     for path, spec in field_specs().items():
         value = params.get(path)
         allowed_min = spec.ge if spec.kind not in ("bool", "choice") else None
@@ -70,27 +84,29 @@ def parameter_rows(params: BrakeSystem) -> list[tuple]:
         if spec.kind == "choice":
             allowed_min = " | ".join(spec.choices)
         rows.append((spec.group, spec.name, value, spec.unit, allowed_min, allowed_max,
-                     spec.description, spec.source))
+                     spec.description, spec.source, shares.get(path)))
     return rows
 
 
-def add_parameter_sheet(wb: openpyxl.Workbook, params: BrakeSystem, title: str = SHEET) -> None:
+def add_parameter_sheet(wb: openpyxl.Workbook, params: BrakeSystem, title: str = SHEET,
+                        tolerances=None) -> None:
     """Add the parameter sheet to a workbook, normal or write-only (also used by the results
     workbook)."""
     ws = wb.create_sheet(title)
     # panes and widths first: a write-only sheet (a streamed results workbook) needs them so
     ws.freeze_panes = "A2"
-    for column, width in zip("ABCDEFGH", (16, 28, 14, 12, 12, 12, 60, 70)):
+    for column, width in zip("ABCDEFGHI", (16, 28, 14, 12, 12, 12, 60, 70, 11)):
         ws.column_dimensions[column].width = width
-    rows = parameter_rows(params)
+    rows = parameter_rows(params, tolerances)
     if getattr(wb, "write_only", False):
-        ref = f"A1:H{len(rows)}"  # a write-only sheet declares no size unless told
+        ref = f"A1:I{len(rows)}"  # a write-only sheet declares no size unless told
         ws.calculate_dimension = lambda: ref
     for row in rows:
         append_row(ws, row)
 
 
-def write_params_workbook(params: BrakeSystem, path, refuse_overwrite_of=None) -> Path:
+def write_params_workbook(params: BrakeSystem, path, refuse_overwrite_of=None,
+                          tolerances=None, sensors: list[dict] | None = None) -> Path:
     """Write a parameter workbook atomically.
 
     Parameters
@@ -101,34 +117,54 @@ def write_params_workbook(params: BrakeSystem, path, refuse_overwrite_of=None) -
         Destination ``.xlsx``.
     refuse_overwrite_of : path or list of paths, optional
         Input files that must not be overwritten.
+    tolerances : dict, optional
+        Path → tolerance (share or :class:`~brakecalc.tolerances.Tolerance`) for the
+        ``tolerance`` column; default the built-in table.
+    sensors : list of dict, optional
+        Sensor terms of a calibration, one row per channel, for the ``sensors`` sheet.
     """
     wb = openpyxl.Workbook()
     wb.remove(wb.active)
-    add_parameter_sheet(wb, params)
+    add_parameter_sheet(wb, params, tolerances=tolerances)
+    if sensors:
+        ws = wb.create_sheet(SENSOR_SHEET)
+        header = list(sensors[0])
+        ws.append(header)
+        for row in sensors:
+            ws.append([row.get(h) for h in header])
     return atomic_save_workbook(wb, path, refuse_overwrite_of=refuse_overwrite_of)
 
 
-def params_to_json_dict(params: BrakeSystem) -> dict:
-    """The JSON document of a parameter set, every value with its unit."""
+def params_to_json_dict(params: BrakeSystem, tolerances=None) -> dict:
+    """The JSON document of a parameter set, every value with its unit (and its tolerance
+    where it has one)."""
+    shares = _tolerance_shares(tolerances)
     groups: dict[str, dict] = {}
     for path, spec in field_specs().items():
-        groups.setdefault(spec.group, {})[spec.name] = {"value": params.get(path), "unit": spec.unit}
+        item = {"value": params.get(path), "unit": spec.unit}
+        if path in shares:
+            item["tolerance"] = shares[path]
+        groups.setdefault(spec.group, {})[spec.name] = item
     return {"format": JSON_FORMAT, "name": params.name, "parameters": groups}
 
 
-def write_params_json(params: BrakeSystem, path, refuse_overwrite_of=None) -> Path:
-    """Write a parameter set as JSON, atomically."""
-    text = json.dumps(params_to_json_dict(params), indent=2, ensure_ascii=False) + "\n"
+def write_params_json(params: BrakeSystem, path, refuse_overwrite_of=None, tolerances=None,
+                      sensors: dict | None = None) -> Path:
+    """Write a parameter set as JSON, atomically (with a calibration's ``sensors``)."""
+    doc = params_to_json_dict(params, tolerances)
+    if sensors:
+        doc["sensors"] = sensors
+    text = json.dumps(doc, indent=2, ensure_ascii=False) + "\n"
     return atomic_write_text(path, text, refuse_overwrite_of=refuse_overwrite_of)
 
 
-def write_params(params: BrakeSystem, path, refuse_overwrite_of=None) -> Path:
+def write_params(params: BrakeSystem, path, refuse_overwrite_of=None, tolerances=None) -> Path:
     """Write a parameter set to ``.xlsx`` or ``.json`` by the file's suffix."""
     suffix = Path(path).suffix.lower()
     if suffix == ".xlsx":
-        return write_params_workbook(params, path, refuse_overwrite_of)
+        return write_params_workbook(params, path, refuse_overwrite_of, tolerances)
     if suffix == ".json":
-        return write_params_json(params, path, refuse_overwrite_of)
+        return write_params_json(params, path, refuse_overwrite_of, tolerances)
     raise InputFileError(f"cannot write parameters to {str(path)!r}: use a .xlsx or .json file")
 
 
@@ -519,7 +555,7 @@ def read_params_json(path) -> BrakeSystem:
             if not isinstance(item, dict):
                 entries.append(Entry(f"{group}.{name}", item, None, where))
                 continue
-            unknown = [key for key in item if key not in ("value", "unit")]
+            unknown = [key for key in item if key not in ("value", "unit", "tolerance")]
             if unknown or "value" not in item:
                 problem = (f"{where}: unknown key {', '.join(shown(k) for k in unknown[:5])}"
                            + (f" and {len(unknown) - 5} more" if len(unknown) > 5 else "")
@@ -529,8 +565,8 @@ def read_params_json(path) -> BrakeSystem:
                                       ensure_ascii=False)
                            if spec else '{"value": v, "unit": u}')
                 entries.append(Entry(f"{group}.{name}", None, None, where, problem=(
-                    f"{problem}; expected 'value' and, optionally, 'unit' ({example}), or a "
-                    "bare number in the parameter's own unit")))
+                    f"{problem}; expected 'value' and, optionally, 'unit' and 'tolerance' "
+                    f"({example}), or a bare number in the parameter's own unit")))
                 continue
             entries.append(Entry(f"{group}.{name}", item["value"], item.get("unit"), where))
     return _collect(entries, str(path))
@@ -557,6 +593,77 @@ def _example(group: str) -> dict:
 def _json_kind(value: Any) -> str:
     return {list: "a list", str: "a text", bool: "true/false", type(None): "null"}.get(
         type(value), "a number" if isinstance(value, (int, float)) else type(value).__name__)
+
+
+def _share(value: Any, where: str) -> float | None:
+    """A tolerance as written: a share (0.005), or a text with a per-cent sign ("0.5 %")."""
+    if value is None or (isinstance(value, str) and not value.strip()):
+        return None
+    if isinstance(value, bool):
+        raise InputFileError(f"{where}: a tolerance is a share such as 0.005 or a text such as "
+                             f"'0.5 %', not {value!r}")
+    if isinstance(value, (int, float)):
+        return float(value)
+    text = str(value).strip()
+    percent = text.endswith("%")
+    try:
+        number = units.number_from_text(text.rstrip("%").strip())
+    except (UnitError, ValueError):
+        raise InputFileError(f"{where}: a tolerance is a share such as 0.005 or a text such as "
+                             f"'0.5 %', not {shown(value)}") from None
+    return float(number) / 100.0 if percent else float(number)
+
+
+def read_tolerances(path, sheet: str = SHEET) -> dict[str, float]:
+    """The tolerances a parameter file gives: path → share of the nominal value.
+
+    The ``tolerance`` column of the workbook's parameter sheet (a share, 0.005, or a text with
+    a per-cent sign, "0.5 %"), or the ``tolerance`` key of a JSON parameter's item; an empty
+    cell or a missing key gives none (the default stands,
+    :func:`brakecalc.tolerances.tolerances_for`). A file without the column gives ``{}``.
+    """
+    path = Path(path)
+    out: dict[str, float] = {}
+    if path.suffix.lower() == ".json":
+        doc = load_json_document(path)
+        if not isinstance(doc, dict):
+            return out
+        doc = _parameter_document(doc, path)
+        groups = doc.get("parameters", {})
+        for group, fields in (groups.items() if isinstance(groups, dict) else ()):
+            for name, item in (fields.items() if isinstance(fields, dict) else ()):
+                if isinstance(item, dict) and "tolerance" in item:
+                    share = _share(item["tolerance"], f"{path}: parameters.{group}.{name}"
+                                                      ".tolerance")
+                    if share is not None:
+                        out[f"{group}.{name}"] = share
+        return out
+    wb = open_workbook_readonly(path, max_file_bytes=MAX_FILE_BYTES)
+    try:
+        if sheet not in wb.sheetnames:
+            return out
+        rows = [row for _, row in sheet_rows(wb[sheet], path, MAX_SHEET_ROWS,
+                                             max_col=len(HEADER) + 4, hint=_TOO_LONG)]
+    finally:
+        wb.close()
+    for i, row in enumerate(rows[:20]):
+        cells = [str(c).strip().lower() if c is not None else "" for c in row]
+        if "name" in cells and "value" in cells:
+            if "tolerance" not in cells:
+                return out
+            col = {h: cells.index(h) for h in ("group", "name", "tolerance") if h in cells}
+            for r, data in enumerate(rows[i + 1:], start=i + 2):
+                get = (lambda key: data[col[key]] if key in col and col[key] < len(data)
+                       else None)
+                group, name = get("group"), get("name")
+                if group is None or name is None or not str(group).strip():
+                    continue
+                share = _share(get("tolerance"), f"{path}: "
+                               f"{cell_ref(sheet, r, col['tolerance'] + 1)}")
+                if share is not None:
+                    out[f"{str(group).strip()}.{str(name).strip()}"] = share
+            return out
+    return out
 
 
 def read_params(path) -> BrakeSystem:
