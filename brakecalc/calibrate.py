@@ -202,15 +202,20 @@ class CalibrationResult:
         return RigData(data=data, meta=dict(getattr(rig, "meta", {}) or {}))
 
     def findings(self) -> list[str]:
-        """The base parameters outside their tolerance, in words (separable ones only)."""
+        """The base parameters outside their tolerance, in words (with the terms they cannot be
+        separated from)."""
         out = []
         for p in self.parameters.values():
-            if p.within_tolerance or p.group is not None:
+            if p.within_tolerance:
                 continue
             word = "above" if p.deviation > 0 else "below"
-            out.append(f"{_title(p.path)} {abs(p.deviation):.1%} {word} its design value "
-                       f"({p.nominal:.4g} → {p.value:.4g} {p.unit}, tolerance "
-                       f"±{p.tolerance:.1%})")
+            text = (f"{_title(p.path)} {abs(p.deviation):.1%} {word} its design value "
+                    f"({p.nominal:.4g} → {p.value:.4g} {p.unit}, tolerance ±{p.tolerance:.1%})")
+            if p.group is not None:
+                others = [m for m in self.groups[p.group]["members"] if m != p.path]
+                text += (f", not separable from {', '.join(others)} by this record: the "
+                         "combination is what is off")
+            out.append(text)
         return out
 
     def to_dict(self) -> dict:
@@ -401,13 +406,13 @@ class _Problem:
         return jac, prior
 
 
-def _bounds(layout: _Layout, record) -> tuple[np.ndarray, np.ndarray]:
+def _bounds(layout: _Layout, record, span: float) -> tuple[np.ndarray, np.ndarray]:
     specs = field_specs()
     lo, hi = [], []
     for path, nominal, share in zip(layout.base, layout.nominal, layout.share):
         spec = specs[path]
-        a = nominal * (1 - SPAN * share)
-        b = nominal * (1 + SPAN * share)
+        a = nominal * (1 - span * share)
+        b = nominal * (1 + span * share)
         if spec.ge is not None:
             a = max(a, spec.ge)
         if spec.le is not None:
@@ -420,8 +425,8 @@ def _bounds(layout: _Layout, record) -> tuple[np.ndarray, np.ndarray]:
         lo.append(-0.2 * span / scale)
         hi.append(0.2 * span / scale)
     nc = len(layout.channels)
-    lo += [-SPAN] * nc + [-DELAY_MAX_S / DELAY_SCALE_S] * nc
-    hi += [SPAN] * nc + [DELAY_MAX_S / DELAY_SCALE_S] * nc
+    lo += [-span] * nc + [-DELAY_MAX_S / DELAY_SCALE_S] * nc
+    hi += [span] * nc + [DELAY_MAX_S / DELAY_SCALE_S] * nc
     return np.array(lo, float), np.array(hi, float)
 
 
@@ -459,7 +464,7 @@ def _checked_free(params: BrakeSystem, table: dict[str, Tolerance], free) -> lis
 
 def calibrate(rig, params: BrakeSystem, config: str | None = None, free=None,
               tolerances: dict | None = None, workers: int | None = None,
-              progress=None) -> CalibrationResult:
+              progress=None, span: float = SPAN, sensors: str = "fit") -> CalibrationResult:
     """Fit the base parameters (within their tolerances) and the sensor terms to a record.
 
     Parameters
@@ -481,6 +486,14 @@ def calibrate(rig, params: BrakeSystem, config: str | None = None, free=None,
         Threads for the Jacobian's model runs [-] (default: the cores, at most 4)
     progress : callable, optional
         Called with ``{"stage", "message"}`` at each stage
+    span : float
+        Fit band of each base parameter and sensor gain, in tolerances [-] (default
+        :data:`SPAN`; 1: strictly within tolerance, as before an effect search, where a
+        missing effect must not be absorbed by the base parameters)
+    sensors : str
+        ``"fit"``: offset, gain and delay of every compared channel fitted; ``"rest"``: only
+        the offsets, each read from the record's rest at the start, and no base parameter
+        (what a record says without any fit, as before an effect search)
 
     Returns
     -------
@@ -506,7 +519,9 @@ def calibrate(rig, params: BrakeSystem, config: str | None = None, free=None,
     config, notes = record_context(rig, params, config)
     config = get_config(config).name
     table = tolerances_for(tolerances)
-    base = _checked_free(params, table, free)
+    if sensors not in ("fit", "rest"):
+        raise ParameterError(f"sensors is 'fit' or 'rest', not {sensors!r}")
+    base = _checked_free(params, table, free) if sensors == "fit" else []
     workers = workers or default_workers()
 
     # the driving channel: its offset from its rest, taken out before the model is driven
@@ -555,12 +570,17 @@ def calibrate(rig, params: BrakeSystem, config: str | None = None, free=None,
                      np.array([table[p].share for p in base], float), channels,
                      np.array([record.sigma[c] for c in channels], float))
     problem = _Problem(record, params, config, layout, workers)
-    lo, hi = _bounds(layout, record)
+    if not (isinstance(span, (int, float)) and math.isfinite(span) and span > 0):
+        raise ParameterError(f"span is a number of tolerances > 0, not {span!r}")
+    lo, hi = _bounds(layout, record, float(span))
     u0 = np.zeros(layout.k)
     kb, nc = len(base), len(channels)
     u0[kb:kb + nc] = np.clip(np.array(start_offsets) / layout.offset_scale, lo[kb:kb + nc] * 0.99,
                              hi[kb:kb + nc] * 0.99)
     initial_error = ErrorBlock.of(record, first)
+    if sensors == "rest":
+        return _rest_only(record, params, config, table, first, u0, layout, driving, n_rest,
+                          initial_error, notes, t_start, problem)
     jac, prior_rows = problem.jacobian_fn(hi)
     say({"stage": "fit", "message": f"fitting {kb} base parameters and the sensors of "
                                     f"{len(channels)} channels"})
@@ -616,10 +636,36 @@ def calibrate(rig, params: BrakeSystem, config: str | None = None, free=None,
         noise=dict(record.sigma),
         initial_prediction=pd.DataFrame({"time_s": record.time, **first}),
         final_prediction=pd.DataFrame({"time_s": record.time, **readings}),
-        tolerances=table, n_evaluations=problem.ev.n_evaluations,
+        tolerances=table, n_evaluations=problem.ev.n_evaluations + 1,
         wall_time_s=time.perf_counter() - t_start, notes=notes)
     result.verdict = calibration_verdict(result)
     say({"stage": "done", "message": result.verdict})
+    return result
+
+
+def _rest_only(record, params, config, table, first, u0, layout, driving, n_rest,
+               initial_error, notes, t_start, problem) -> CalibrationResult:
+    """The calibration that takes each channel's offset from the record's rest, fits nothing."""
+    from brakecalc.diagnose.result import ErrorBlock
+
+    _, offsets, gains, delays = layout.split(u0)
+    readings = problem.readings(first, offsets, gains, delays)
+    sensors = {driving.channel: driving}
+    for j, c in enumerate(layout.channels):
+        err = record.sigma[c] / math.sqrt(n_rest) if n_rest else None
+        sensors[c] = SensorTerms(c, float(offsets[j]), err, from_rest=bool(n_rest))
+    if not n_rest:
+        notes.append("the record does not start at rest: no sensor offset was read")
+    result = CalibrationResult(
+        config=config, input_channel=record.input_channel, record=record,
+        nominal_params=params, params=params, parameters={}, sensors=sensors, groups=[],
+        initial_error=initial_error, final_error=ErrorBlock.of(record, readings),
+        noise=dict(record.sigma),
+        initial_prediction=pd.DataFrame({"time_s": record.time, **first}),
+        final_prediction=pd.DataFrame({"time_s": record.time, **readings}),
+        tolerances=table, n_evaluations=problem.ev.n_evaluations + 1,
+        wall_time_s=time.perf_counter() - t_start, notes=notes)
+    result.verdict = calibration_verdict(result)
     return result
 
 
@@ -665,7 +711,8 @@ def calibration_verdict(res: CalibrationResult) -> str:
 
     s0, s1 = res.initial_error.score, res.final_error.score
     parts = [f"Calibrated {len(res.parameters)} base parameters and the sensors of "
-             f"{len(res.sensors) - 1} channels (score {s0:.2f} → {s1:.2f})."]
+             f"{len(res.sensors) - 1} channels (score {s0:.2f} → {s1:.2f})." if res.parameters
+             else f"Sensor offsets read from the record's rest (score {s0:.2f} → {s1:.2f})."]
     findings = res.findings()
     if findings:
         parts.append("Outside tolerance: " + "; ".join(findings) + ".")

@@ -40,6 +40,21 @@ def diagnosis_text(result: DiagnosisResult) -> str:
                  f"{c} {_num(v, 3)}" for c, v in result.noise.items()),
              "", "Where the model disagrees (score = RMS residual / noise; 1 is at noise):",
              _error_line("overall", result.initial_error)]
+    cal = result.calibration
+    if cal is not None:
+        lines[-2:-1] = [
+            f"Calibrated first (score {_num(cal.initial_error.score)} → "
+            f"{_num(cal.final_error.score)}): "
+            + ", ".join(f"{p.path} {p.deviation:+.1%}"
+                        + ("" if p.within_tolerance else " (outside tolerance)")
+                        for p in cal.parameters.values()),
+            "  sensors: " + ", ".join(
+                f"{c} offset {_num(t.offset, 3)}" + ("" if t.driving else
+                                                      f" gain {t.gain:.3f} delay "
+                                                      f"{t.delay_s * 1e3:.1f} ms")
+                for c, t in cal.sensors.items()),
+            "", "Where the calibrated model disagrees (score = RMS residual / noise; 1 is at "
+                "noise):"]
     for region in REGIONS:
         r = result.initial_error.regions.get(region)
         if r and r.score is not None:

@@ -186,6 +186,8 @@ class DiagnosisResult:
     wall_time_s: float = 0.0
     notes: list[str] = field(default_factory=list)
     not_identifiable: list[Unidentifiable] = field(default_factory=list)
+    #: the CalibrationResult the search started from (None: none)
+    calibration: object = None
     verdict: str = ""
 
     @property
@@ -217,6 +219,8 @@ class DiagnosisResult:
             "n_evaluations": self.n_evaluations,
             "wall_time_s": self.wall_time_s,
             "notes": list(self.notes),
+            "calibration": (self.calibration.to_dict() if self.calibration is not None
+                            else None),
         }
 
     def summary(self) -> dict:
@@ -279,8 +283,19 @@ def _names(ids) -> str:
 
 
 def verdict(res: DiagnosisResult) -> str:
-    """One sentence on what is missing, and one on what the record could not have shown."""
-    return _finding(res) + _unresolved(res)
+    """One sentence on what is missing, one on what the record could not have shown, and,
+    after a calibration, the base parameters outside their tolerance."""
+    return _finding(res) + _unresolved(res) + _calibration_findings(res)
+
+
+def _calibration_findings(res: DiagnosisResult) -> str:
+    if res.calibration is None:
+        return ""
+    found = res.calibration.findings()
+    if not found:
+        return (" Calibration: every calibrated base parameter is within its tolerance"
+                + (" or not separable by this record." if res.calibration.groups else "."))
+    return " Calibration: " + "; ".join(found) + "."
 
 
 def _unresolved(res: DiagnosisResult) -> str:
@@ -290,6 +305,13 @@ def _unresolved(res: DiagnosisResult) -> str:
     return (f" Not identifiable from this record at a typical size: {'; '.join(items)}; "
             "that the diagnosis did not add "
             + ("it" if len(items) == 1 else "them") + " says nothing about the car.")
+
+
+def _look_at(res: DiagnosisResult) -> str:
+    if res.calibration is None:
+        return "look at the base parameters or at an effect outside the catalogue"
+    return ("the base parameters were calibrated within their tolerances: look at a base "
+            "parameter not calibrated (--free) or at an effect outside the catalogue")
 
 
 def _finding(res: DiagnosisResult) -> str:
@@ -308,8 +330,8 @@ def _finding(res: DiagnosisResult) -> str:
         hint = (f"; the best candidate, {res.not_detected[0]}, was not significant"
                 if res.not_detected else "")
         return (f"No catalogue effect explains the remaining disagreement significantly (score "
-                f"{s1:.2f}, largest in {worst.replace('_', ' ')}){hint}: look at the base "
-                "parameters or at an effect outside the catalogue.")
+                f"{s1:.2f}, largest in {worst.replace('_', ' ')}){hint}: "
+                + _look_at(res) + ".")
     parts = []
     for s in kept:
         text = s.description
@@ -322,8 +344,7 @@ def _finding(res: DiagnosisResult) -> str:
             "something else)." if bound else "")
     rest = (" The rest is at noise." if s1 <= AT_NOISE else
             f" The rest is close to the noise (score {s1:.2f})." if s1 <= NEAR_NOISE else
-            f" A residual above noise remains (score {s1:.2f}): look at the base parameters "
-            "or at an effect outside the catalogue.")
+            f" A residual above noise remains (score {s1:.2f}): {_look_at(res)}.")
     moved = [f"{path} {v.nominal:.3g} → {v.value:.3g} {v.unit}"
              for path, v in res.final_parameters.items() if v.moved]
     refitted = (f" Refitted with {'it' if len(kept) == 1 else 'them'}: {', '.join(moved)}."

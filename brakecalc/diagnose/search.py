@@ -28,11 +28,15 @@ from .fitting import Fit, ProgressCallback, Search, at_neutral, base_in, constra
     parameter_block
 from .record import prepare_record
 from .result import DiagnosisResult, ErrorBlock, Removal, Step, verdict
-from .scoring import AT_NOISE, SIGNIFICANCE, Score, alternatives_of, bic, dispersion, n_eff, \
+from .scoring import AT_NOISE, NEAR_NOISE, SIGNIFICANCE, Score, alternatives_of, bic, dispersion, n_eff, \
     region_fixed
 
 __all__ = ["diagnose", "estimate_noise", "NOISE_SHARE_MAX"]
 
+#: Fit band of the base parameters in the calibration before the search, in tolerances [-]:
+#: strictly within them, so that the base parameters cannot absorb a missing effect (with 3,
+#: a hidden 2 mm dead stroke became a pedal lever 3 % long and a boost ratio 25 % low)
+PRE_SEARCH_SPAN = 1.0
 #: A channel whose noise exceeds this share of its range (1st to 99th percentile) is too noisy
 #: for a diagnosis to mean anything [-]
 NOISE_SHARE_MAX = 0.1
@@ -155,7 +159,8 @@ def _step(search: Search, state: _State, pool: list[str], step_no: int) -> str |
         error_before=ErrorBlock.of(record, current.prediction),
         error_after=ErrorBlock.of(record, best.prediction),
         description=describe(best_id, best.params, search.config),
-        separate_by="; ".join(separating_measurement(best_id, a) for a in alternatives) or None,
+        separate_by="; ".join(dict.fromkeys(separating_measurement(best_id, a)
+                                            for a in alternatives)) or None,
         prediction=_frame_of(record, best.prediction),
         candidates=[scores[f.effects[-1]] for f in ranked]))
     state.current = best
@@ -184,9 +189,66 @@ def _frame_of(record, prediction: dict) -> pd.DataFrame:
     return pd.DataFrame({"time_s": record.time, **{c: prediction[c] for c in record.channels}})
 
 
+def _calibration_options(calibration) -> dict | None:
+    """``calibrate``'s ``free`` and ``tolerances`` from the diagnosis's ``calibration``
+    argument (None: no calibration)."""
+    if calibration is None or calibration is False:
+        return None
+    options = {} if calibration is True else calibration
+    if not isinstance(options, dict) or set(options) - {"free", "tolerances"}:
+        raise ParameterError(f"calibration is True, or a dict with 'free' and 'tolerances', "
+                             f"not {calibration!r}")
+    return dict(options)
+
+
+def _calibration_progress(progress):
+    def say(info):
+        if progress:
+            progress({"stage": "calibrate", "step": 0, "candidate": None, "index": 0,
+                      "total": 0, "message": f"calibration: {info['message']}"})
+    return say
+
+
+def _start_calibration(rig, params, config, options, workers, progress):
+    """The calibration the search starts from, and whether the search starts from its model.
+
+    The base parameters and sensor terms are calibrated first. When that brings the record to
+    within :data:`~.scoring.NEAR_NOISE`, the search starts from the calibrated model (on the
+    record with the sensor terms taken out). When it does not, an effect is missing, and the
+    calibration may have bent the base parameters and sensors to imitate it (a hidden 2 mm
+    dead stroke became a pedal lever 3 % long, a boost ratio 25 % low and a pressure offset of
+    -2.3 bar): then only the offsets the record's rest shows are taken out, the search starts
+    from the design values, and the calibration is made again with the effects found
+    (:func:`_final_calibration`).
+    """
+    from brakecalc.calibrate import calibrate
+
+    say = _calibration_progress(progress)
+    full = calibrate(rig, params, config=config, workers=workers, progress=say, **options)
+    if full.final_error.score is not None and full.final_error.score <= NEAR_NOISE:
+        return full, True
+    rest = calibrate(rig, params, config=config, workers=workers, progress=say,
+                     sensors="rest", tolerances=options.get("tolerances"))
+    return rest, False
+
+
+def _final_calibration(rig, start: BrakeSystem, final: BrakeSystem, config, options, workers,
+                       progress):
+    """The calibration with the effects the search found in the model: the base parameters
+    back at their design values, then calibrated with the sensors."""
+    from brakecalc.calibrate import calibrate
+    from brakecalc.tolerances import free_paths, tolerances_for
+
+    paths = free_paths(tolerances_for(options.get("tolerances")), options.get("free"))
+    model = final.with_values({p: start.get(p) for p in paths}) if paths else final
+    return calibrate(rig, model, config=config, workers=workers,
+                     progress=_calibration_progress(progress), **options)
+
+
 def diagnose(rig, params: BrakeSystem, config: str | None = None, max_steps: int = 4,
              progress: ProgressCallback | None = None,
-             candidates: list[str] | None = None, workers: int | None = None) -> DiagnosisResult:
+             candidates: list[str] | None = None, workers: int | None = None,
+             calibration=None) -> DiagnosisResult:
     """Find which catalogue effect the model is missing to explain a rig record.
 
     Parameters
@@ -211,6 +273,12 @@ def diagnose(rig, params: BrakeSystem, config: str | None = None, max_steps: int
         Threads that fit a step's candidates in parallel [-] (default: the processor cores
         this process may use, at most 4; 1: one after the other). The result does not depend
         on it.
+    calibration : bool or dict, optional
+        Calibrate the base parameters and the sensor terms first
+        (:func:`brakecalc.calibrate.calibrate`; a dict gives its ``free`` and
+        ``tolerances``), then search (see :func:`_start_calibration` for which model the
+        search starts from); the result's ``calibration`` is the calibration with the
+        effects found. Default: no calibration.
 
     Returns
     -------
@@ -228,6 +296,14 @@ def diagnose(rig, params: BrakeSystem, config: str | None = None, max_steps: int
     config, notes = record_context(rig, params, config)
     config = get_config(config).name
     candidates, workers = _checked_options(max_steps, candidates, workers)
+    options = _calibration_options(calibration)
+    calibrated, original, design = None, rig, params
+    if options is not None:
+        calibrated, from_calibrated = _start_calibration(rig, params, config, options, workers,
+                                                         progress)
+        rig = calibrated.corrected(rig)
+        if from_calibrated:
+            params = calibrated.params
     record = prepare_record(rig)
     search = Search(record, params, config, progress, workers)
     initial = _start(search, params)
@@ -251,6 +327,12 @@ def diagnose(rig, params: BrakeSystem, config: str | None = None, max_steps: int
         if math.sqrt(state.current.chi2 / record.n) <= AT_NOISE:
             stop_reason = "at_noise"
     current = state.current
+    recalibrated = calibrated is not None and not calibrated.parameters and bool(state.steps)
+    if recalibrated:
+        calibrated = _final_calibration(original, design, current.params, config, options,
+                                        workers, progress)
+        notes.append("calibrated again with the effects found: the final error is the "
+                     "calibrated model's, on the record as measured")
     start_effects = active(params)
     unresolved = search.not_identifiable(current, [
         e for e in (candidates or CATALOGUE)
@@ -259,7 +341,8 @@ def diagnose(rig, params: BrakeSystem, config: str | None = None, max_steps: int
         config=config, input_channel=record.input_channel, record=record,
         start_effects=start_effects, noise=dict(record.sigma),
         initial_error=ErrorBlock.of(record, initial.prediction),
-        final_error=ErrorBlock.of(record, current.prediction),
+        final_error=(calibrated.final_error if recalibrated
+                     else ErrorBlock.of(record, current.prediction)),
         steps=state.steps, removed=state.removed,
         final_parameters=parameter_block(current, current.effects, params),
         stop_reason=stop_reason, not_detected=state.not_detected,
@@ -267,7 +350,7 @@ def diagnose(rig, params: BrakeSystem, config: str | None = None, max_steps: int
         final_prediction=_frame_of(record, current.prediction), params=params,
         final_params=current.params, provenance=dict(getattr(rig, "meta", {}) or {}),
         n_evaluations=search.ev.n_evaluations, wall_time_s=time.perf_counter() - t_start,
-        not_identifiable=unresolved, notes=notes)
+        not_identifiable=unresolved, notes=notes, calibration=calibrated)
     result.verdict = verdict(result)
     search.progress({"stage": "done", "step": len(state.steps), "candidate": None, "index": 0,
                      "total": 0, "message": result.verdict})

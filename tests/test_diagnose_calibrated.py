@@ -1,0 +1,79 @@
+"""Tests of the diagnosis on top of a calibration (``diagnose(..., calibration=True)``).
+
+Records made by the dynamic model with base parameters beyond their tolerance and sensor
+offsets (tests/diagnose_cases.py), with and without a hidden effect: the calibration must not
+absorb a missing effect, nor the search add one for base parameters that are off; a base
+parameter outside its tolerance is a finding of the verdict.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).parent))
+
+from diagnose_cases import LOOK_ALIKES, case_drive, hidden_truth, rig_frame, start_params  # noqa: E402,E501
+
+from brakecalc.diagnose import diagnose, diagnosis_text  # noqa: E402
+from brakecalc.errors import ParameterError  # noqa: E402
+from brakecalc.fileio.rigdata import RigData  # noqa: E402
+
+_CACHE: dict = {}
+LOW_PRESSURE = ("pad_clearance", "residual_air", "seal_deformation")
+
+
+def _case(name: str):
+    if name not in _CACHE:
+        if name == "dead_travel":
+            off = LOOK_ALIKES["dead_travel"]
+            truth = hidden_truth(("dead_travel",), off=off)
+            drive = case_drive("dead_travel")
+        else:  # nothing missing
+            off = LOW_PRESSURE
+            truth = start_params(off)
+            drive = None
+        truth = truth.with_values({"booster.boost_ratio": 6.4 * 0.86})
+        frame = rig_frame(truth, seed=2, drive=drive)
+        frame["pressure_primary_bar"] += 0.3
+        frame["pedal_force_N"] += 4.0
+        rig = RigData(data=frame, meta={"file": None, "sheet": "synthetic", "n_rows": len(frame)})
+        _CACHE[name] = diagnose(rig, start_params(off), calibration=True, workers=2)
+    return _CACHE[name]
+
+
+def test_a_missing_effect_is_not_absorbed_by_the_calibration():
+    res = _case("dead_travel")
+    assert "dead_travel" in {res.steps[0].effect, *res.steps[0].alternatives}
+    assert res.steps[0].parameters["master_cylinder.dead_stroke"].value == pytest.approx(
+        2.0, rel=0.15)
+    cal = res.calibration
+    assert cal is not None and cal.parameters  # calibrated again with the effect in the model
+    assert cal.parameters["booster.boost_ratio"].value == pytest.approx(6.4 * 0.86, rel=0.04)
+    assert cal.sensors["pressure_primary_bar"].offset == pytest.approx(0.3, abs=0.05)
+    assert res.final_error.score < 1.3
+    assert "boost ratio" in res.verdict and "below its design value" in res.verdict
+
+
+def test_base_parameters_off_add_no_effect_and_are_the_finding():
+    res = _case("nothing_missing")
+    assert res.found == []
+    assert res.final_error.score < 1.3
+    boost = res.calibration.parameters["booster.boost_ratio"]
+    assert not boost.within_tolerance and boost.deviation < -0.1
+    assert "Nothing significant is missing" in res.verdict
+    assert "boost ratio" in res.verdict
+    doc = json.loads(json.dumps(res.to_dict()))
+    assert doc["calibration"]["format"] == "brakecalc-calibrate/1"
+    assert doc["calibration"]["parameters"]["booster.boost_ratio"]["within_tolerance"] is False
+    assert "Calibrated first" in diagnosis_text(res)
+
+
+def test_calibration_option_is_checked():
+    frame = rig_frame(start_params(LOW_PRESSURE), seed=2)
+    rig = RigData(data=frame, meta={})
+    with pytest.raises(ParameterError, match="calibration is True"):
+        diagnose(rig, start_params(LOW_PRESSURE), calibration={"frees": "x"})
