@@ -77,3 +77,20 @@ def test_calibration_option_is_checked():
     rig = RigData(data=frame, meta={})
     with pytest.raises(ParameterError, match="calibration is True"):
         diagnose(rig, start_params(LOW_PRESSURE), calibration={"frees": "x"})
+
+
+def test_an_effect_the_model_has_too_much_of_is_reduced():
+    from brakecalc.params import default
+
+    truth = default().with_values({"front.running_clearance": 0.02,
+                                   "rear.running_clearance": 0.02})
+    frame = rig_frame(truth, seed=5)
+    res = diagnose(RigData(data=frame, meta={}), default(), workers=2)
+    step = res.steps[0]
+    assert step.effect == "pad_clearance" and step.direction == "reduced"
+    assert step.model_values == {"front.running_clearance": 0.15}
+    assert step.parameters["front.running_clearance"].value == pytest.approx(0.02, abs=0.005)
+    assert res.final_error.score < 1.2
+    assert res.verdict.startswith("Too much in the model")
+    assert res.to_dict()["steps"][0]["direction"] == "reduced"
+    assert res.found == []  # nothing added

@@ -29,7 +29,7 @@ from .evaluation import Evaluator
 from .result import FittedParameter, Unidentifiable
 from .scoring import LIVE_CHI2, SIGNIFICANCE, mark, n_eff, resolved_at
 
-__all__ = ["Fit", "Search", "effect_values", "fit_parameters", "start_points",
+__all__ = ["Fit", "Search", "effect_values", "fit_parameters", "reduction_limits", "start_points",
            "parameter_block", "constrained", "at_neutral", "ProgressCallback"]
 
 ProgressCallback = Callable[[dict], None]
@@ -76,12 +76,34 @@ def effect_values(effect_id: str, fit_values: dict, reference: BrakeSystem) -> d
     return out
 
 
-def fit_parameters(effect_id: str):
-    """(path, low, high, start) of the parameters a diagnosis fits for an effect."""
+def fit_parameters(effect_id: str, limits: dict | None = None):
+    """(path, low, high, start) of the parameters a diagnosis fits for an effect; ``limits``
+    (path → (low, high, start)) overrides the catalogue's (a reduction's band)."""
     effect = CATALOGUE[effect_id]
     pars = {p.path: p for p in effect.parameters}
-    return [(path, pars[path].fit_low, pars[path].fit_high, pars[path].fit_start)
+    limits = limits or {}
+    return [(path, *limits[path]) if path in limits else
+            (path, pars[path].fit_low, pars[path].fit_high, pars[path].fit_start)
             for path in effect.fit]
+
+
+#: Starts of a reduction, as shares of the model's value [-]
+REDUCTION_STARTS = (0.5, 0.15, 0.85)
+
+
+def reduction_limits(effect_id: str, params: BrakeSystem) -> dict | None:
+    """The fit band of an effect the model has that the diagnosis may reduce or remove: each
+    fitted parameter from its neutral value to the model's value (path → (low, high, start));
+    None when the effect cannot be reduced by its value (no finite neutral value, or the
+    model's value is at it)."""
+    pars = {p.path: p for p in CATALOGUE[effect_id].parameters}
+    out = {}
+    for path in CATALOGUE[effect_id].fit:
+        neutral, value = pars[path].neutral, params.get(path)
+        if neutral is None or not math.isfinite(neutral) or value is None or value <= neutral:
+            return None
+        out[path] = (neutral, float(value), neutral + REDUCTION_STARTS[0] * (value - neutral))
+    return out
 
 
 def start_points(effect_id: str) -> list[dict]:
@@ -175,6 +197,26 @@ class Search:
         self.full_only: set[str] = set(RATE_DEPENDENT)
         self.starts: dict[str, list[dict]] = {}  # each candidate's starts, out of dead zones
         self.visibility: dict[str, float] = {}  # χ² of each candidate at its catalogue start
+        #: effects of the model the search may reduce or remove, with their fit bands
+        self.reductions: dict[str, dict] = {}
+        #: path → (low, high, start) replacing the catalogue's (the reductions' bands)
+        self.limits: dict = {}
+        self.reduction_starts: dict[str, list[dict]] = {}
+
+    def allow_reductions(self, effect_ids) -> list[str]:
+        """Make the model's effects that can be reduced by their value reduction candidates
+        (:func:`reduction_limits`); the ones that can."""
+        out = []
+        for e in effect_ids:
+            limits = reduction_limits(e, self.base)
+            if limits is None:
+                continue
+            self.reductions[e] = limits
+            self.limits.update(limits)
+            self.reduction_starts[e] = [{p: lo + f * (hi - lo) for p, (lo, hi, _) in
+                                         limits.items()} for f in REDUCTION_STARTS]
+            out.append(e)
+        return out
 
     # -- building parameter sets
     def params_for(self, effects, values: dict) -> BrakeSystem:
@@ -205,7 +247,7 @@ class Search:
         """Fit the ``free`` paths of ``effects`` from each start; the best, checked in full."""
         bounds = {}
         for e in effects:
-            for path, lo, hi, start in fit_parameters(e):
+            for path, lo, hi, start in fit_parameters(e, self.limits):
                 bounds[path] = (lo, hi, start)
         for path in free:  # base parameters: a band around the model's nominal value
             if path in BASE_PATHS:
@@ -323,7 +365,7 @@ class Search:
         it).
         """
         pars = {p.path: p for p in CATALOGUE[candidate].parameters}
-        movable = {path: hi for path, _, hi, _ in fit_parameters(candidate)
+        movable = {path: hi for path, _, hi, _ in fit_parameters(candidate, self.limits)
                    if pars[path].neutral is not None and math.isfinite(pars[path].neutral)}
         start = dict(start)
         for attempt in range(4):
@@ -400,7 +442,8 @@ class Search:
         """Add one effect to the current model and fit it (and the earlier additions)."""
         effects = (*added, candidate)
         # probed at every step: where a threshold-type term starts to act moves with the model
-        points = self.starts.get(candidate) or start_points(candidate)
+        points = (self.starts.get(candidate) or self.reduction_starts.get(candidate)
+                  or start_points(candidate))
         first, trial, dead = self.probe(current, candidate, points[0])
         if dead:  # no mark up to near its upper fit bound: nothing to fit
             trial.inert_of[candidate] = True
@@ -425,7 +468,7 @@ class Search:
             starts.append({**{p: current.values[p] for p in refit}, **point})
         if refit:  # from the nominal base: earlier additions back at their start values
             nominal = {p: s for e in added if e not in self.full_only
-                       for p, _, _, s in fit_parameters(e)}
+                       for p, _, _, s in fit_parameters(e, self.limits)}
             starts.append({**nominal, **points[0]})
         return self.fit(effects, free, starts, fixed, current, use_full=False)
 
@@ -578,14 +621,15 @@ class Search:
 
 
 
-def parameter_block(fit: Fit, effect_ids, nominal: BrakeSystem | None = None
-                    ) -> dict[str, FittedParameter]:
+def parameter_block(fit: Fit, effect_ids, nominal: BrakeSystem | None = None,
+                    limits: dict | None = None) -> dict[str, FittedParameter]:
     """Fitted parameters of the effects; with ``nominal``, also their refitted base parameters
-    (``base``, at a bound of the band around the nominal value)."""
+    (``base``, at a bound of the band around the nominal value); ``limits`` as in
+    :func:`fit_parameters`."""
     specs = field_specs()
     rows = []
     for e in effect_ids:
-        rows += [(path, lo, hi, False) for path, lo, hi, _ in fit_parameters(e)]
+        rows += [(path, lo, hi, False) for path, lo, hi, _ in fit_parameters(e, limits)]
         if nominal is not None:
             rows += [(b.path, *b.bounds(nominal.get(b.path)), True) for b in CATALOGUE[e].base]
     out = {}
@@ -600,9 +644,9 @@ def parameter_block(fit: Fit, effect_ids, nominal: BrakeSystem | None = None
     return out
 
 
-def constrained(fit: Fit, effect_id: str) -> bool:
+def constrained(fit: Fit, effect_id: str, limits: dict | None = None) -> bool:
     """Whether a fitted parameter of the effect ended at a fit bound."""
-    return any(v.at_bound for v in parameter_block(fit, [effect_id]).values())
+    return any(v.at_bound for v in parameter_block(fit, [effect_id], limits=limits).values())
 
 
 def at_neutral(fit: Fit, effect_id: str) -> bool:

@@ -60,7 +60,8 @@ def diagnosis_text(result: DiagnosisResult) -> str:
         if r and r.score is not None:
             lines.append(f"    {region:<20} score {_num(r.score)}")
     for i, step in enumerate(result.steps, start=1):
-        lines += ["", f"Step {i}: + {step.effect} — {step.description}"]
+        sign = "+" if step.direction == "added" else "−"
+        lines += ["", f"Step {i}: {sign} {step.effect} ({step.direction}) — {step.description}"]
         if step.alternatives:
             lines.append(f"  ambiguous with {', '.join(step.alternatives)}: {step.separate_by} "
                          "would separate them")

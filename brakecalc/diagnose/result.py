@@ -112,9 +112,15 @@ class Step:
     separate_by: str | None
     prediction: pd.DataFrame  # the model after this step at the record's times
     candidates: list[Score]  # the step's fits, best first
+    #: "added" (an effect the model lacked), "reduced" or "removed" (one it had too much of)
+    direction: str = "added"
+    #: a reduction's fitted parameters as the model had them [parameter unit]
+    model_values: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict:
-        return {"effect": self.effect, "title": CATALOGUE[self.effect].title,
+        return {"effect": self.effect, "direction": self.direction,
+                "model_values": clean(self.model_values),
+                "title": CATALOGUE[self.effect].title,
                 "description": self.description, "alternatives": list(self.alternatives),
                 "separate_by": self.separate_by,
                 "parameters": {p: v.to_dict() for p, v in self.parameters.items()},
@@ -335,6 +341,12 @@ def _finding(res: DiagnosisResult) -> str:
     parts = []
     for s in kept:
         text = s.description
+        if s.direction != "added":
+            was = ", ".join(f"{p} {v:.3g} → {s.parameters[p].value:.3g} {s.parameters[p].unit}"
+                            for p, v in s.model_values.items() if p in s.parameters)
+            text = (f"the model has too much {CATALOGUE[s.effect].title}, "
+                    + ("none of it is in the record" if s.direction == "removed"
+                       else "it is smaller in the record") + f" ({was}): {text}")
         if s.alternatives:
             text = (f"ambiguous between {_names([s.effect, *s.alternatives])} "
                     f"({text}); {s.separate_by} would separate them")
@@ -349,5 +361,9 @@ def _finding(res: DiagnosisResult) -> str:
              for path, v in res.final_parameters.items() if v.moved]
     refitted = (f" Refitted with {'it' if len(kept) == 1 else 'them'}: {', '.join(moved)}."
                 if moved else "")
-    return (f"Missing {'effect' if len(kept) == 1 else 'effects'}: " + "; ".join(parts)
+    head = ("Missing " + ("effect" if len(kept) == 1 else "effects")
+            if all(s.direction == "added" for s in kept) else
+            "Too much in the model" if all(s.direction != "added" for s in kept) else
+            "Missing, or too much in the model")
+    return (f"{head}: " + "; ".join(parts)
             + f" (score {s0:.2f} → {s1:.2f}).{rest}{refitted}{tail}")

@@ -129,7 +129,7 @@ def _scores(search: Search, current: Fit, present: dict[str, Fit]
         own = bic(f.chi2 / phi, f.k, n, effective)
         reference = bic(refs[c].chi2 / phi, current.k + len(new_base[c]), n, effective)
         scores[c] = Score(c, reference - own, bic_current - own, math.sqrt(f.chi2 / n),
-                          constrained(f, c))
+                          constrained(f, c, search.limits))
     return ranked, scores
 
 
@@ -139,8 +139,10 @@ def _step(search: Search, state: _State, pool: list[str], step_no: int) -> str |
     current, record = state.current, search.record
     fits = search.fit_candidates(current, pool, step_no)
     # an effect fitted to its neutral value is not there: its gain is noise or a refit
+    # (a reduction at neutral is a removal: it stays)
     present = {c: f for c, f in fits.items()
-               if f.ok and not at_neutral(f, c) and not search.inert(f, c)}
+               if f.ok and (c in search.reductions or not at_neutral(f, c))
+               and not search.inert(f, c)}
     if not present:
         return "not_significant"
     ranked, scores = _scores(search, current, present)
@@ -150,9 +152,13 @@ def _step(search: Search, state: _State, pool: list[str], step_no: int) -> str |
         state.not_detected.append(best_id)
         return "not_significant"
     alternatives = alternatives_of(scores[best_id], [scores[f.effects[-1]] for f in ranked[1:]])
+    direction = ("added" if best_id not in search.reductions else
+                 "removed" if at_neutral(best, best_id) else "reduced")
     state.steps.append(Step(
-        effect=best_id, alternatives=alternatives,
-        parameters=parameter_block(best, [best_id], search.base),
+        effect=best_id, alternatives=alternatives, direction=direction,
+        model_values={p: search.base.get(p) for p in CATALOGUE[best_id].fit}
+        if direction != "added" else {},
+        parameters=parameter_block(best, [best_id], search.base, search.limits),
         region=region_fixed(record.masks(), current.residual, best.residual,
                             len(record.channels)),
         delta_bic=scores[best_id].delta_bic,
@@ -306,6 +312,8 @@ def diagnose(rig, params: BrakeSystem, config: str | None = None, max_steps: int
             params = calibrated.params
     record = prepare_record(rig)
     search = Search(record, params, config, progress, workers)
+    reducible = search.allow_reductions(
+        [e for e in active(params) if candidates is None or e in candidates])
     initial = _start(search, params)
     state = _State(initial)
     stop_reason = "max_steps" if max_steps else "not_significant"
@@ -315,10 +323,12 @@ def diagnose(rig, params: BrakeSystem, config: str | None = None, max_steps: int
             break
         pool = [e for e in (candidates or CATALOGUE) if e not in active(state.current.params)
                 and e not in state.excluded]
-        if not pool:
-            stop_reason = "no_candidates"
-            break
-        stopped = _step(search, state, pool, step_no)
+        stopped = _step(search, state, pool, step_no) if pool else "no_candidates"
+        # nothing to add: perhaps the model has too much of an effect it has
+        fewer = [e for e in reducible if e not in state.current.effects
+                 and e not in state.excluded]
+        if stopped and fewer:
+            stopped = _step(search, state, fewer, step_no)
         if stopped:
             stop_reason = stopped
             break
@@ -344,7 +354,7 @@ def diagnose(rig, params: BrakeSystem, config: str | None = None, max_steps: int
         final_error=(calibrated.final_error if recalibrated
                      else ErrorBlock.of(record, current.prediction)),
         steps=state.steps, removed=state.removed,
-        final_parameters=parameter_block(current, current.effects, params),
+        final_parameters=parameter_block(current, current.effects, params, search.limits),
         stop_reason=stop_reason, not_detected=state.not_detected,
         initial_prediction=_frame_of(record, initial.prediction),
         final_prediction=_frame_of(record, current.prediction), params=params,
