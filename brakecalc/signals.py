@@ -26,7 +26,8 @@ import numpy as np
 import pandas as pd
 
 __all__ = ["noise_sigma", "hold_runs", "split_branches", "cycles", "turning_points",
-           "first_crossing", "loop_area", "denoise_input", "RESOLUTION", "HOLD_WINDOW",
+           "first_crossing", "loop_area", "denoise_input", "monotone_smooth", "RESOLUTION",
+           "HOLD_WINDOW", "SPEED_SIGMAS",
            "HOLD_BAND", "MOTION_SIGMAS", "REVERSAL"]
 
 #: The noise of a channel is never taken below this share of its full scale: no sensor resolves
@@ -44,6 +45,10 @@ REVERSAL = 4.0
 TREND_SIGMAS = 3.0
 #: Shortest hold of a drive (:func:`denoise_input`), where the sample rate is known [s]
 HOLD_MIN_S = 0.1
+#: The de-noised drive is smoothed over the samples in which a ramp moves by this many noise
+#: sigmas (an isotonic fit alone is a staircase where the noise exceeds the motion per
+#: sample, and a model driven by a staircase sees no pedal speed) [-]
+SPEED_SIGMAS = 10.0
 
 
 def noise_sigma(x, full_scale: float | None = None) -> float:
@@ -337,9 +342,11 @@ def denoise_input(t, x) -> tuple[np.ndarray, float]:
     the input's motion: sensor noise on a held pedal is, to it, a pedal that keeps moving. So
     each hold (:func:`hold_runs`) is held at its median, and between the turning points of
     the running median (reversals larger than :data:`REVERSAL` σ; a reversal inside a hold is
-    taken at its end) the drive is the isotonic (monotone least-squares) fit of the input.
-    Ramps keep their samples where they are monotone already. A hold lasts at least
-    :data:`HOLD_MIN_S`.
+    taken at its end) the drive is the isotonic (monotone least-squares) fit of the input,
+    smoothed by a running mean (:func:`monotone_smooth`) over the samples in which the ramp
+    moves :data:`SPEED_SIGMAS` σ, so that the drive keeps the record's speed (the isotonic fit
+    alone is a staircase where the noise exceeds the motion per sample). Ramps that move that
+    far in fewer than 3 samples keep their samples. A hold lasts at least :data:`HOLD_MIN_S`.
 
     Parameters
     ----------
@@ -366,7 +373,61 @@ def denoise_input(t, x) -> tuple[np.ndarray, float]:
         out[a:b + 1] = np.median(filled[a:b + 1])
     turns = sorted({0, len(x) - 1} | {next((b for a, b in holds if a <= i <= b), i)
                                       for i in turning_points(smooth, REVERSAL * sigma)})
+    held = np.zeros(len(x), bool)
+    for a, b in holds:
+        held[a:b + 1] = True
+    iso = out.copy()
     for a, b in zip(turns[:-1], turns[1:]):
-        out[a:b + 1] = isotonic_regression(out[a:b + 1], increasing=bool(
+        iso[a:b + 1] = isotonic_regression(out[a:b + 1], increasing=bool(
             smooth[b] >= smooth[a])).x
+    out = iso.copy()
+    for a, b in zip(turns[:-1], turns[1:]):
+        moving = int(np.count_nonzero(~held[a:b + 1]))
+        slope = abs(float(iso[b] - iso[a])) / max(moving, 1)
+        out[a:b + 1] = monotone_smooth(iso[a:b + 1], _speed_window(sigma, slope, moving))
+    # still where held: the smoothing rounds only the ramps' corners (and stays within the
+    # hold's value, so the drive stays monotone)
+    out[held] = iso[held]
     return np.clip(out, 0.0, None), sigma
+
+
+def _speed_window(sigma: float, slope: float, samples: int) -> int:
+    """Odd window of :func:`monotone_smooth` for a ramp of ``slope`` per sample [-]: the
+    samples it takes to move :data:`SPEED_SIGMAS` σ, at most a quarter of the ramp; 1 (no
+    smoothing) where each sample already moves that far in 3."""
+    if slope <= 0 or sigma <= 0:
+        return 1
+    w = int(math.ceil(SPEED_SIGMAS * sigma / slope))
+    w = min(w, max(1, samples // 4))
+    if w < 3:
+        return 1
+    return w if w % 2 else w + 1
+
+
+def monotone_smooth(x, w: int) -> np.ndarray:
+    """A centred running mean over ``w`` samples, the ends padded with the end values.
+
+    The running mean of a monotone sequence is monotone and stays within its end values, so
+    an isotonic fit smoothed by it keeps its direction, its first and last values bound its
+    range, and its slope (the pedal speed) is no longer a staircase.
+
+    Parameters
+    ----------
+    x : array
+        A monotone sequence [any unit]
+    w : int
+        Window [-]; 1 or less returns ``x``
+
+    Examples
+    --------
+    >>> monotone_smooth(np.array([0.0, 0.0, 0.0, 3.0, 3.0, 3.0]), 3).tolist()
+    [0.0, 0.0, 1.0, 2.0, 3.0, 3.0]
+    """
+    x = np.asarray(x, float)
+    if w <= 1 or x.size < 3:
+        return x.copy()
+    w = min(w if w % 2 else w + 1, 2 * (x.size // 2) + 1)
+    half = w // 2
+    padded = np.r_[np.full(half, x[0]), x, np.full(half, x[-1])]
+    kernel = np.full(w, 1.0 / w)
+    return np.convolve(padded, kernel, mode="valid")

@@ -125,3 +125,39 @@ def test_denoised_input_is_still_in_a_hold_and_keeps_a_ramp():
     # the ramps keep their samples (already monotone at 100 mm/s and 200 Hz): no corner rounded
     np.testing.assert_allclose(x_drive[apply], np.clip(x[apply], 0, None))
     assert np.all(x_drive >= 0)
+
+
+@pytest.mark.parametrize("rate_hz", [100.0, 1000.0, 2000.0])
+def test_denoised_drive_keeps_the_pedal_speed_at_any_rate(rate_hz):
+    """A travel ramp at 50 mm/s with 0.05 mm noise: the de-noised drive's speed follows the
+    true speed (the isotonic fit alone is a staircase: speed 0, then a jump)."""
+    from scipy.optimize import isotonic_regression
+
+    rng = np.random.default_rng(1)
+    t = np.arange(0.0, 3.2, 1.0 / rate_hz)
+    truth = np.interp(t, [0, 0.3, 1.7, 2.2, 2.9, 3.2], [0, 0, 70, 70, 0, 0])
+    x = truth + rng.normal(0.0, 0.05, t.size)
+    x_drive, _ = denoise_input(t, x)
+    apply = (t > 0.45) & (t < 1.55)
+    speed = np.gradient(x_drive, t)[apply]  # [mm/s]
+    assert np.all(np.diff(x_drive[(t > 0.3) & (t < 1.7)]) >= -1e-12)
+    assert np.median(speed) == pytest.approx(50.0, rel=0.1)
+    # the speed a viscous term sees: its spread about 50 mm/s, against the staircase's
+    spread = np.sqrt(np.mean((speed - 50.0) ** 2))
+    staircase = np.gradient(isotonic_regression(x[(t > 0.3) & (t < 1.7)]).x,
+                            t[(t > 0.3) & (t < 1.7)])
+    assert spread < 0.5 * 50.0
+    if rate_hz >= 1000.0:
+        assert spread < 0.5 * np.sqrt(np.mean((staircase - 50.0) ** 2))
+    hold = (t > 1.8) & (t < 2.1)
+    assert np.ptp(x_drive[hold]) < 1e-9
+
+
+def test_monotone_smooth_keeps_direction_and_range():
+    from brakecalc.signals import monotone_smooth
+
+    rng = np.random.default_rng(2)
+    x = np.sort(rng.uniform(0, 10, 200))
+    y = monotone_smooth(x, 15)
+    assert np.all(np.diff(y) >= -1e-12) and y.min() >= x.min() and y.max() <= x.max()
+    np.testing.assert_array_equal(monotone_smooth(x, 1), x)
