@@ -464,7 +464,8 @@ def _checked_free(params: BrakeSystem, table: dict[str, Tolerance], free) -> lis
 
 def calibrate(rig, params: BrakeSystem, config: str | None = None, free=None,
               tolerances: dict | None = None, workers: int | None = None,
-              progress=None, span: float = SPAN, sensors: str = "fit") -> CalibrationResult:
+              progress=None, span: float = SPAN, sensors: str = "fit",
+              drive: str | None = None) -> CalibrationResult:
     """Fit the base parameters (within their tolerances) and the sensor terms to a record.
 
     Parameters
@@ -495,6 +496,10 @@ def calibrate(rig, params: BrakeSystem, config: str | None = None, free=None,
         the offsets, each read from the record's rest at the start, and no base parameter
         (what a record says without any fit, as before an effect search)
 
+    drive : str, optional
+        ``"travel"`` or ``"force"``: the channel the model is driven with; default the
+        travel, and the force where the model cannot follow the travel (with a note)
+
     Returns
     -------
     CalibrationResult
@@ -508,7 +513,7 @@ def calibrate(rig, params: BrakeSystem, config: str | None = None, free=None,
     from brakecalc.compare import record_context
     from brakecalc.configs import get_config
     from brakecalc.diagnose.evaluation import default_workers
-    from brakecalc.diagnose.record import prepare_record
+    from brakecalc.diagnose.record import driven_record
     from brakecalc.diagnose.result import ErrorBlock
     from brakecalc.diagnose.search import estimate_noise
     from brakecalc.fileio.rigdata import RigData
@@ -524,11 +529,13 @@ def calibrate(rig, params: BrakeSystem, config: str | None = None, free=None,
     base = _checked_free(params, table, free) if sensors == "fit" else []
     workers = workers or default_workers()
 
-    # the driving channel: its offset from its rest, taken out before the model is driven
+    # the driving channel (the travel, or the force where the model cannot follow the
+    # travel): its offset from its rest, taken out before the model is driven
     data = rig.data
-    drive_channel = rig.input_channel
-    if drive_channel not in data.columns or "time_s" not in data.columns:
-        prepare_record(rig)  # raises the diagnosis's message for a record it cannot use
+    probe, _, drive_notes = driven_record(rig, params, config, drive)
+    notes += drive_notes
+    drive_channel = probe.input_channel
+    drive = "travel" if drive_channel == "pedal_travel_mm" else "force"
     x = data[drive_channel].to_numpy(float)
     finite = x[np.isfinite(x)]
     x_sigma = noise_sigma(finite) if finite.size else 0.0
@@ -545,17 +552,9 @@ def calibrate(rig, params: BrakeSystem, config: str | None = None, free=None,
                           driving=True)
     shifted = RigData(data=data.assign(**{drive_channel: x - x_offset}),
                       meta=dict(getattr(rig, "meta", {}) or {}))
-    record = prepare_record(shifted)
-
     say({"stage": "start", "message": f"simulating the model driven by the record's "
-                                      f"{record.input_channel}"})
-    from brakecalc.diagnose.evaluation import Evaluator
-
-    try:
-        first = Evaluator(record, config).full(params)
-    except SolverError as exc:
-        raise BrakecalcError(f"the starting model cannot be simulated with this record's input: "
-                             f"{exc}") from None
+                                      f"{drive_channel}"})
+    record, first, _ = driven_record(shifted, params, config, drive)
     estimate_noise(record, first)
     channels = record.channels
     rest_idx = np.arange(len(record.time)) < n_rest

@@ -94,3 +94,25 @@ def test_an_effect_the_model_has_too_much_of_is_reduced():
     assert res.verdict.startswith("Too much in the model")
     assert res.to_dict()["steps"][0]["direction"] == "reduced"
     assert res.found == []  # nothing added
+
+
+def test_a_record_the_model_cannot_follow_by_travel_is_driven_by_force_with_a_note():
+    from diagnose_cases import robot_drive
+
+    from brakecalc.diagnose.record import prepare_record
+    from brakecalc.effects import without
+    from brakecalc.params import default
+
+    truth = default().with_values({"fluid.entrained_air": 1.5})
+    rig = RigData(data=rig_frame(truth, seed=5, drive=robot_drive(peak_mm=96.0)), meta={})
+    model = without(default(), ["residual_air", "line_compliance"])
+    res = diagnose(rig, model, max_steps=0, workers=2)
+    assert res.input_channel == "pedal_force_N"
+    assert any("driven by the record's pedal force instead" in n for n in res.notes)
+    assert "pedal_travel_mm" in res.record.channels
+    with pytest.raises(Exception, match="cannot be simulated"):
+        diagnose(rig, model, max_steps=0, workers=2, drive="travel")
+    assert diagnose(rig, model, max_steps=0, workers=2,
+                    drive="force").input_channel == "pedal_force_N"
+    with pytest.raises(ParameterError, match="'travel' or 'force'"):
+        prepare_record(rig, "speed")

@@ -9,6 +9,11 @@ import click
 
 from brakecalc.cli.common import announce_compilation, load_params, params_option, without_option
 
+drive_option = click.option(
+    "--drive", "drive", type=click.Choice(["travel", "force"]), default=None,
+    help="Channel the model is driven with (default: the record's travel, and its force "
+         "where the model cannot follow the travel, with a note).")
+
 free_option = click.option(
     "--free", "free", metavar="PATH[,PATH...]", default=None,
     help="Base parameters to calibrate (each needs a tolerance: the defaults or the parameter "
@@ -34,13 +39,15 @@ def load_tolerances(params_file: str | None) -> dict:
                    "record's rig_configuration from its metadata sheet, else full).")
 @without_option
 @free_option
+@drive_option
 @click.option("--workers", "workers", type=click.IntRange(1, 64), default=None,
               help="Threads for the model runs (default: the processor cores, at most 4).")
 @click.option("--out", "out", type=click.Path(dir_okay=False),
               help="Calibrated parameter file (.xlsx or .json), usable with --params; the "
                    "sensor terms in its 'sensors' sheet or key.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON document to stdout.")
-def calibrate(data_file, sheet, params_file, config, without, free, workers, out, as_json):
+def calibrate(data_file, sheet, params_file, config, without, free, drive, workers, out,
+              as_json):
     """Fit the base parameters within their tolerances and the sensor terms to a rig record."""
     from brakecalc.calibrate import calibrate as run_calibrate
     from brakecalc.calibrate import calibration_text
@@ -61,7 +68,7 @@ def calibrate(data_file, sheet, params_file, config, without, free, workers, out
             click.echo(info["message"], err=True)
 
     result = run_calibrate(rig, params, config=config, free=free, tolerances=tolerances,
-                           workers=workers, progress=progress)
+                           workers=workers, progress=progress, drive=drive)
     if out:
         result.write(out, refuse_overwrite_of=[p for p in (data_file, params_file) if p])
     if as_json:

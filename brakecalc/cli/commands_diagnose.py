@@ -7,7 +7,7 @@ from pathlib import Path
 
 import click
 
-from brakecalc.cli.commands_calibrate import free_option, load_tolerances
+from brakecalc.cli.commands_calibrate import drive_option, free_option, load_tolerances
 from brakecalc.cli.common import announce_compilation, load_params, params_option, without_option
 
 
@@ -21,6 +21,7 @@ from brakecalc.cli.common import announce_compilation, load_params, params_optio
                    "record's rig_configuration from its metadata sheet, else full).")
 @without_option
 @free_option
+@drive_option
 @click.option("--calibrate/--no-calibrate", "calibrate", default=True, show_default=True,
               help="Calibrate the base parameters within their tolerances and the sensor "
                    "terms first (as `brakecalc calibrate`), then search for effects.")
@@ -33,8 +34,8 @@ from brakecalc.cli.common import announce_compilation, load_params, params_optio
               help="Report workbook (.xlsx): steps, errors by step and region, overlay data, "
                    "charts, parameters.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON document to stdout.")
-def diagnose(data_file, sheet, params_file, config, without, free, calibrate, max_steps, workers,
-             out, as_json):
+def diagnose(data_file, sheet, params_file, config, without, free, drive, calibrate, max_steps,
+             workers, out, as_json):
     """Find the catalogue effect the model is missing to explain a rig record."""
     from brakecalc.diagnose import diagnose as run_diagnose
     from brakecalc.diagnose import diagnosis_text
@@ -61,7 +62,7 @@ def diagnose(data_file, sheet, params_file, config, without, free, calibrate, ma
         raise ParameterError("--free names the base parameters to calibrate; it has no use "
                              "with --no-calibrate")
     result = run_diagnose(rig, params, config=config, max_steps=max_steps, progress=progress,
-                          workers=workers, calibration=calibration)
+                          workers=workers, calibration=calibration, drive=drive)
     if out:
         write_report(result, out, refuse_overwrite_of=[p for p in (data_file, params_file) if p])
     if as_json:

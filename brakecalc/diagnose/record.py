@@ -20,7 +20,10 @@ from brakecalc.errors import ParameterError
 from brakecalc.features import classify_regions, extract_features
 from brakecalc.signals import cycles, denoise_input, split_branches
 
-__all__ = ["Record", "prepare_record", "QS_POINTS"]
+__all__ = ["Record", "prepare_record", "driven_record", "DRIVES", "QS_POINTS"]
+
+#: ``--drive`` choice → the channel the model is driven with
+DRIVES = {"travel": "pedal_travel_mm", "force": "pedal_force_N"}
 
 #: Points along the drive for the quasi-static surrogate [-]
 QS_POINTS = 320
@@ -70,13 +73,16 @@ def _qs_points(t: np.ndarray, x: np.ndarray, n_points: int) -> tuple[np.ndarray,
     return np.unique(np.r_[0, by_path, by_time, len(x) - 1]), smooth
 
 
-def prepare_record(rig) -> Record:
+def prepare_record(rig, drive: str | None = None) -> Record:
     """The record as the diagnosis uses it (see :class:`Record`).
 
     Parameters
     ----------
     rig : RigData
         Measured record in canonical channels (``read_rig_data``)
+    drive : str, optional
+        ``"travel"`` or ``"force"``: the channel the model is driven with (default: the
+        record's travel when it has one, else its force)
 
     Raises
     ------
@@ -89,7 +95,12 @@ def prepare_record(rig) -> Record:
     data = rig.data
     if "time_s" not in data.columns:
         raise ParameterError("the rig record needs a time_s column for the dynamic model")
-    input_channel = rig.input_channel
+    if drive is not None and drive not in DRIVES:
+        raise ParameterError(f"the drive is 'travel' or 'force', not {drive!r}")
+    input_channel = DRIVES[drive] if drive else rig.input_channel
+    if drive and input_channel not in data.columns:
+        raise ParameterError(f"the rig record has no {input_channel} to drive the model by "
+                             f"{drive} (channels: {', '.join(map(str, data.columns))})")
     if input_channel not in data.columns:
         raise ParameterError(
             "the rig record has neither pedal_travel_mm nor pedal_force_N: there is nothing to "
@@ -130,3 +141,43 @@ def prepare_record(rig) -> Record:
     return Record(data=data, input_channel=input_channel, channels=channels, time=t, y=y,
                   sigma=sigma, region=region, window=window, cycles=cycle, rate_hz=rate,
                   drive=drive, qs_drive=qs_drive)
+
+
+def driven_record(rig, params, config: str, drive: str | None = None
+                  ) -> tuple[Record, dict, list[str]]:
+    """The record prepared with the drive the model can follow, the model's first run on it,
+    and a note when the drive was changed.
+
+    ``drive`` None: by the record's travel, and by its force when the model cannot follow the
+    travel (:class:`~brakecalc.dynamic.solver.DriveLimitError`: more than the largest pedal
+    force, the master cylinder's end stop) and the record has a force channel.
+
+    Raises
+    ------
+    BrakecalcError
+        The model cannot be simulated with the record's input.
+    """
+    from brakecalc.diagnose.evaluation import Evaluator
+    from brakecalc.dynamic.solver import DriveLimitError
+    from brakecalc.errors import BrakecalcError, SolverError
+
+    record = prepare_record(rig, drive)
+    notes = []
+    try:
+        return record, Evaluator(record, config).full(params), notes
+    except DriveLimitError as exc:
+        if drive is not None or record.input_channel != "pedal_travel_mm" \
+                or "pedal_force_N" not in rig.data.columns:
+            raise BrakecalcError(f"the starting model cannot be simulated with this record's "
+                                 f"input: {exc}") from None
+        notes.append(f"the model cannot follow the record's pedal travel ({exc}); it is "
+                     "driven by the record's pedal force instead")
+    except SolverError as exc:
+        raise BrakecalcError(f"the starting model cannot be simulated with this record's input: "
+                             f"{exc}") from None
+    record = prepare_record(rig, "force")
+    try:
+        return record, Evaluator(record, config).full(params), notes
+    except SolverError as exc:
+        raise BrakecalcError(f"the starting model cannot be simulated with this record's "
+                             f"input, by its travel nor by its force: {exc}") from None

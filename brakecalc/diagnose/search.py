@@ -26,7 +26,7 @@ from brakecalc.signals import noise_sigma
 from .evaluation import default_workers
 from .fitting import Fit, ProgressCallback, Search, at_neutral, base_in, constrained, \
     parameter_block
-from .record import prepare_record
+from .record import DRIVES, driven_record
 from .result import DiagnosisResult, ErrorBlock, Removal, Step, verdict
 from .scoring import AT_NOISE, NEAR_NOISE, SIGNIFICANCE, Score, alternatives_of, bic, dispersion, n_eff, \
     region_fixed
@@ -67,19 +67,11 @@ def _checked_options(max_steps, candidates, workers):
     return candidates, workers
 
 
-def _start(search: Search, params: BrakeSystem) -> Fit:
+def _start(search: Search, first: dict) -> Fit:
     """The starting model, after the sensor noise of each channel has been estimated from its
-    residual (:func:`brakecalc.signals.noise_sigma`, against the channel's full scale)."""
-    record = search.record
-    search.progress({"stage": "start", "step": 0, "candidate": None, "index": 0, "total": 0,
-                     "message": f"simulating the model driven by the record's "
-                                f"{record.input_channel}"})
-    try:
-        first = search.ev.full(params)
-    except SolverError as exc:
-        raise BrakecalcError(f"the starting model cannot be simulated with this record's input: "
-                             f"{exc}") from None
-    estimate_noise(record, first)
+    residual to the model's ``first`` run (:func:`brakecalc.signals.noise_sigma`, against the
+    channel's full scale)."""
+    estimate_noise(search.record, first)
     return search.evaluate((), {})
 
 
@@ -215,7 +207,7 @@ def _calibration_progress(progress):
     return say
 
 
-def _start_calibration(rig, params, config, options, workers, progress):
+def _start_calibration(rig, params, config, options, workers, progress, drive):
     """The calibration the search starts from, and whether the search starts from its model.
 
     The base parameters and sensor terms are calibrated first. When that brings the record to
@@ -230,16 +222,17 @@ def _start_calibration(rig, params, config, options, workers, progress):
     from brakecalc.calibrate import calibrate
 
     say = _calibration_progress(progress)
-    full = calibrate(rig, params, config=config, workers=workers, progress=say, **options)
+    full = calibrate(rig, params, config=config, workers=workers, progress=say, drive=drive,
+                     **options)
     if full.final_error.score is not None and full.final_error.score <= NEAR_NOISE:
         return full, True
-    rest = calibrate(rig, params, config=config, workers=workers, progress=say,
+    rest = calibrate(rig, params, config=config, workers=workers, progress=say, drive=drive,
                      sensors="rest", tolerances=options.get("tolerances"))
     return rest, False
 
 
 def _final_calibration(rig, start: BrakeSystem, final: BrakeSystem, config, options, workers,
-                       progress):
+                       progress, drive):
     """The calibration with the effects the search found in the model: the base parameters
     back at their design values, then calibrated with the sensors."""
     from brakecalc.calibrate import calibrate
@@ -247,14 +240,14 @@ def _final_calibration(rig, start: BrakeSystem, final: BrakeSystem, config, opti
 
     paths = free_paths(tolerances_for(options.get("tolerances")), options.get("free"))
     model = final.with_values({p: start.get(p) for p in paths}) if paths else final
-    return calibrate(rig, model, config=config, workers=workers,
+    return calibrate(rig, model, config=config, workers=workers, drive=drive,
                      progress=_calibration_progress(progress), **options)
 
 
 def diagnose(rig, params: BrakeSystem, config: str | None = None, max_steps: int = 4,
              progress: ProgressCallback | None = None,
              candidates: list[str] | None = None, workers: int | None = None,
-             calibration=None) -> DiagnosisResult:
+             calibration=None, drive: str | None = None) -> DiagnosisResult:
     """Find which catalogue effect the model is missing to explain a rig record.
 
     Parameters
@@ -285,6 +278,9 @@ def diagnose(rig, params: BrakeSystem, config: str | None = None, max_steps: int
         ``tolerances``), then search (see :func:`_start_calibration` for which model the
         search starts from); the result's ``calibration`` is the calibration with the
         effects found. Default: no calibration.
+    drive : str, optional
+        ``"travel"`` or ``"force"``: the channel the model is driven with; default the
+        travel, and the force where the model cannot follow the travel (with a note)
 
     Returns
     -------
@@ -306,15 +302,21 @@ def diagnose(rig, params: BrakeSystem, config: str | None = None, max_steps: int
     calibrated, original, design = None, rig, params
     if options is not None:
         calibrated, from_calibrated = _start_calibration(rig, params, config, options, workers,
-                                                         progress)
+                                                         progress, drive)
+        drive = "travel" if calibrated.input_channel == "pedal_travel_mm" else "force"
         rig = calibrated.corrected(rig)
         if from_calibrated:
             params = calibrated.params
-    record = prepare_record(rig)
+    if progress:
+        progress({"stage": "start", "step": 0, "candidate": None, "index": 0, "total": 0,
+                  "message": "simulating the model driven by the record's "
+                             + (DRIVES[drive] if drive else rig.input_channel)})
+    record, first, drive_notes = driven_record(rig, params, config, drive)
+    notes += drive_notes
     search = Search(record, params, config, progress, workers)
     reducible = search.allow_reductions(
         [e for e in active(params) if candidates is None or e in candidates])
-    initial = _start(search, params)
+    initial = _start(search, first)
     state = _State(initial)
     stop_reason = "max_steps" if max_steps else "not_significant"
     for step_no in range(1, max_steps + 1):
@@ -337,10 +339,11 @@ def diagnose(rig, params: BrakeSystem, config: str | None = None, max_steps: int
         if math.sqrt(state.current.chi2 / record.n) <= AT_NOISE:
             stop_reason = "at_noise"
     current = state.current
+    record_drive = "travel" if record.input_channel == "pedal_travel_mm" else "force"
     recalibrated = calibrated is not None and not calibrated.parameters and bool(state.steps)
     if recalibrated:
         calibrated = _final_calibration(original, design, current.params, config, options,
-                                        workers, progress)
+                                        workers, progress, record_drive)
         notes.append("calibrated again with the effects found: the final error is the "
                      "calibrated model's, on the record as measured")
     start_effects = active(params)
