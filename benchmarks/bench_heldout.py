@@ -52,6 +52,20 @@ def _table(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
+def _interleaved(cases: list) -> list:
+    """The cases round-robin over their kinds (the first word of the name), so that a run cut
+    short has tried every kind."""
+    kinds: dict[str, list] = {}
+    for case in cases:
+        kinds.setdefault(case.name.split("_")[0].split("+")[0], []).append(case)
+    out = []
+    while any(kinds.values()):
+        for queue in kinds.values():
+            if queue:
+                out.append(queue.pop(0))
+    return out
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--cases", default=None, help="comma-separated case names")
@@ -67,9 +81,7 @@ def main(argv=None) -> int:
         return 0
     names = set(args.cases.split(",")) if args.cases else None
     rows = []
-    for case in CASES:
-        if names and case.name not in names:
-            continue
+    for case in _interleaved([c for c in CASES if not names or c.name in names]):
         rig, _ = make_record(case)
         t0 = time.perf_counter()
         try:
