@@ -16,6 +16,7 @@ from brakecalc.diagnose import SIGNIFICANCE, diagnose
 from brakecalc.effects import CATALOGUE, active, without
 from brakecalc.fileio.reports import report_bytes
 from brakecalc.params import BrakeSystem, default, field_specs
+from brakecalc.tolerances import TOLERANCES
 from failures import error_text  # app/, next to the router
 from rig_input import Keys, config_select, record_key, rig_record  # app/, next to the router
 from warm_up import warm_up_dynamic_model
@@ -83,7 +84,67 @@ def parameter_table(parameters: dict) -> pd.DataFrame:
                           if p.at_bound else "no"} for path, p in parameters.items()])
 
 
-def run(rig, params: BrakeSystem, config: str, max_steps: int, candidates: list):
+DRIVES = {"the record's travel (its force where the model cannot follow the travel)": None,
+          "pedal travel": "travel", "pedal force": "force"}
+
+
+def tolerance_frame() -> pd.DataFrame:
+    """The tolerance table as the page edits it: tolerance in per cent, fitted or not."""
+    specs = field_specs()
+    return pd.DataFrame([{"parameter": path, "meaning": specs[path].description,
+                          "tolerance [%]": 100.0 * t.share, "fit": t.default_free,
+                          "source": t.source} for path, t in TOLERANCES.items()])
+
+
+def calibration_options(edited: pd.DataFrame) -> dict:
+    """``diagnose``'s calibration argument from the edited tolerance table."""
+    rows = edited.dropna(subset=["tolerance [%]"])
+    return {"tolerances": {r["parameter"]: float(r["tolerance [%]"]) / 100.0
+                           for _, r in rows.iterrows()},
+            "free": [r["parameter"] for _, r in rows.iterrows() if bool(r["fit"])]}
+
+
+def calibration_tables(cal) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """The calibrated base parameters and the sensor terms, units in the column names."""
+    params = pd.DataFrame([{"parameter": p.path, "value": p.value, "± stderr": p.stderr,
+                            "nominal": p.nominal, "unit": p.unit,
+                            "deviation [%]": 100.0 * p.deviation,
+                            "tolerance [%]": 100.0 * p.tolerance,
+                            "within tolerance": "yes" if p.within_tolerance else "NO",
+                            "separable": "yes" if p.group is None else
+                            f"no (group {p.group + 1})"} for p in cal.parameters.values()])
+    sensors = pd.DataFrame([{"channel": channel_name(c), "offset": t.offset,
+                             "offset ± stderr": t.offset_stderr, "unit": CHANNELS[c].unit,
+                             "gain [-]": t.gain, "gain ± stderr [-]": t.gain_stderr,
+                             "delay [ms]": 1e3 * t.delay_s,
+                             "role": "drives the model (gain and delay: reference)"
+                             if t.driving else "compared"} for c, t in cal.sensors.items()])
+    return params, sensors
+
+
+def show_calibration(cal) -> None:
+    st.subheader("Calibration")
+    st.caption(f"Score {cal.initial_error.score:.2f} at the design values → "
+               f"{cal.final_error.score:.2f} calibrated (with the effects found). "
+               "Each sensor reads gain × true(t − delay) + offset.")
+    found = cal.findings()
+    if found:
+        st.warning("Outside tolerance: " + "; ".join(found) + ".")
+    params, sensors = calibration_tables(cal)
+    if len(params):
+        st.dataframe(params, hide_index=True, width="stretch",
+                     column_config={c: NUMBER for c in ("value", "± stderr", "nominal",
+                                                         "deviation [%]", "tolerance [%]")})
+    st.dataframe(sensors, hide_index=True, width="stretch",
+                 column_config={c: NUMBER for c in ("offset", "offset ± stderr", "gain [-]",
+                                                     "gain ± stderr [-]", "delay [ms]")})
+    for i, g in enumerate(cal.groups, start=1):
+        st.caption(f"Group {i}, not separable by this record (correlation "
+                   f"{g['correlation']:.2f}): " + ", ".join(g["members"]))
+
+
+def run(rig, params: BrakeSystem, config: str, max_steps: int, candidates: list,
+        calibration=None, drive=None):
     """The diagnosis with its progress shown; None (after a message) when it cannot run."""
     warm_up_dynamic_model()
     status = st.status("Running the diagnosis…", expanded=True)
@@ -97,13 +158,17 @@ def run(rig, params: BrakeSystem, config: str, max_steps: int, candidates: list)
         elif info["stage"] == "backward":
             done = info["step"] / steps
             status.write(info["message"])
+        elif info["stage"] == "calibrate":
+            done = 0.0
+            status.write(info["message"])
         else:
             done = 1.0 if info["stage"] == "done" else 0.0
         bar.progress(min(done, 1.0), text=info["message"])
 
     try:
         result = diagnose(rig, params, config=config, max_steps=max_steps, progress=progress,
-                          candidates=candidates or None)
+                          candidates=candidates or None, calibration=calibration,
+                          drive=drive)
     except Exception as exc:  # noqa: BLE001 - an error box, never a traceback
         status.update(label="The diagnosis could not run", state="error", expanded=False)
         st.error(f"The diagnosis could not run: {error_text(exc, 'diagnosing the record')}")
@@ -133,7 +198,9 @@ def show_verdict(result) -> None:
 
 def show_step(number: int, step) -> None:
     with st.container(border=True):
-        st.markdown(f"#### Step {number}: + {CATALOGUE[step.effect].title} (`{step.effect}`)")
+        sign = "+" if step.direction == "added" else "−"
+        st.markdown(f"#### Step {number}: {sign} {CATALOGUE[step.effect].title} "
+                    f"(`{step.effect}`, {step.direction})")
         st.write(step.description)
         if step.alternatives:
             names = ", ".join(f"`{e}`" for e in [step.effect, *step.alternatives])
@@ -165,6 +232,9 @@ def show_result(entry: dict) -> None:
     show_verdict(result)
     for note in result.notes:
         st.caption(f"Note: {note}")
+
+    if result.calibration is not None:
+        show_calibration(result.calibration)
 
     st.subheader("Where the starting model disagrees")
     st.caption(f"The model is driven by the record's **{result.input_channel}**. Score: RMS of "
@@ -245,14 +315,32 @@ with st.expander("Search options"):
     keep_valid("diagnose_candidates", pool)
     candidates = st.multiselect("Search only these effects (empty: all not in the model)", pool,
                                 format_func=effect_label, key="diagnose_candidates")
+    drive = DRIVES[st.selectbox("Drive the model with", list(DRIVES), key="diagnose_drive",
+                                help="as `brakecalc diagnose --drive`")]
+    calibrate_first = st.checkbox(
+        "Calibrate the base parameters and the sensors first", value=False,
+        key="diagnose_calibrate",
+        help="Fits the base parameters within their tolerances and each channel's zero offset, "
+             "gain and delay before the search (as `brakecalc diagnose` does by default); "
+             "adds about half a minute.")
+    calibration = None
+    if calibrate_first:
+        st.caption("Tolerances (share of the design value) and which base parameters are "
+                   "fitted; edit them here.")
+        edited = st.data_editor(tolerance_frame(), hide_index=True, width="stretch",
+                                key="diagnose_tolerances",
+                                disabled=["parameter", "meaning", "source"],
+                                column_config={"tolerance [%]": st.column_config.NumberColumn(
+                                    min_value=0.01, max_value=99.0, format="%.2f")})
+        calibration = calibration_options(edited)
 if not pool:
     st.info("Every catalogue effect is in the starting model, so there is nothing to search for: "
             "choose the effects you doubt under **Effects to remove from the starting model**.")
 
 key = json.dumps([record_key(KEYS), start.model_dump_json(), config, max_steps,
-                  sorted(candidates)])
+                  sorted(candidates), calibration, drive])
 if st.button("Run diagnosis", type="primary"):
-    result = run(rig, start, config, max_steps, candidates)
+    result = run(rig, start, config, max_steps, candidates, calibration, drive)
     if result is not None:
         try:
             st.session_state[RESULT] = {

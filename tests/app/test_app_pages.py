@@ -362,3 +362,25 @@ def test_a_brakecalc_simulation_export_opens_cleanly(tmp_path):
     assert not [s for s in at.selectbox if s.key and s.key.startswith("mapping_primary_seal")]
     assert any("Model states of a brakecalc simulation" in c.value and "primary_seal_state" in c.value
                for c in at.caption)
+
+
+def test_diagnose_page_calibrates_first_with_editable_tolerances():
+    at = page("diagnose").run()
+    _button(at, "Use the sample data").click().run()
+    at.multiselect(key="diagnose_without").set_value(["residual_air"])
+    next(n for n in at.number_input if n.label == "Max steps").set_value(1)
+    assert "Drive the model with" in labels(at.selectbox)
+    at.checkbox(key="diagnose_calibrate").check().run()
+    assert not at.exception
+    editor = at.session_state["diagnose_tolerances"]  # the data editor's state is there
+    assert editor is not None
+    _button(at, "Run diagnosis").click().run(timeout=240)
+    assert not at.exception, at.exception
+    assert not at.error, [e.value for e in at.error]
+    result = at.session_state["diagnosis"]["result"]
+    assert result.calibration is not None
+    assert any(s.value == "Calibration" for s in at.subheader)
+    sensors = next(d.value for d in at.dataframe if "gain [-]" in d.value.columns)
+    assert {"offset", "unit", "delay [ms]"} <= set(sensors.columns)
+    assert "bar" in set(sensors["unit"])
+    assert any("calibration:" in m.value for m in at.status[0].markdown)
