@@ -17,6 +17,9 @@ With every effect out, the car's lines are rigid and the 0.05 mm travel noise th
 de-noised input keeps becomes pressure noise: the true parameters themselves score 2.15 on this
 record, and so does the diagnosis's final model ("a residual above noise remains").
 
+``--calibrate`` also times :func:`brakecalc.calibrate.calibrate` alone and
+``diagnose(calibration=True)`` (what ``brakecalc diagnose`` runs by default) on the same file.
+
 Timings are medians of ``--repeats`` runs of ``time.perf_counter`` around reading the file
 and ``diagnose()`` (the numba kernels are compiled or loaded from the cache before the first
 timed run). ``--workers 1`` fits the candidates one after the other (default: in parallel
@@ -54,6 +57,9 @@ def main(argv=None) -> int:
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--samples", type=int, default=2000)
     parser.add_argument("--start-without", choices=list(STARTS), default="all")
+    parser.add_argument("--calibrate", action="store_true",
+                        help="also time calibrate alone and diagnose(calibration=True), as "
+                             "`brakecalc diagnose` runs by default")
     parser.add_argument("--workers", type=int, default=None,
                         help="threads fitting candidates (default: diagnose's, the cores)")
     args = parser.parse_args(argv)
@@ -77,9 +83,27 @@ def main(argv=None) -> int:
             times.append(time.perf_counter() - t0)
             print(f"  run {i + 1}: {times[-1]:.1f} s, {result.n_evaluations} model "
                   f"evaluations, found {result.found or 'nothing'}")
-    print(f"diagnosis median {statistics.median(times):.1f} s over {args.repeats} runs "
-          f"(min {min(times):.1f} s, max {max(times):.1f} s); goal ≤ 30 s")
-    print(f"verdict: {result.verdict}")
+        print(f"diagnosis median {statistics.median(times):.1f} s over {args.repeats} runs "
+              f"(min {min(times):.1f} s, max {max(times):.1f} s); goal ≤ 30 s")
+        print(f"verdict: {result.verdict}")
+        if args.calibrate:
+            from brakecalc.calibrate import calibrate
+
+            for label, job in (
+                    ("calibrate", lambda: calibrate(read_rig_data(path), start,
+                                                    workers=args.workers)),
+                    ("calibrate + diagnose", lambda: D.diagnose(
+                        read_rig_data(path), start, workers=args.workers, calibration=True))):
+                times = []
+                for i in range(args.repeats):
+                    t0 = time.perf_counter()
+                    out = job()
+                    times.append(time.perf_counter() - t0)
+                    print(f"  {label} run {i + 1}: {times[-1]:.1f} s, {out.n_evaluations} "
+                          "model evaluations")
+                print(f"{label} median {statistics.median(times):.1f} s over {args.repeats} "
+                      f"runs (min {min(times):.1f} s, max {max(times):.1f} s); goal ≤ 30 s")
+            print(f"verdict: {out.verdict}")
     return 0
 
 

@@ -225,10 +225,10 @@ def _start_calibration(rig, params, config, options, workers, progress, drive):
     full = calibrate(rig, params, config=config, workers=workers, progress=say, drive=drive,
                      **options)
     if full.final_error.score is not None and full.final_error.score <= NEAR_NOISE:
-        return full, True
+        return full, True, full.n_evaluations
     rest = calibrate(rig, params, config=config, workers=workers, progress=say, drive=drive,
                      sensors="rest", tolerances=options.get("tolerances"))
-    return rest, False
+    return rest, False, full.n_evaluations + rest.n_evaluations
 
 
 def _final_calibration(rig, start: BrakeSystem, final: BrakeSystem, config, options, workers,
@@ -299,10 +299,10 @@ def diagnose(rig, params: BrakeSystem, config: str | None = None, max_steps: int
     config = get_config(config).name
     candidates, workers = _checked_options(max_steps, candidates, workers)
     options = _calibration_options(calibration)
-    calibrated, original, design = None, rig, params
+    calibrated, original, design, calibration_runs = None, rig, params, 0
     if options is not None:
-        calibrated, from_calibrated = _start_calibration(rig, params, config, options, workers,
-                                                         progress, drive)
+        calibrated, from_calibrated, calibration_runs = _start_calibration(
+            rig, params, config, options, workers, progress, drive)
         drive = "travel" if calibrated.input_channel == "pedal_travel_mm" else "force"
         rig = calibrated.corrected(rig)
         if from_calibrated:
@@ -344,6 +344,7 @@ def diagnose(rig, params: BrakeSystem, config: str | None = None, max_steps: int
     if recalibrated:
         calibrated = _final_calibration(original, design, current.params, config, options,
                                         workers, progress, record_drive)
+        calibration_runs += calibrated.n_evaluations
         notes.append("calibrated again with the effects found: the final error is the "
                      "calibrated model's, on the record as measured")
     start_effects = active(params)
@@ -362,7 +363,8 @@ def diagnose(rig, params: BrakeSystem, config: str | None = None, max_steps: int
         initial_prediction=_frame_of(record, initial.prediction),
         final_prediction=_frame_of(record, current.prediction), params=params,
         final_params=current.params, provenance=dict(getattr(rig, "meta", {}) or {}),
-        n_evaluations=search.ev.n_evaluations, wall_time_s=time.perf_counter() - t_start,
+        n_evaluations=search.ev.n_evaluations + calibration_runs,
+        wall_time_s=time.perf_counter() - t_start,
         not_identifiable=unresolved, notes=notes, calibration=calibrated)
     result.verdict = verdict(result)
     search.progress({"stage": "done", "step": len(state.steps), "candidate": None, "index": 0,

@@ -1,0 +1,79 @@
+"""Tests of the held-out generator (brakecalc.heldout) and of the diagnosis on a few of its
+cases; the whole suite and its confusion matrix are ``benchmarks/bench_heldout.py``."""
+
+from __future__ import annotations
+
+import math
+from collections import Counter
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from brakecalc.heldout import (ANSWER, CASES, Case, _volume_mm3, make_record, score_case,
+                               start_model)
+from brakecalc.params import default
+
+
+def test_the_suite_covers_what_it_must():
+    assert len(CASES) >= 40
+    assert len({c.name for c in CASES}) == len(CASES)
+    per_law = Counter(law for c in CASES for law in c.laws)
+    assert set(per_law) == set(ANSWER) and min(per_law.values()) >= 2
+    assert {c.drive for c in CASES} == {"travel", "force"}
+    assert min(c.rate_hz for c in CASES) == 100.0 and max(c.rate_hz for c in CASES) == 2000.0
+    assert any(len(c.laws) == 2 for c in CASES)
+    assert any(not c.laws and c.base for c in CASES) and any(not c.laws and c.sensors
+                                                             for c in CASES)
+    # the answer is never in the starting model: the diagnosis must find it
+    from brakecalc.effects import active
+
+    for c in CASES:
+        assert not c.expected & set(active(start_model(c))), c.name
+
+
+def test_volume_laws_take_what_they_say():
+    car = default()
+    p = np.array([0.0, 0.25, 0.5, 1.0, 5.0, 50.0])
+    area = sum(2 * math.pi / 4 * car.get(f"{a}.piston_diameter") ** 2 for a in ("front", "rear"))
+    band = _volume_mm3("clearance_band", 0.1, p, car)
+    assert band[0] == 0.0 and band[3:] == pytest.approx(0.1 * area)
+    assert 0 < band[1] < band[2] < band[3]  # taken up across the 0-1 bar band
+    assert _volume_mm3("power_compliance", 1200.0, np.array([50.0]), car)[0] == pytest.approx(1200)
+    air = _volume_mm3("adiabatic_air", 400.0, np.array([0.0, 1.0, 1e6]), car)
+    assert air[0] == 0.0 and air[1] == pytest.approx(400 * (1 - 0.5 ** (1 / 1.4)))
+    assert air[2] == pytest.approx(400.0, rel=1e-3)
+
+
+def test_a_volume_law_adds_its_pedal_travel_at_pressure():
+    case = Case("t", laws={"clearance_band": 0.1}, seed=3)
+    rig, car = make_record(case)
+    # the car's own travel peaks at the robot's 70 mm; the law adds ratio × V / A_mc there
+    d = rig.data
+    ratio = car.pedal.effective_ratio
+    a_mc = math.pi / 4 * car.get("master_cylinder.bore") ** 2
+    area = sum(2 * math.pi / 4 * car.get(f"{a}.piston_diameter") ** 2 for a in ("front", "rear"))
+    expected = ratio * 0.1 * area / a_mc  # [mm]
+    assert 4.0 < expected < 8.0  # 0.1 mm on 4 pistons of 57 and 38 mm: 5.7 mm of pedal
+    assert d["pedal_travel_mm"].max() - 70.0 == pytest.approx(expected, rel=0.05)
+
+
+def test_grades():
+    case = Case("c", laws={"clearance_band": 0.1})
+    null = Case("n")
+    err = SimpleNamespace(score=5.0)
+    done = SimpleNamespace(score=1.0)
+
+    def res(effect, alternatives=()):
+        steps = [SimpleNamespace(effect=effect, alternatives=list(alternatives),
+                                 direction="added")] if effect else []
+        return SimpleNamespace(steps=steps, found=[effect] if effect else [],
+                               initial_error=err, final_error=done, calibration=None)
+
+    assert score_case(case, res("pad_clearance"))["grade"] == "right"
+    assert score_case(case, res("residual_air", ["pad_clearance"]))["grade"] == "alternatives"
+    assert score_case(case, res("residual_air"))["grade"] == "wrong"
+    assert score_case(case, res(None))["grade"] == "nothing"
+    assert score_case(null, res(None))["grade"] == "right"
+    assert score_case(null, res("residual_air"))["grade"] == "wrong"
+    assert score_case(case, res("pad_clearance"))["excess_removed"] == pytest.approx(1.0)
