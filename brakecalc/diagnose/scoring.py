@@ -16,7 +16,8 @@ import numpy as np
 
 __all__ = ["SIGNIFICANCE", "AMBIGUITY", "DOMINANCE", "AT_NOISE", "NEAR_NOISE", "BOUND_SIGMAS",
            "BOUND_TOLERANCE", "LIVE_CHI2", "Score", "rho", "n_eff", "bic", "dispersion",
-           "mark", "dominates", "resolved_at", "alternatives_of", "region_fixed"]
+           "mark", "dominates", "resolved_at", "alternatives_of", "misfit_alternatives",
+           "region_fixed", "MISFIT_SCORE", "MOST"]
 
 #: BIC decrease an effect must bring to be added (and keep to stay) [-]
 SIGNIFICANCE = 30.0
@@ -36,6 +37,11 @@ BOUND_SIGMAS = 2.0
 BOUND_TOLERANCE = 0.01
 #: A change of the model by less than this χ² is no change (a dead zone, an inert term) [-]
 LIVE_CHI2 = 1.0
+#: Ambiguity under misfit: when the best candidate leaves a score above this, every
+#: significant rival that also removes :data:`MOST` of the excess χ² is an alternative [-]
+MISFIT_SCORE = 1.5
+#: ... "most": this share of the current model's χ² above the noise (χ² = n) [-]
+MOST = 0.5
 
 
 @dataclass(frozen=True)
@@ -168,6 +174,40 @@ def alternatives_of(best: Score, rivals: list[Score]) -> list[str]:
                 and not r.constrained
                 and not dominates(best.delta_bic_vs_current, r.delta_bic_vs_current)]
     return out
+
+
+def misfit_alternatives(chi2_current: float, n: int, best_chi2: float,
+                        rivals: dict[str, float]) -> list[str]:
+    """Rivals that explain most of the disagreement, when the best leaves a misfit.
+
+    When the best candidate's score ``√(χ²/n)`` stays above :data:`MISFIT_SCORE`, its law is
+    not the record's, and a rival that removes :data:`MOST` of the excess ``χ²_current - n``
+    as well is as likely the effect (a clearance taken up over 0-1 bar is fitted by entrained
+    air and by the threshold-pressure clearance alike, neither to the noise).
+
+    Parameters
+    ----------
+    chi2_current : float
+        χ² of the current model [-]
+    n : int
+        Samples compared [-]
+    best_chi2 : float
+        χ² of the best candidate [-]
+    rivals : dict
+        Significant rival → its χ² [-]
+
+    Examples
+    --------
+    >>> misfit_alternatives(10000.0, 1000, 4000.0, {"b": 5000.0, "c": 8000.0})
+    ['b']
+    >>> misfit_alternatives(10000.0, 1000, 1500.0, {"b": 1600.0})  # the best is at noise
+    []
+    """
+    excess = chi2_current - n
+    if excess <= 0 or math.sqrt(best_chi2 / n) <= MISFIT_SCORE \
+            or chi2_current - best_chi2 < MOST * excess:
+        return []
+    return [r for r, chi2 in rivals.items() if chi2_current - chi2 >= MOST * excess]
 
 
 def region_fixed(masks: dict[str, np.ndarray], before: np.ndarray, after: np.ndarray,

@@ -28,7 +28,8 @@ from .fitting import Fit, ProgressCallback, Search, at_neutral, base_in, constra
     parameter_block
 from .record import DRIVES, driven_record
 from .result import DiagnosisResult, ErrorBlock, Removal, Step, verdict
-from .scoring import AT_NOISE, NEAR_NOISE, SIGNIFICANCE, Score, alternatives_of, bic, dispersion, n_eff, \
+from .scoring import AT_NOISE, NEAR_NOISE, SIGNIFICANCE, Score, alternatives_of, bic, dispersion, \
+    misfit_alternatives, n_eff, \
     region_fixed
 
 __all__ = ["diagnose", "estimate_noise", "NOISE_SHARE_MAX"]
@@ -144,6 +145,10 @@ def _step(search: Search, state: _State, pool: list[str], step_no: int) -> str |
         state.not_detected.append(best_id)
         return "not_significant"
     alternatives = alternatives_of(scores[best_id], [scores[f.effects[-1]] for f in ranked[1:]])
+    alternatives += [c for c in misfit_alternatives(
+        current.chi2, record.n, best.chi2,
+        {f.effects[-1]: f.chi2 for f in ranked[1:] if scores[f.effects[-1]].significant})
+        if c not in alternatives]
     direction = ("added" if best_id not in search.reductions else
                  "removed" if at_neutral(best, best_id) else "reduced")
     state.steps.append(Step(
