@@ -1,11 +1,14 @@
 """The diagnosis job: greedy forward selection of missing effects, with a backward pass.
 
-:func:`diagnose` drives the model with the record's own input, estimates the sensor noise from
-the starting model's residual, and then, step by step, fits every catalogue effect not yet in
-the model (:meth:`~.fitting.Search.fit_candidates`), scores them (:mod:`.scoring`), adds the
-best when it is significant — naming the candidates it cannot be told from — and drops earlier
-additions the new one made unnecessary. It stops at the noise, when nothing is significant, or
-after ``max_steps``. ``docs/design/diagnosis.md`` explains the method.
+:func:`diagnose` drives the model with the record's own input (by its force where the model
+cannot follow its travel), optionally after a calibration of the base parameters and sensor
+terms (:mod:`brakecalc.calibrate`), estimates the sensor noise from the starting model's
+residual, and then, step by step, fits every catalogue effect not yet in the model
+(:meth:`~.fitting.Search.fit_candidates`) — or, when none of those is significant, a reduction
+of an effect the model has — scores them (:mod:`.scoring`), adds the best when it is
+significant — naming the candidates it cannot be told from — and drops earlier additions the
+new one made unnecessary. It stops at the noise, when nothing is significant, or after
+``max_steps``. ``docs/design/diagnosis.md`` and ``docs/design/calibration.md`` explain it.
 """
 
 from __future__ import annotations
