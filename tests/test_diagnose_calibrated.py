@@ -116,3 +116,16 @@ def test_a_record_the_model_cannot_follow_by_travel_is_driven_by_force_with_a_no
                     drive="force").input_channel == "pedal_force_N"
     with pytest.raises(ParameterError, match="'travel' or 'force'"):
         prepare_record(rig, "speed")
+
+
+def test_the_report_workbook_carries_the_calibration(tmp_path):
+    import openpyxl
+
+    from brakecalc.fileio.reports import write_report
+
+    res = _case("nothing_missing")
+    path = write_report(res, tmp_path / "report.xlsx")
+    wb = openpyxl.load_workbook(path, read_only=True)
+    assert {"calibrated_parameters", "sensors"} <= set(wb.sheetnames)
+    header = next(wb["sensors"].iter_rows(values_only=True))
+    assert {"channel", "offset", "offset_unit", "gain", "delay_s"} <= set(header)

@@ -124,6 +124,10 @@ def diagnosis_workbook(result):
                                           enumerate(result.steps, start=1) for c in s.candidates],
                                          columns=["step", "effect", "delta_bic", "score"]),
               "overlay": overlay}
+    cal = getattr(result, "calibration", None)
+    if cal is not None:
+        tables["calibrated_parameters"] = cal.parameters_frame()
+        tables["sensors"] = cal.sensors_frame()
     summary = {**result.summary(), "removed": "; ".join(
         f"{r['effect']} after step {r['after_step']}" for r in result.removed) or "-"}
     wb = build_workbook(tables, summary, result.final_params)
