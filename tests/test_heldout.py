@@ -77,3 +77,34 @@ def test_grades():
     assert score_case(null, res(None))["grade"] == "right"
     assert score_case(null, res("residual_air"))["grade"] == "wrong"
     assert score_case(case, res("pad_clearance"))["excess_removed"] == pytest.approx(1.0)
+
+
+def _diagnosed(name: str):
+    from brakecalc.diagnose import diagnose
+
+    case = next(c for c in CASES if c.name == name)
+    rig, _ = make_record(case)
+    result = diagnose(rig, start_model(case), calibration=True, drive=case.drive, workers=2)
+    return case, result
+
+
+def test_sensor_errors_alone_add_no_effect():
+    case, result = _diagnosed("offsets")
+    graded = score_case(case, result)
+    assert graded["grade"] == "right" and graded["named"] == []
+    sensors = result.calibration.sensors
+    assert sensors["pressure_primary_bar"].offset == pytest.approx(0.3, abs=0.05)
+    assert sensors["pedal_force_N"].offset == pytest.approx(4.0, abs=0.6)
+    assert sensors["pedal_travel_mm"].offset == pytest.approx(0.4, abs=0.05)
+
+
+def test_a_clearance_over_a_pressure_band_is_named_with_its_look_alikes():
+    """Taken up over 0-1 bar (the catalogue's clearance is taken at the threshold pressure):
+    no catalogue law fits it to the noise, so the look-alikes that explain most of it are
+    named together, with what would separate them."""
+    case, result = _diagnosed("clearance_band_0.1_200Hz")
+    graded = score_case(case, result)
+    assert graded["grade"] in ("right", "alternatives")
+    step = result.steps[0]
+    assert step.separate_by
+    assert graded["excess_removed"] > 0.9
