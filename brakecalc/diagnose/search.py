@@ -233,10 +233,10 @@ def _start_calibration(rig, params, config, options, workers, progress, drive):
     full = calibrate(rig, params, config=config, workers=workers, progress=say, drive=drive,
                      **options)
     if full.final_error.score is not None and full.final_error.score <= NEAR_NOISE:
-        return full, True, full.n_evaluations
+        return full, full, True, full.n_evaluations
     rest = calibrate(rig, params, config=config, workers=workers, progress=say, drive=drive,
                      sensors="rest", tolerances=options.get("tolerances"))
-    return rest, False, full.n_evaluations + rest.n_evaluations
+    return rest, full, False, full.n_evaluations + rest.n_evaluations
 
 
 def _final_calibration(rig, start: BrakeSystem, final: BrakeSystem, config, options, workers,
@@ -309,7 +309,7 @@ def diagnose(rig, params: BrakeSystem, config: str | None = None, max_steps: int
     options = _calibration_options(calibration)
     calibrated, original, design, calibration_runs = None, rig, params, 0
     if options is not None:
-        calibrated, from_calibrated, calibration_runs = _start_calibration(
+        calibrated, full_calibration, from_calibrated, calibration_runs = _start_calibration(
             rig, params, config, options, workers, progress, drive)
         drive = "travel" if calibrated.input_channel == "pedal_travel_mm" else "force"
         rig = calibrated.corrected(rig)
@@ -355,6 +355,14 @@ def diagnose(rig, params: BrakeSystem, config: str | None = None, max_steps: int
         calibration_runs += calibrated.n_evaluations
         notes.append("calibrated again with the effects found: the final error is the "
                      "calibrated model's, on the record as measured")
+    elif calibrated is not None and not calibrated.parameters:
+        # nothing found: the calibration alone is the best account of the base parameters
+        calibrated = full_calibration
+        recalibrated = (calibrated.final_error.score
+                        < ErrorBlock.of(record, current.prediction).score)
+        notes.append(f"no effect found: the calibration is the one without effects (score "
+                     f"{calibrated.final_error.score:.2f}); its base parameters may stand in "
+                     "for an effect outside the catalogue")
     start_effects = active(params)
     unresolved = search.not_identifiable(current, [
         e for e in (candidates or CATALOGUE)
