@@ -709,8 +709,9 @@ def calibration_verdict(res: CalibrationResult) -> str:
     from brakecalc.diagnose.scoring import AT_NOISE, NEAR_NOISE
 
     s0, s1 = res.initial_error.score, res.final_error.score
-    parts = [f"Calibrated {len(res.parameters)} base parameters and the sensors of "
-             f"{len(res.sensors) - 1} channels (score {s0:.2f} → {s1:.2f})." if res.parameters
+    k, nc = len(res.parameters), len(res.sensors) - 1
+    parts = [f"Calibrated {k} base parameter{'s' if k != 1 else ''} and the sensors of {nc} "
+             f"channel{'s' if nc != 1 else ''} (score {s0:.2f} → {s1:.2f})." if res.parameters
              else f"Sensor offsets read from the record's rest (score {s0:.2f} → {s1:.2f})."]
     findings = res.findings()
     if findings:
