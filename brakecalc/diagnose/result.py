@@ -112,9 +112,15 @@ class Step:
     separate_by: str | None
     prediction: pd.DataFrame  # the model after this step at the record's times
     candidates: list[Score]  # the step's fits, best first
+    #: "added" (an effect the model lacked), "reduced" or "removed" (one it had too much of)
+    direction: str = "added"
+    #: a reduction's fitted parameters as the model had them [parameter unit]
+    model_values: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict:
-        return {"effect": self.effect, "title": CATALOGUE[self.effect].title,
+        return {"effect": self.effect, "direction": self.direction,
+                "model_values": clean(self.model_values),
+                "title": CATALOGUE[self.effect].title,
                 "description": self.description, "alternatives": list(self.alternatives),
                 "separate_by": self.separate_by,
                 "parameters": {p: v.to_dict() for p, v in self.parameters.items()},
@@ -186,6 +192,8 @@ class DiagnosisResult:
     wall_time_s: float = 0.0
     notes: list[str] = field(default_factory=list)
     not_identifiable: list[Unidentifiable] = field(default_factory=list)
+    #: the CalibrationResult the search started from (None: none)
+    calibration: object = None
     verdict: str = ""
 
     @property
@@ -217,6 +225,8 @@ class DiagnosisResult:
             "n_evaluations": self.n_evaluations,
             "wall_time_s": self.wall_time_s,
             "notes": list(self.notes),
+            "calibration": (self.calibration.to_dict() if self.calibration is not None
+                            else None),
         }
 
     def summary(self) -> dict:
@@ -279,8 +289,19 @@ def _names(ids) -> str:
 
 
 def verdict(res: DiagnosisResult) -> str:
-    """One sentence on what is missing, and one on what the record could not have shown."""
-    return _finding(res) + _unresolved(res)
+    """One sentence on what is missing, one on what the record could not have shown, and,
+    after a calibration, the base parameters outside their tolerance."""
+    return _finding(res) + _unresolved(res) + _calibration_findings(res)
+
+
+def _calibration_findings(res: DiagnosisResult) -> str:
+    if res.calibration is None:
+        return ""
+    found = res.calibration.findings()
+    if not found:
+        return (" Calibration: every calibrated base parameter is within its tolerance"
+                + (" or not separable by this record." if res.calibration.groups else "."))
+    return " Calibration: " + "; ".join(found) + "."
 
 
 def _unresolved(res: DiagnosisResult) -> str:
@@ -290,6 +311,13 @@ def _unresolved(res: DiagnosisResult) -> str:
     return (f" Not identifiable from this record at a typical size: {'; '.join(items)}; "
             "that the diagnosis did not add "
             + ("it" if len(items) == 1 else "them") + " says nothing about the car.")
+
+
+def _look_at(res: DiagnosisResult) -> str:
+    if res.calibration is None:
+        return "look at the base parameters or at an effect outside the catalogue"
+    return ("the base parameters were calibrated within their tolerances: look at a base "
+            "parameter not calibrated (--free) or at an effect outside the catalogue")
 
 
 def _finding(res: DiagnosisResult) -> str:
@@ -308,11 +336,17 @@ def _finding(res: DiagnosisResult) -> str:
         hint = (f"; the best candidate, {res.not_detected[0]}, was not significant"
                 if res.not_detected else "")
         return (f"No catalogue effect explains the remaining disagreement significantly (score "
-                f"{s1:.2f}, largest in {worst.replace('_', ' ')}){hint}: look at the base "
-                "parameters or at an effect outside the catalogue.")
+                f"{s1:.2f}, largest in {worst.replace('_', ' ')}){hint}: "
+                + _look_at(res) + ".")
     parts = []
     for s in kept:
         text = s.description
+        if s.direction != "added":
+            was = ", ".join(f"{p} {v:.3g} → {s.parameters[p].value:.3g} {s.parameters[p].unit}"
+                            for p, v in s.model_values.items() if p in s.parameters)
+            text = (f"the model has too much {CATALOGUE[s.effect].title}, "
+                    + ("none of it is in the record" if s.direction == "removed"
+                       else "it is smaller in the record") + f" ({was}): {text}")
         if s.alternatives:
             text = (f"ambiguous between {_names([s.effect, *s.alternatives])} "
                     f"({text}); {s.separate_by} would separate them")
@@ -322,11 +356,14 @@ def _finding(res: DiagnosisResult) -> str:
             "something else)." if bound else "")
     rest = (" The rest is at noise." if s1 <= AT_NOISE else
             f" The rest is close to the noise (score {s1:.2f})." if s1 <= NEAR_NOISE else
-            f" A residual above noise remains (score {s1:.2f}): look at the base parameters "
-            "or at an effect outside the catalogue.")
+            f" A residual above noise remains (score {s1:.2f}): {_look_at(res)}.")
     moved = [f"{path} {v.nominal:.3g} → {v.value:.3g} {v.unit}"
              for path, v in res.final_parameters.items() if v.moved]
     refitted = (f" Refitted with {'it' if len(kept) == 1 else 'them'}: {', '.join(moved)}."
                 if moved else "")
-    return (f"Missing {'effect' if len(kept) == 1 else 'effects'}: " + "; ".join(parts)
+    head = ("Missing " + ("effect" if len(kept) == 1 else "effects")
+            if all(s.direction == "added" for s in kept) else
+            "Too much in the model" if all(s.direction != "added" for s in kept) else
+            "Missing, or too much in the model")
+    return (f"{head}: " + "; ".join(parts)
             + f" (score {s0:.2f} → {s1:.2f}).{rest}{refitted}{tail}")
