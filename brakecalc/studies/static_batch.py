@@ -1,0 +1,271 @@
+"""The static model over many designs at once: numpy arrays through :mod:`brakecalc.static`.
+
+:func:`batch_si` puts the varied parameters, as arrays, into the SI namespace the static
+model reads (:func:`brakecalc.effects.resolve` of the nominal set), and
+:class:`BatchStaticModel` is :class:`brakecalc.static.StaticModel` with array-valued
+attributes: the same pure functions and the same methods, the few that reduce to Python
+floats written elementwise. :data:`BATCH_OUTPUTS` are the key figures of ``brakecalc calc``
+that it computes for a whole chunk of designs in one call; a test holds every one of them to
+:func:`brakecalc.calc.calculate` on random designs.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Callable
+
+import numpy as np
+
+from brakecalc.effects import CATALOGUE, resolve
+from brakecalc.errors import ParameterError
+from brakecalc.features import APPLIED_PRESSURE_BAR, DECELERATION_LEVELS_G, TRAVEL_LEVELS_BAR
+from brakecalc.params import SI_FACTOR, BrakeSystem, field_specs
+from brakecalc.static import (
+    BAR, G, PRESSURE_BISECTIONS, StaticModel, brake_torque, knee_point, line_pressure,
+    pedal_deflection, piston_area, plunger_stroke, spring_force, working_wheels)
+
+
+def _effect_of(path: str) -> str | None:
+    """The catalogue effect that owns a parameter (its neutral value replaces it when off)."""
+    return next((e.id for e in CATALOGUE.values() for p in e.parameters
+                 if p.path == path and p.neutral is not None), None)
+
+
+def batch_si(params: BrakeSystem, values: dict[str, np.ndarray]):
+    """The SI namespace of ``params`` with ``values`` (path → array, engineering units) in
+    place, as :func:`brakecalc.effects.resolve` would give for each design.
+
+    Raises
+    ------
+    ParameterError
+        A varied parameter belongs to an effect that the parameter set switches off, so
+        varying it would change nothing.
+    """
+    si = resolve(params)
+    specs = field_specs()
+    for path, array in values.items():
+        effect = _effect_of(path)
+        if effect is not None and not getattr(params.effects, effect):
+            raise ParameterError(f"parameters.{path} belongs to the effect {effect!r}, which the "
+                                 f"parameter set switches off: varying it changes nothing "
+                                 f"(switch the effect on, or leave the parameter out)")
+        group, name = path.split(".")
+        setattr(getattr(si, group), name,
+                np.asarray(array, dtype=float) * SI_FACTOR[specs[path].unit])
+    if "pedal.ratio" not in values and params.pedal.ratio is None:
+        si.pedal.ratio = si.pedal.lever_pedal / si.pedal.lever_pushrod
+    b = si.booster
+    if params.effects.booster_knee:
+        b.max_assist_force = b.vacuum * (math.pi / 4 * b.diaphragm_diameter ** 2
+                                         * b.diaphragm_area_factor)
+    return si
+
+
+class BatchStaticModel(StaticModel):
+    """:class:`~brakecalc.static.StaticModel` of many designs: attributes are arrays over
+    the designs (or scalars where a parameter is not varied), and so is every result."""
+
+    def __init__(self, params: BrakeSystem, si, mode: str = "normal"):
+        if mode not in ("normal", "booster_failed", "primary_failed", "secondary_failed"):
+            raise ParameterError(f"unknown static mode {mode!r}")
+        self.params, self.mode, self.si = params, mode, si
+        b, mc = si.booster, si.master_cylinder
+        self.L_p = si.pedal.ratio
+        self.A_mc = piston_area(mc.bore)
+        self.eta = mc.efficiency
+        self.wheels = working_wheels(si.lines.split, mode)
+        self.boosted = mode != "booster_failed"
+        self.B = b.boost_ratio if self.boosted else 1.0
+        self.F_th = b.threshold_force if self.boosted else 0.0
+        self.F_jump = b.jump_in_pressure * self.A_mc / self.eta if self.boosted else 0.0
+        self.F_max = b.max_assist_force if self.boosted else 0.0
+        self.F_return = b.return_spring_preload
+        self.F_ji_rubber = b.jump_in_pressure * self.A_mc / self.eta
+        self.k_plunger = b.air_valve_spring_rate + b.plunger_stiffness
+        self.free_stroke = {"primary_failed": mc.primary_stroke,
+                            "secondary_failed": mc.secondary_stroke}.get(mode, 0.0)
+        f, r, R = si.front, si.rear, si.vehicle.tyre_radius
+        self.gain_front = self.wheels.front * brake_torque(
+            1.0, 0.0, piston_area(f.piston_diameter), f.pistons_per_caliper, f.pad_friction,
+            f.effective_radius) / R
+        self.gain_rear = self.wheels.rear * brake_torque(
+            1.0, 0.0, piston_area(r.piston_diameter), r.pistons_per_caliper, r.pad_friction,
+            r.effective_radius) / R
+        self.W = si.vehicle.front_axle_load + si.vehicle.rear_axle_load
+        self.F_ps0, self.k_ps = si.pedal.return_spring_preload, si.pedal.return_spring_rate
+        self.k_return = b.return_spring_rate
+        if mode == "primary_failed":
+            self.F_k0, self.k_k, self.spring_share = (mc.secondary_spring_preload,
+                                                      mc.secondary_spring_rate, 1.0)
+        else:
+            self.F_k0, self.k_k = mc.primary_spring_preload, mc.primary_spring_rate
+            self.spring_share = 1.0 if mode == "secondary_failed" else 0.5
+
+    def pressure(self, F_pedal):
+        """Line pressure [Pa] at pedal force [N]: :meth:`StaticModel.pressure` elementwise."""
+        F = np.asarray(F_pedal, dtype=float)
+        F_out_max = np.maximum(self.F_jump,
+                               np.maximum(self.B, 1.0) * self.L_p * np.maximum(F, 0.0))
+        hi = 1.01 * self.eta * F_out_max / self.A_mc + 1e3
+        lo = np.zeros_like(hi)
+        for _ in range(PRESSURE_BISECTIONS):
+            mid = 0.5 * (lo + hi)
+            below = self.pedal_force_for(mid) <= F
+            lo, hi = np.where(below, mid, lo), np.where(below, hi, mid)
+        return np.where(self.pedal_force_for(lo) <= F, lo, 0.0)
+
+    def boost_start_pedal_force(self):
+        """Pedal force [N] that starts the boost (:meth:`StaticModel.boost_start_pedal_force`)."""
+        b = self.si.booster
+        s_lap = (plunger_stroke(self.F_th, self.k_plunger, b.air_valve_clearance, self.F_th)
+                 + pedal_deflection(self.F_th, self.si.pedal.pushrod_stiffness))
+        return self.F_th / self.L_p + spring_force(self.F_ps0, self.k_ps, self.L_p * s_lap)
+
+    def jump_in_pressure(self):
+        """Line pressure [Pa] the jump-in reaches (:meth:`StaticModel.jump_in_pressure`)."""
+        p = 0.0
+        for _ in range(8):
+            p = np.maximum(line_pressure(self.F_jump, self.A_mc, self.eta,
+                                         self.mc_spring_force(p)), 0.0)
+        return p
+
+    def knee(self) -> dict:
+        """Knee point arrays (:meth:`StaticModel.knee`); NaN where a design has no knee."""
+        n = np.shape(self.A_mc)
+        if not self.boosted:
+            nan = np.full(n, np.nan)
+            return {"pushrod_force_N": nan, "pedal_force_N": nan, "pressure_bar": nan,
+                    "deceleration_mps2": nan}
+        p = 0.0
+        for _ in range(12):
+            F_in, p = knee_point(self.F_max, self.B, self.A_mc, self.eta,
+                                 self.return_spring_force(p), self.mc_spring_force(p))
+            p = np.maximum(p, 0.0)
+        has = np.isfinite(self.F_max) & (np.asarray(self.B) > 1.0)
+        p = np.where(has, p, 0.0)
+        F_in = np.maximum(F_in, self.F_th)
+        return {"pushrod_force_N": np.where(has, F_in, np.nan),
+                "pedal_force_N": np.where(has, self.pedal_force_for(p), np.nan),
+                "pressure_bar": np.where(has, p / BAR, np.nan),
+                "deceleration_mps2": np.where(has, self.deceleration(p), np.nan)}
+
+
+class _Chunk:
+    """One chunk's models, by mode, and the pressures several outputs share, computed once."""
+
+    def __init__(self, params: BrakeSystem, si, n: int, mode: str):
+        self.params, self.si, self.n, self.mode = params, si, n, mode
+        self._models: dict[str, BatchStaticModel] = {}
+        self._memo: dict = {}
+
+    def model(self, mode: str | None = None) -> BatchStaticModel:
+        mode = mode or self.mode
+        if mode not in self._models:
+            self._models[mode] = BatchStaticModel(self.params, self.si, mode)
+        return self._models[mode]
+
+    def memo(self, key, compute: Callable):
+        if key not in self._memo:
+            self._memo[key] = compute()
+        return self._memo[key]
+
+    def full(self, value) -> np.ndarray:
+        return np.broadcast_to(np.asarray(value, dtype=float), (self.n,)).copy()
+
+    def p_at_decel(self, a_mps2: float, mode=None):
+        m = self.model(mode)
+        return self.memo(("p_a", a_mps2, m.mode), lambda: self.full(m.pressure_to_reach(a_mps2)))
+
+    def p_at_force(self, F_N: float, mode=None):
+        m = self.model(mode)
+        return self.memo(("p_F", F_N, m.mode), lambda: self.full(m.pressure(F_N)))
+
+    def knee(self):
+        return self.memo(("knee", self.mode), self.model().knee)
+
+
+def _at_decel(a_g: float, what: str, mode=None):
+    def compute(c: _Chunk):
+        p = c.p_at_decel(a_g * G, mode)
+        m = c.model(mode)
+        with np.errstate(invalid="ignore"):
+            value = m.pedal_force_for(p) if what == "force" else m.travel(p) * 1e3
+        return np.where(np.isfinite(p), value, np.nan)
+    return compute
+
+
+def _at_500(what: str, mode=None):
+    def compute(c: _Chunk):
+        p, m = c.p_at_force(500.0, mode), c.model(mode)
+        return m.deceleration(p) if what == "decel" else m.travel(p) * 1e3
+    return compute
+
+
+def _knee(key: str):
+    return lambda c: c.knee()[key]
+
+
+def _finite_or_nan(x):
+    x = np.asarray(x, dtype=float)
+    return np.where(np.isfinite(x), x, np.nan)
+
+
+def _distribution(c: _Chunk):
+    m = c.model()
+    total = m.gain_front + m.gain_rear
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(total > 0, m.gain_rear / total, np.nan)
+
+
+#: output name → computation on a chunk (the names and meaning of ``brakecalc calc``'s
+#: summary, features and degraded figures)
+BATCH_OUTPUTS: dict[str, Callable[[_Chunk], np.ndarray]] = {
+    "pedal_ratio": lambda c: c.model().L_p,
+    "boost_ratio": lambda c: c.model().B,
+    "master_cylinder_area_mm2": lambda c: c.model().A_mc * 1e6,
+    "max_assist_force_N": lambda c: _finite_or_nan(c.model().F_max),
+    "boost_start_pedal_force_N": lambda c: (c.model().boost_start_pedal_force()
+                                            if c.model().boosted else np.nan),
+    "jump_in_pressure_bar": lambda c: c.model().jump_in_pressure() / BAR,
+    "knee_point.pushrod_force_N": _knee("pushrod_force_N"),
+    "knee_point.pedal_force_N": _knee("pedal_force_N"),
+    "knee_point.pressure_bar": _knee("pressure_bar"),
+    "knee_point.deceleration_mps2": _knee("deceleration_mps2"),
+    "brake_gain_front_N_per_bar": lambda c: c.model().gain_front * BAR,
+    "brake_gain_rear_N_per_bar": lambda c: c.model().gain_rear * BAR,
+    "brake_force_distribution_rear": _distribution,
+    "pressure_bar_at_0_9g": lambda c: c.p_at_decel(0.9 * G) / BAR,
+    "pedal_force_N_at_0_9g": _at_decel(0.9, "force"),
+    "pedal_travel_mm_at_0_9g": _at_decel(0.9, "travel"),
+    "deceleration_mps2_at_500N": _at_500("decel"),
+    "pedal_travel_mm_at_500N": _at_500("travel"),
+}
+for _level in DECELERATION_LEVELS_G:
+    _tag = f"{_level:g}".replace(".", "_")
+    BATCH_OUTPUTS[f"pedal_force_at_{_tag}g_N"] = _at_decel(_level, "force")
+    BATCH_OUTPUTS[f"pedal_travel_at_{_tag}g_mm"] = _at_decel(_level, "travel")
+# the static curve does not fall, so a feature read where it first reaches a level is the
+# model's exact inverse there (the features read it between the points of a fine curve)
+BATCH_OUTPUTS["threshold_force_N"] = (
+    lambda c: c.full(c.model().pedal_force_for(APPLIED_PRESSURE_BAR * BAR)))
+for _level in TRAVEL_LEVELS_BAR:
+    BATCH_OUTPUTS[f"travel_at_{_level:g}_bar_mm"] = (
+        lambda c, p=_level * BAR: c.full(c.model().travel(p) * 1e3))
+for _mode in ("booster_failed", "primary_failed", "secondary_failed"):
+    BATCH_OUTPUTS[f"degraded.{_mode}.deceleration_mps2_at_500N"] = _at_500("decel", _mode)
+    BATCH_OUTPUTS[f"degraded.{_mode}.pedal_travel_mm_at_500N"] = _at_500("travel", _mode)
+    BATCH_OUTPUTS[f"degraded.{_mode}.pressure_bar_at_0_9g"] = (
+        lambda c, m=_mode: c.p_at_decel(0.9 * G, m) / BAR)
+    BATCH_OUTPUTS[f"degraded.{_mode}.pedal_force_N_at_0_9g"] = _at_decel(0.9, "force", _mode)
+    BATCH_OUTPUTS[f"degraded.{_mode}.pedal_travel_mm_at_0_9g"] = _at_decel(0.9, "travel", _mode)
+
+
+def batch_outputs(params: BrakeSystem, values: dict[str, np.ndarray], outputs,
+                  mode: str = "normal") -> dict[str, np.ndarray]:
+    """The :data:`BATCH_OUTPUTS` named in ``outputs`` for designs ``values`` (path → array in
+    engineering units, all of one length), each an array over the designs; NaN where a figure
+    does not exist for a design (0.9 g out of the road's reach, no knee)."""
+    n = len(next(iter(values.values())))
+    chunk = _Chunk(params, batch_si(params, values), n, mode)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return {name: chunk.full(BATCH_OUTPUTS[name](chunk)) for name in outputs}
