@@ -41,6 +41,9 @@ COMMANDS = {
                 "Compare the static and dynamic models with a rig record."),
     "diagnose": ("brakecalc.cli.commands_diagnose:diagnose",
                  "Find the catalogue effect the model is missing to explain a rig record."),
+    "study": ("brakecalc.cli.commands_study:study",
+              "Run a design study (sweep, Monte Carlo, LHS or sensitivity) over the static or "
+              "dynamic model, on the local cores or a Dask cluster."),
     "app": ("brakecalc.cli.commands_app:app",
             "Open the brakecalc web app (Streamlit options such as --server.headless true pass "
             "through)."),

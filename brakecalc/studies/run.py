@@ -79,8 +79,9 @@ def _plain(value):
     return value.item() if hasattr(value, "item") else value
 
 
-def compute_chunk(task: ChunkTask) -> pd.DataFrame:
-    """The outputs of one chunk of designs (index as the designs'), with ``status``."""
+def compute_chunk(task: ChunkTask, pool: ThreadPoolExecutor | None = None) -> pd.DataFrame:
+    """The outputs of one chunk of designs (index as the designs'), with ``status``; a
+    dynamic chunk's simulations run on ``pool``'s threads when one is given."""
     spec, params, table = task.spec, task.params, task.designs
     paths = list(spec.paths)
     outputs = list(spec.outputs)
@@ -105,18 +106,19 @@ def compute_chunk(task: ChunkTask) -> pd.DataFrame:
         from brakecalc.studies.spec import parse_drive
 
         drive = parse_drive(spec.drive)
-        columns = {name: np.full(len(table), np.nan) for name in outputs}
-        for i, row in enumerate(_records(table, paths)):
+
+        def one(row: dict):
             try:
-                summary = simulate(_row_params(params, row), spec.config, drive,
-                                   rate_hz=DYNAMIC_RATE_HZ).summary()
+                return simulate(_row_params(params, row), spec.config, drive,
+                                rate_hz=DYNAMIC_RATE_HZ).summary()
             except SolverError as exc:
-                status[i] = str(exc)
-                continue
-            for name in outputs:
-                columns[name][i] = number(summary.get(name))
+                return str(exc)
+
+        runs = list((pool.map if pool is not None else map)(one, _records(table, paths)))
         for name in outputs:
-            result[name] = columns[name]
+            result[name] = [number(r.get(name)) if isinstance(r, dict) else np.nan
+                            for r in runs]
+        status = np.array([OK if isinstance(r, dict) else r for r in runs], dtype=object)
     result[STATUS] = status
     return result
 
@@ -182,8 +184,13 @@ class Checkpoints:
 
         write_parquet(self.path(index), frame)
 
-    def remove(self) -> None:
-        shutil.rmtree(self.dir, ignore_errors=True)
+    @classmethod
+    def remove_dir(cls, directory) -> None:
+        """Remove a study's checkpoint directory once its results are written (only one
+        that holds a manifest: a study's own)."""
+        directory = Path(directory)
+        if (directory / cls.MANIFEST).exists():
+            shutil.rmtree(directory, ignore_errors=True)
 
 
 # ---- the result ---------------------------------------------------------------------------
@@ -319,8 +326,12 @@ def run_study(spec: StudySpec, params: BrakeSystem, workers: int | None = None,
     if store is not None:
         for task in tasks:
             if store.done(task.index):
-                parts[task.index] = store.load(task.index)
-                resumed += 1
+                frame = store.load(task.index)
+                if len(frame) == len(task.designs) and list(frame.columns) == [
+                        *spec.outputs, STATUS]:
+                    frame.index = task.designs.index  # parquet keeps no index
+                    parts[task.index] = frame
+                    resumed += 1
     pending = [t for t in tasks if t.index not in parts]
     done_runs = sum(len(p) for p in parts.values())
     if progress:
@@ -354,11 +365,17 @@ def run_study(spec: StudySpec, params: BrakeSystem, workers: int | None = None,
 
 
 def _run_local(tasks: list[ChunkTask], workers: int, finished) -> None:
-    if workers == 1 or len(tasks) <= 1:
+    """Static chunks side by side on the threads; a dynamic chunk's simulations side by side,
+    one chunk after the other (so that each finished chunk is checkpointed in order)."""
+    if workers == 1:
         for task in tasks:
             finished(task.index, compute_chunk(task))
         return
     with ThreadPoolExecutor(max_workers=workers, thread_name_prefix="brakecalc-study") as pool:
+        if tasks and tasks[0].spec.model == "dynamic":
+            for task in tasks:
+                finished(task.index, compute_chunk(task, pool))
+            return
         futures = {pool.submit(compute_chunk, t): t.index for t in tasks}
         try:
             for future in as_completed(futures):
@@ -385,8 +402,9 @@ def _run_dask(tasks: list[ChunkTask], address: str, finished) -> None:
     try:
         futures = client.map(compute_chunk, tasks, pure=False)
         index = {f.key: t.index for f, t in zip(futures, tasks)}
-        for future in dask_completed(futures):
-            finished(index[future.key], future.result())
+        for future, frame in dask_completed(futures, loop=client.loop,
+                                                 with_results=True):
+            finished(index[future.key], frame)
     finally:
         client.close()
 

@@ -260,6 +260,39 @@ for _mode in ("booster_failed", "primary_failed", "secondary_failed"):
     BATCH_OUTPUTS[f"degraded.{_mode}.pedal_travel_mm_at_0_9g"] = _at_decel(0.9, "travel", _mode)
 
 
+
+def _travel_at_09g_or_max(c: _Chunk):
+    """Pedal travel [mm] at 0.9 g, or at the end of calc's curve where 0.9 g is not reached
+    (the check ``limpert_pedal_travel``)."""
+    m = c.model()
+    p_09 = c.p_at_decel(0.9 * G)
+    knee_force = np.nan_to_num(c.knee()["pedal_force_N"], nan=0.0)
+    p_end = m.pressure(np.maximum(500.0, 1.3 * knee_force))
+    return np.where(np.isfinite(p_09), m.travel(np.nan_to_num(p_09)), m.travel(p_end)) * 1e3
+
+
+def _stopping_distance(c: _Chunk):
+    from brakecalc.checks import stopping_distance_m
+
+    a = BATCH_OUTPUTS["deceleration_mps2_at_500N"](c)
+    return np.vectorize(stopping_distance_m, otypes=[float])(100.0, a)  # its one definition
+
+
+#: the checks' values (brakecalc.checks.CRITERIA) but the adhesion one, which reads a curve
+BATCH_OUTPUTS.update({
+    "checks.r13h_type0": BATCH_OUTPUTS["deceleration_mps2_at_500N"],
+    "checks.r13h_type0_stopping_distance": _stopping_distance,
+    "checks.r13h_assistance_failure":
+        BATCH_OUTPUTS["degraded.booster_failed.deceleration_mps2_at_500N"],
+    "checks.r13h_circuit_failure": lambda c: np.minimum(
+        BATCH_OUTPUTS["degraded.primary_failed.deceleration_mps2_at_500N"](c),
+        BATCH_OUTPUTS["degraded.secondary_failed.deceleration_mps2_at_500N"](c)),
+    "checks.limpert_pedal_travel": _travel_at_09g_or_max,
+    "checks.knee_point_pressure": BATCH_OUTPUTS["knee_point.pressure_bar"],
+    "checks.booster_sensitivity": BATCH_OUTPUTS["boost_start_pedal_force_N"],
+})
+
+
 def batch_outputs(params: BrakeSystem, values: dict[str, np.ndarray], outputs,
                   mode: str = "normal") -> dict[str, np.ndarray]:
     """The :data:`BATCH_OUTPUTS` named in ``outputs`` for designs ``values`` (path → array in
