@@ -308,6 +308,9 @@ def run_study(spec: StudySpec, params: BrakeSystem, workers: int | None = None,
     workers = default_workers() if workers is None else int(workers)
     if workers < 1:
         raise ParameterError(f"workers must be at least 1, not {workers}")
+    from brakecalc.studies.spec import nominal_params
+
+    params = nominal_params(spec, params)
     table = designs(spec, params)
     check_designs(table, params, spec.where)
     if spec.model == "static":

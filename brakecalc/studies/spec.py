@@ -37,8 +37,8 @@ MAX_RUNS = 10_000_000
 DEFAULT_RANGE_POINTS = 5
 #: a normal distribution's tolerance is this many standard deviations (a ±3σ band)
 TOLERANCE_SIGMAS = 3.0
-SPEC_KEYS = ("format", "name", "kind", "model", "config", "mode", "drive", "parameters",
-             "samples", "seed", "outputs")
+SPEC_KEYS = ("format", "name", "description", "kind", "model", "config", "mode", "drive",
+             "changes", "parameters", "samples", "seed", "outputs")
 NUMERIC_KINDS = ("float", "int", "optional_float")
 
 
@@ -86,6 +86,9 @@ class StudySpec:
     mode: str = "normal"
     drive: dict | None = None
     name: str = "study"
+    #: fixed changes of the nominal set before anything is varied (path → value)
+    changes: dict = field(default_factory=dict)
+    description: str = ""
     where: str = field(default="", compare=False)
 
     @property
@@ -95,10 +98,13 @@ class StudySpec:
     def to_dict(self) -> dict:
         """The spec as the JSON document it can be read back from."""
         doc = {"format": FORMAT, "name": self.name, "kind": self.kind, "model": self.model,
+               "changes": dict(self.changes),
                "parameters": {p.path: p.to_dict() for p in self.parameters},
                "seed": self.seed, "outputs": list(self.outputs)}
         if self.samples is not None:
             doc["samples"] = self.samples
+        if self.description:
+            doc["description"] = self.description
         if self.model == "dynamic":
             doc["config"], doc["drive"] = self.config, self.drive
         elif self.mode != "normal":
@@ -270,11 +276,22 @@ def parse_spec(doc: Any, where: str = "") -> StudySpec:
         for key in ("config", "drive"):
             if key in doc:
                 raise _fail(where, f"'{key}' belongs to dynamic studies (\"model\": \"dynamic\")")
-    name = doc.get("name", "study")
-    if not isinstance(name, str):
-        raise _fail(where, f"'name' must be text, not {shown(name)}")
+    name, description = doc.get("name", "study"), doc.get("description", "")
+    for key, text in (("name", name), ("description", description)):
+        if not isinstance(text, str):
+            raise _fail(where, f"'{key}' must be text, not {shown(text)}")
+    changes = doc.get("changes", {})
+    if not isinstance(changes, dict):
+        raise _fail(where, "'changes' must be an object of parameter path → value, e.g. "
+                           "{\"master_cylinder.type\": \"standard_tandem\"}")
+    for path in changes:
+        if path not in field_specs():
+            raise _fail(where, f"changes: {unknown_parameter_message(path)}")
+        if path in params:
+            raise _fail(where, f"changes.{path}: the parameter is also varied; give it in "
+                               f"one place")
     spec = StudySpec(kind, model, ranges, tuple(dict.fromkeys(outputs)), samples, seed, config,
-                     mode, drive, name, where)
+                     mode, drive, name, dict(changes), description, where)
     from brakecalc.studies.sampling import run_count
 
     n = run_count(spec)
@@ -314,6 +331,16 @@ def parse_drive(drive: Any, where: str = ""):
         return make(values[0], values[1], hold, values[2], rest)
     except ParameterError as exc:
         raise _fail(where, f"drive: {exc}") from None
+
+
+def nominal_params(spec: StudySpec, params):
+    """The nominal parameter set of a study: ``params`` with the spec's ``changes``."""
+    if not spec.changes:
+        return params
+    try:
+        return params.with_values(spec.changes)
+    except ParameterError as exc:
+        raise _fail(spec.where, f"changes: {exc}") from None
 
 
 def read_spec(path) -> StudySpec:

@@ -21,8 +21,8 @@ from brakecalc.errors import ParameterError
 from brakecalc.features import APPLIED_PRESSURE_BAR, DECELERATION_LEVELS_G, TRAVEL_LEVELS_BAR
 from brakecalc.params import SI_FACTOR, BrakeSystem, field_specs
 from brakecalc.static import (
-    BAR, G, PRESSURE_BISECTIONS, StaticModel, brake_torque, knee_point, line_pressure,
-    pedal_deflection, piston_area, plunger_stroke, spring_force, working_wheels)
+    BAR, G, StaticModel, brake_torque, knee_point, line_pressure,
+    pedal_deflection, pedal_travel, piston_area, plunger_stroke, spring_force, working_wheels)
 
 
 def _effect_of(path: str) -> str | None:
@@ -59,6 +59,14 @@ def batch_si(params: BrakeSystem, values: dict[str, np.ndarray]):
         b.max_assist_force = b.vacuum * (math.pi / 4 * b.diaphragm_diameter ** 2
                                          * b.diaphragm_area_factor)
     return si
+
+
+#: the bracket of :meth:`BatchStaticModel.pressure` is narrowed to this [Pa] (1e-7 bar)
+PRESSURE_TOLERANCE_PA = 1e-2
+#: ... or until the pedal force is met to this [N]
+PEDAL_FORCE_TOLERANCE_N = 1e-9
+#: at most this many narrowing steps (Illinois converges in about twelve)
+PRESSURE_ITERATIONS = 40
 
 
 class BatchStaticModel(StaticModel):
@@ -101,18 +109,81 @@ class BatchStaticModel(StaticModel):
             self.F_k0, self.k_k = mc.primary_spring_preload, mc.primary_spring_rate
             self.spring_share = 1.0 if mode == "secondary_failed" else 0.5
 
+    def losses(self, p) -> dict[str, np.ndarray]:
+        """The volume losses [m³] at line pressure [Pa] (:meth:`StaticModel.losses`), kept for
+        the last two pressure arrays: one pedal force evaluates them seven times."""
+        return self._cached(p)[0]
+
+    def _cached(self, p):
+        cache = self.__dict__.setdefault("_losses_cache", [])
+        for entry in cache:
+            if entry[0] is p:
+                return entry[1:]
+        value = super().losses(p)
+        entry = (p, value, sum(value.values()))
+        cache.insert(0, entry)
+        del cache[2:]
+        return entry[1:]
+
+    def mc_stroke(self, p):
+        """:meth:`StaticModel.mc_stroke`, from the kept losses."""
+        return self._cached(p)[1] / self.A_mc
+
+    def pedal_force_for(self, p):
+        """:meth:`StaticModel.pedal_force_for`; where every pressure is at least the 1 Pa of
+        its p → 0+ limit, the travel is taken at the same array (one set of losses)."""
+        p = np.asarray(p, dtype=float)
+        S_p = self.travel(p if np.all(p >= 1.0) else np.maximum(p, 1.0))
+        return self.pushrod_force_for(p) / self.L_p + spring_force(self.F_ps0, self.k_ps, S_p)
+
+    def travel(self, p):
+        """:meth:`StaticModel.travel`, from the kept losses."""
+        p = np.asarray(p, dtype=float)
+        s = sum(self.strokes(p).values())
+        return pedal_travel(self._cached(p)[1], self.A_mc, s, self.L_p) * np.where(p > 0, 1.0, 0.0)
+
     def pressure(self, F_pedal):
-        """Line pressure [Pa] at pedal force [N]: :meth:`StaticModel.pressure` elementwise."""
+        """Line pressure [Pa] at pedal force [N]: the largest pressure whose pedal force
+        (:meth:`pedal_force_for`, which does not fall with the pressure) does not exceed
+        ``F_pedal``, elementwise.
+
+        :meth:`StaticModel.pressure` bisects 48 times; here the bracket [0, spring-free
+        bound] is narrowed by the Illinois variant of regula falsi, which converges
+        superlinearly on the smooth pieces and keeps the bracket over the kinks (knee,
+        end of a flat jump-in), to :data:`PRESSURE_TOLERANCE_PA`.
+        """
         F = np.asarray(F_pedal, dtype=float)
         F_out_max = np.maximum(self.F_jump,
                                np.maximum(self.B, 1.0) * self.L_p * np.maximum(F, 0.0))
         hi = 1.01 * self.eta * F_out_max / self.A_mc + 1e3
         lo = np.zeros_like(hi)
-        for _ in range(PRESSURE_BISECTIONS):
-            mid = 0.5 * (lo + hi)
-            below = self.pedal_force_for(mid) <= F
-            lo, hi = np.where(below, mid, lo), np.where(below, hi, mid)
-        return np.where(self.pedal_force_for(lo) <= F, lo, 0.0)
+        F = np.broadcast_to(F, hi.shape)
+        g_lo = self.pedal_force_for(lo) - F
+        g_hi = self.pedal_force_for(hi) - F
+        side = np.zeros(hi.shape, dtype=np.int8)  # which end stayed last time: -1 lo, +1 hi
+        active = (g_lo <= 0) & (g_hi > 0)
+        for _ in range(PRESSURE_ITERATIONS):
+            if not active.any():
+                break
+            with np.errstate(invalid="ignore", divide="ignore"):
+                p = hi - g_hi * (hi - lo) / (g_hi - g_lo)
+            p = np.where(np.isfinite(p) & (p > lo) & (p < hi), p, 0.5 * (lo + hi))
+            g = self.pedal_force_for(p) - F
+            below = g <= 0
+            lo = np.where(active & below, p, lo)
+            g_lo = np.where(active & below, g, g_lo)
+            hi = np.where(active & ~below, p, hi)
+            g_hi = np.where(active & ~below, g, g_hi)
+            # Illinois: an end kept twice in a row has its value halved
+            g_hi = np.where(active & below & (side == 1), 0.5 * g_hi, g_hi)
+            g_lo = np.where(active & ~below & (side == -1), 0.5 * g_lo, g_lo)
+            side = np.where(below, 1, -1).astype(np.int8)
+            active &= ((hi - lo) > PRESSURE_TOLERANCE_PA) & (np.abs(g) > PEDAL_FORCE_TOLERANCE_N)
+        # a last secant step inside the bracket (lo alone lags the solution by a step)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            p = lo - g_lo * (hi - lo) / (g_hi - g_lo)
+        p = np.where(np.isfinite(p) & (p >= lo) & (p <= hi), p, lo)
+        return np.where(g_lo <= 0, p, 0.0)
 
     def boost_start_pedal_force(self):
         """Pedal force [N] that starts the boost (:meth:`StaticModel.boost_start_pedal_force`)."""
