@@ -38,8 +38,11 @@ def write_parquet(path, frame: pd.DataFrame, metadata: dict | None = None,
         meta = dict(table.schema.metadata or {})
         meta[METADATA_KEY] = json.dumps(metadata, default=str).encode()
         table = table.replace_schema_metadata(meta)
+    # dictionary-encode the text columns only: tried on numbers it costs most of the time
+    text = [f.name for f in table.schema if pa.types.is_string(f.type)
+            or pa.types.is_large_string(f.type) or pa.types.is_dictionary(f.type)]
     with atomic_open(path, "wb", refuse_overwrite_of) as fh:
-        pq.write_table(table, fh)
+        pq.write_table(table, fh, use_dictionary=text)
     return Path(path)
 
 

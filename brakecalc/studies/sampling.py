@@ -67,14 +67,14 @@ def run_count(spec: StudySpec) -> int:
 
 def _from_unit(r: ParameterRange, u: np.ndarray, nominal: float) -> np.ndarray:
     """Map uniform numbers ``u`` in (0, 1) through the parameter's distribution."""
-    from scipy.stats import norm
+    from scipy.special import ndtri  # the normal quantile (scipy.stats takes a second to load)
 
     if r.values is not None:
         values = np.asarray(r.values, dtype=float)
         return values[np.minimum((u * len(values)).astype(int), len(values) - 1)]
     if r.distribution == "normal":
         sigma = abs(nominal) * r.tolerance / TOLERANCE_SIGMAS
-        return nominal + sigma * norm.ppf(u)
+        return nominal + sigma * ndtri(u)
     if r.distribution == "uniform":
         low, high = nominal * (1 - r.tolerance), nominal * (1 + r.tolerance)
     else:

@@ -142,7 +142,7 @@ class BatchStaticModel(StaticModel):
         s = sum(self.strokes(p).values())
         return pedal_travel(self._cached(p)[1], self.A_mc, s, self.L_p) * np.where(p > 0, 1.0, 0.0)
 
-    def pressure(self, F_pedal):
+    def pressure(self, F_pedal, kinks=()):
         """Line pressure [Pa] at pedal force [N]: the largest pressure whose pedal force
         (:meth:`pedal_force_for`, which does not fall with the pressure) does not exceed
         ``F_pedal``, elementwise.
@@ -150,7 +150,9 @@ class BatchStaticModel(StaticModel):
         :meth:`StaticModel.pressure` bisects 48 times; here the bracket [0, spring-free
         bound] is narrowed by the Illinois variant of regula falsi, which converges
         superlinearly on the smooth pieces and keeps the bracket over the kinks (knee,
-        end of a flat jump-in), to :data:`PRESSURE_TOLERANCE_PA`.
+        end of a flat jump-in), to :data:`PRESSURE_TOLERANCE_PA`. ``kinks`` are pressures
+        [Pa] (arrays, NaN for none) where the force chain is known to kink, such as the knee:
+        the bracket starts on the piece that holds the solution, which saves evaluations.
         """
         F = np.asarray(F_pedal, dtype=float)
         F_out_max = np.maximum(self.F_jump,
@@ -160,6 +162,15 @@ class BatchStaticModel(StaticModel):
         F = np.broadcast_to(F, hi.shape)
         g_lo = self.pedal_force_for(lo) - F
         g_hi = self.pedal_force_for(hi) - F
+        for kink in kinks:
+            kink = np.broadcast_to(np.nan_to_num(kink, nan=-1.0), hi.shape)
+            inside = (kink > lo) & (kink < hi)
+            if not inside.any():
+                continue
+            g_k = self.pedal_force_for(np.where(inside, kink, lo)) - F
+            up, down = inside & (g_k <= 0), inside & (g_k > 0)
+            lo, g_lo = np.where(up, kink, lo), np.where(up, g_k, g_lo)
+            hi, g_hi = np.where(down, kink, hi), np.where(down, g_k, g_hi)
         side = np.zeros(hi.shape, dtype=np.int8)  # which end stayed last time: -1 lo, +1 hi
         active = (g_lo <= 0) & (g_hi > 0)
         for _ in range(PRESSURE_ITERATIONS):
@@ -208,10 +219,15 @@ class BatchStaticModel(StaticModel):
             return {"pushrod_force_N": nan, "pedal_force_N": nan, "pressure_bar": nan,
                     "deceleration_mps2": nan}
         p = 0.0
-        for _ in range(12):
-            F_in, p = knee_point(self.F_max, self.B, self.A_mc, self.eta,
-                                 self.return_spring_force(p), self.mc_spring_force(p))
-            p = np.maximum(p, 0.0)
+        for _ in range(12):  # as StaticModel.knee, stopped once it no longer moves
+            F_in, p_new = knee_point(self.F_max, self.B, self.A_mc, self.eta,
+                                     self.return_spring_force(p), self.mc_spring_force(p))
+            p_new = np.maximum(p_new, 0.0)
+            settled = np.all(np.abs(np.nan_to_num(p_new - p)) <= 1e-9 * np.abs(
+                np.nan_to_num(p_new)))
+            p = p_new
+            if settled:
+                break
         has = np.isfinite(self.F_max) & (np.asarray(self.B) > 1.0)
         p = np.where(has, p, 0.0)
         F_in = np.maximum(F_in, self.F_th)
@@ -249,7 +265,10 @@ class _Chunk:
 
     def p_at_force(self, F_N: float, mode=None):
         m = self.model(mode)
-        return self.memo(("p_F", F_N, m.mode), lambda: self.full(m.pressure(F_N)))
+        # the knee, where it is known already, starts the bracket on the right piece
+        knee = self._memo.get(("knee", m.mode))
+        kinks = () if knee is None else (knee["pressure_bar"] * BAR,)
+        return self.memo(("p_F", F_N, m.mode), lambda: self.full(m.pressure(F_N, kinks)))
 
     def knee(self):
         return self.memo(("knee", self.mode), self.model().knee)
@@ -371,5 +390,8 @@ def batch_outputs(params: BrakeSystem, values: dict[str, np.ndarray], outputs,
     does not exist for a design (0.9 g out of the road's reach, no knee)."""
     n = len(next(iter(values.values())))
     chunk = _Chunk(params, batch_si(params, values), n, mode)
+    # the knee first: the pressure at a pedal force brackets its solution with it
+    order = sorted(outputs, key=lambda name: not name.startswith("knee_point."))
     with np.errstate(invalid="ignore", divide="ignore"):
-        return {name: chunk.full(BATCH_OUTPUTS[name](chunk)) for name in outputs}
+        values = {name: chunk.full(BATCH_OUTPUTS[name](chunk)) for name in order}
+    return {name: values[name] for name in outputs}
