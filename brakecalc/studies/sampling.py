@@ -138,7 +138,7 @@ def _check_range(path: str, values: np.ndarray, where: str) -> None:
         prefix = f"{where}: " if where else ""
         raise ParameterError(
             f"{prefix}parameters.{path}: {int(outside.sum())} of {len(values)} sampled values "
-            f"lie outside the allowed range {spec.allowed()} (e.g. {worst:g} {spec.unit}); "
+            f"lie outside the allowed range {spec.allowed} (e.g. {worst:g} {spec.unit}); "
             f"narrow the tolerance or give 'min'/'max' inside the range")
 
 

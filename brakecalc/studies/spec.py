@@ -135,7 +135,7 @@ def _in_range(path: str, value: float, what: str, where: str) -> None:
     spec = field_specs()[path]
     if (spec.ge is not None and value < spec.ge) or (spec.le is not None and value > spec.le):
         raise _fail(where, f"parameters.{path}: {what} {value:g} {spec.unit} is outside the "
-                           f"allowed range {spec.allowed()}")
+                           f"allowed range {spec.allowed}")
     if spec.kind == "int" and not float(value).is_integer():
         raise _fail(where, f"parameters.{path}: {what} {value:g} must be a whole number")
 
