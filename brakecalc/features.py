@@ -30,7 +30,8 @@ from brakecalc.signals import first_crossing, loop_area, split_branches
 
 __all__ = ["FEATURES", "extract_features", "classify_regions", "threshold_force",
            "jump_in_pressure", "boost_line", "knee_index", "boost_ratio", "non_reaction_stroke",
-           "release_force_drop", "vacuum_valve_reopen_pressure", "APPLIED_PRESSURE_BAR",
+           "release_force_drop", "vacuum_valve_reopen_pressure", "response_time",
+           "APPLIED_PRESSURE_BAR",
            "JUMP_WINDOW_N", "BOOST_FIT_BAND_BAR", "KNEE_DROP", "DECELERATION_LEVELS_G"]
 
 G = 9.80665  # standard gravity [m/s²]
@@ -44,8 +45,13 @@ JUMP_WINDOW_N = 3.0
 BOOST_FIT_BAND_BAR = (20.0, 60.0)
 #: The knee is where the curve falls this share below the boost line [-]
 KNEE_DROP = 0.05
-#: Decelerations at which the pedal force and travel are read [g]
-DECELERATION_LEVELS_G = (0.3, 0.5)
+#: Decelerations at which the pedal force and travel are read [g]: the low, moderate and high
+#: deceleration of the Brake Feel Index (Ebert & Kaatz 1994, thesis Table A1)
+DECELERATION_LEVELS_G = (0.3, 0.5, 0.8)
+#: The response time runs to this share of the peak deceleration [-]
+RESPONSE_SHARE = 0.9
+#: ... from where the input first exceeds this share of its peak [-]
+RESPONSE_START_SHARE = 0.02
 #: Pressure levels at which the pedal travel is read [bar]
 TRAVEL_LEVELS_BAR = (10.0, 50.0)
 #: The non-reaction stroke ends where the pedal force exceeds the threshold by this [N]
@@ -89,6 +95,12 @@ FEATURES: dict[str, tuple[str, str]] = {
     "pedal_travel_at_0_3g_mm": ("mm", "pedal travel where the deceleration first reaches 0.3 g"),
     "pedal_force_at_0_5g_N": ("N", "pedal force where the deceleration first reaches 0.5 g"),
     "pedal_travel_at_0_5g_mm": ("mm", "pedal travel where the deceleration first reaches 0.5 g"),
+    "pedal_force_at_0_8g_N": ("N", "pedal force where the deceleration first reaches 0.8 g"),
+    "pedal_travel_at_0_8g_mm": ("mm", "pedal travel where the deceleration first reaches 0.8 g"),
+    "response_time_s": ("s", f"time from the input first exceeding {RESPONSE_START_SHARE:.0%} of "
+                             f"its peak to the deceleration first reaching "
+                             f"{RESPONSE_SHARE:.0%} of its peak (on a step apply: the brake's "
+                             f"response time); a record without time has none"),
 }
 """Feature name → (unit, definition). The pressure is the primary circuit's where a record has
 it, else the first pressure channel it has; the loops are closed from the last sample to the
@@ -182,6 +194,31 @@ def vacuum_valve_reopen_pressure(F, p, slope: float | None) -> float | None:
     return float(p[np.flatnonzero(steep)[0]]) if steep.any() else None
 
 
+def response_time(t, u, a) -> float | None:
+    """Time [s] from the input ``u`` (pedal force or travel) first exceeding
+    :data:`RESPONSE_START_SHARE` of its peak to the deceleration ``a`` [m/s²] first reaching
+    :data:`RESPONSE_SHARE` of its peak, both read linearly between samples (time-ordered
+    arrays, time [s]); None without an input or a deceleration.
+
+    Examples
+    --------
+    >>> t = np.linspace(0.0, 1.0, 1001)
+    >>> u = np.where(t >= 0.1, 100.0, 0.0)             # a force step at 0.1 s
+    >>> a = 8.0 * (1 - np.exp(-np.maximum(t - 0.1, 0.0) / 0.05))  # a 50 ms lag
+    >>> # 0.05 s × ln 10 = 0.115 s, and the sampled step starts 1 ms early (0.099-0.1 s)
+    >>> round(response_time(t, u, a), 3)
+    0.116
+    """
+    t, u, a = (np.asarray(x, float) for x in (t, u, a))
+    if not len(t) or not np.nanmax(u, initial=0.0) > 0 or not np.nanmax(a, initial=0.0) > 0:
+        return None
+    start = first_crossing(t, u, RESPONSE_START_SHARE * np.nanmax(u))
+    end = first_crossing(t, a, RESPONSE_SHARE * np.nanmax(a))
+    if start is None or end is None:
+        return None
+    return max(end - start, 0.0)
+
+
 def extract_features(frame: pd.DataFrame, input_channel: str | None = None,
                      params=None) -> dict[str, float | None]:
     """Pedal-feel features of one record, curve or prediction (:data:`FEATURES`).
@@ -260,6 +297,12 @@ def extract_features(frame: pd.DataFrame, input_channel: str | None = None,
                 if has[channel]:
                     feats[f"{key}_{tag}g_{unit}"] = first_crossing(
                         apply[channel].to_numpy(float), a, g_level * G)
+        u = next((c for c in INPUTS if has[c]), None)
+        if "time_s" in frame.columns and u is not None:
+            drive = input_channel or u
+            feats["response_time_s"] = response_time(
+                frame["time_s"].to_numpy(float), frame[drive].to_numpy(float),
+                frame["deceleration_mps2"].to_numpy(float))
     return feats
 
 
