@@ -22,7 +22,8 @@ __all__ = [
     "COLORS", "axis_title", "style", "characteristic", "pressure_vs_pedal_force",
     "pressure_vs_pedal_travel", "deceleration_vs_pedal_travel", "pedal_force_vs_travel",
     "volume_budget", "time_series", "overlay", "metrics_by_region", "REGION_LABELS",
-    "diagnosis_overlay", "diagnosis_scores",
+    "diagnosis_overlay", "diagnosis_scores", "three_quadrant", "feel_index", "study_tornado",
+    "study_histogram", "study_scatter",
 ]
 
 #: Colour of each source; further labels cycle through PALETTE.
@@ -284,3 +285,100 @@ def diagnosis_scores(result, title: str | None = None) -> go.Figure:
     fig.update_xaxes(title_text="Region")
     fig.update_layout(barmode="group", showlegend=True)
     return style(fig, title or "Error score by region: original model and each step")
+
+
+def three_quadrant(curves, title: str = "Three-quadrant diagram") -> go.Figure:
+    """The pedal-feel diagram: line pressure against pedal force (upper right), against pedal
+    travel (upper left, travel to the left) and deceleration against pedal force (lower right,
+    deceleration downwards), sharing the pressure and force axes, for one curve or several."""
+    from plotly.subplots import make_subplots
+
+    p = _pressure(curves)
+    fig = make_subplots(rows=2, cols=2, shared_xaxes="columns", shared_yaxes="rows",
+                        horizontal_spacing=0.04, vertical_spacing=0.05)
+    panels = (("pedal_force_N", p, 1, 2), ("pedal_travel_mm", p, 1, 1),
+              ("pedal_force_N", "deceleration_mps2", 2, 2))
+    for i, (name, frame) in enumerate(_as_curves(curves, "model").items()):
+        for k, (x, y, row, col) in enumerate(panels):
+            if frame is None or x not in frame.columns or y not in frame.columns:
+                continue
+            fig.add_trace(go.Scatter(x=frame[x], y=frame[y], name=name, legendgroup=name,
+                                     showlegend=k == 0, mode="lines",
+                                     line=dict(color=_color(name, i), width=2),
+                                     hovertemplate=_hover(x, y)), row=row, col=col)
+    fig.update_xaxes(title_text=axis_title("pedal_travel_mm"), autorange="reversed",
+                     row=1, col=1, side="top", showticklabels=True)
+    fig.update_xaxes(title_text=axis_title("pedal_force_N"), row=2, col=2)
+    fig.update_yaxes(title_text=axis_title(p), row=1, col=1)
+    fig.update_yaxes(title_text=axis_title("deceleration_mps2"), autorange="reversed",
+                     row=2, col=2, side="right", showticklabels=True)
+    fig.update_xaxes(visible=False, row=2, col=1)
+    fig.update_yaxes(visible=False, row=2, col=1)
+    fig.update_layout(showlegend=len(fig.data) > 3)
+    return style(fig, title, height=640)
+
+
+def feel_index(bfi: dict, title: str | None = None) -> go.Figure:
+    """The Brake Feel Index item by item: points scored against the item's weight [points]."""
+    items = bfi["items"]
+    labels = [i["description"] for i in items]
+    fig = go.Figure()
+    fig.add_trace(go.Bar(y=labels, x=[i["weight"] for i in items], orientation="h",
+                         name="weight", marker_color="#d9d9d9",
+                         hovertemplate="%{y}: weight %{x:.3g} points<extra></extra>"))
+    fig.add_trace(go.Bar(y=labels, x=[i["score"] or 0.0 for i in items], orientation="h",
+                         name="scored", marker_color=PALETTE[0],
+                         hovertemplate="%{y}: %{x:.3g} points<extra></extra>"))
+    index = bfi.get("index")
+    text = (f"Brake Feel Index {index:.1f} / 100" if index is not None else
+            f"Brake Feel Index: {bfi['points_scored']:.1f} of the {bfi['points_available']:g} "
+            f"points with a measure (missing: {', '.join(bfi['missing'])})")
+    fig.update_layout(barmode="overlay", yaxis=dict(autorange="reversed"))
+    fig.update_xaxes(title_text="Index points [-]", range=[0, 32])
+    return style(fig, title or text, height=360)
+
+
+def study_tornado(ranking: list[dict], output: str, unit: str,
+                  title: str | None = None) -> go.Figure:
+    """A sensitivity study's tornado: the output at each parameter's low and high value
+    against the nominal, largest swing on top."""
+    base = ranking[0]["nominal_output"] if ranking else 0.0
+    names = [e["parameter"] for e in ranking]
+    fig = go.Figure()
+    for key, label, color in (("output_at_low", "parameter low", PALETTE[0]),
+                              ("output_at_high", "parameter high", PALETTE[1])):
+        fig.add_trace(go.Bar(y=names, x=[e[key] - base for e in ranking], base=base,
+                             orientation="h", name=label, marker_color=color,
+                             customdata=[[e["low" if key == "output_at_low" else "high"], e[key]]
+                                         for e in ranking],
+                             hovertemplate=f"%{{y}} = %{{customdata[0]:.4g}}: "
+                                           f"%{{customdata[1]:.4g}} {unit}<extra></extra>"))
+    fig.update_layout(barmode="overlay", yaxis=dict(autorange="reversed"))
+    fig.update_xaxes(title_text=f"{output} [{unit}]")
+    return style(fig, title or f"Tornado of {output}", height=160 + 40 * len(names))
+
+
+def study_histogram(values, output: str, unit: str, limits: Mapping[str, float] | None = None,
+                    title: str | None = None) -> go.Figure:
+    """Histogram of one output over a study's runs, with regulation or design limits as
+    vertical lines (``{"UN R13-H type-0 ≥ 6.43": 6.43}``)."""
+    fig = go.Figure(go.Histogram(x=values, name=output, marker_color=PALETTE[0],
+                                 hovertemplate=f"%{{x}} {unit}: %{{y}} runs<extra></extra>"))
+    for label, limit in (limits or {}).items():
+        fig.add_vline(x=limit, line=dict(color="#d62728", dash="dash"),
+                      annotation_text=label, annotation_position="top")
+    fig.update_xaxes(title_text=f"{output} [{unit}]")
+    fig.update_yaxes(title_text="Runs [-]")
+    return style(fig, title or f"Distribution of {output}")
+
+
+def study_scatter(table: pd.DataFrame, x: str, y: str, x_unit: str, y_unit: str,
+                  title: str | None = None) -> go.Figure:
+    """One output (or parameter) of a study's runs against another, one marker per run."""
+    fig = go.Figure(go.Scattergl(x=table[x], y=table[y], mode="markers",
+                                 marker=dict(size=4, color=PALETTE[0], opacity=0.6),
+                                 hovertemplate=f"{x}: %{{x:.4g}} {x_unit}<br>{y}: "
+                                               f"%{{y:.4g}} {y_unit}<extra></extra>"))
+    fig.update_xaxes(title_text=f"{x} [{x_unit}]")
+    fig.update_yaxes(title_text=f"{y} [{y_unit}]")
+    return style(fig, title)

@@ -41,6 +41,9 @@ COMMANDS = {
                 "Compare the static and dynamic models with a rig record."),
     "diagnose": ("brakecalc.cli.commands_diagnose:diagnose",
                  "Find the catalogue effect the model is missing to explain a rig record."),
+    "feel": ("brakecalc.cli.commands_feel:feel",
+             "Pedal-feel report: forces and travels at 0.3/0.5/0.8 g, response time, "
+             "hysteresis, Brake Feel Index and the three-quadrant diagram."),
     "study": ("brakecalc.cli.commands_study:study",
               "Run a design study (sweep, Monte Carlo, LHS or sensitivity) over the static or "
               "dynamic model, on the local cores or a Dask cluster."),
