@@ -10,6 +10,7 @@ from dataclasses import dataclass
 import pandas as pd
 
 from brakecalc.checks import run_checks
+from brakecalc.feel import brake_feel_index
 from brakecalc.params import BrakeSystem
 from brakecalc.jsonable import clean, records
 from brakecalc.static import MODES, StaticResult, static_characteristics
@@ -55,6 +56,7 @@ class CalcResult:
             "checks": records(self.checks),
             "degraded": self.degraded_summary(),
             "features": clean(self.normal.features),
+            "brake_feel_index": clean(brake_feel_index(self.normal.features)),
         }
 
 

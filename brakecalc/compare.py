@@ -36,6 +36,7 @@ import pandas as pd
 from brakecalc.channels import CHANNELS
 from brakecalc.effects import REGIONS
 from brakecalc.errors import BrakecalcError, ParameterError
+from brakecalc.feel import brake_feel_index
 from brakecalc.features import (FEATURES, INPUTS, PRESSURES, classify_regions,
                                 extract_features, reference_pressure)
 from brakecalc.jsonable import clean, jsonable_meta
@@ -495,6 +496,8 @@ class ComparisonResult:
             "metrics": clean(self.metrics),
             "features": clean(self.features),
             "feature_units": {k: u for k, (u, _) in FEATURES.items()},
+            "brake_feel_index": {source: clean(brake_feel_index(values))
+                                 for source, values in self.features.items()},
             "provenance": clean(jsonable_meta(self.provenance)),
             "notes": list(self.notes),
         }

@@ -127,10 +127,15 @@ class DynamicResult:
                          self.params)
 
     def to_dict(self) -> dict:
-        """JSON-ready: configuration, effects, summary, solver block."""
+        """JSON-ready: configuration, effects, summary, Brake Feel Index, solver block."""
+        from brakecalc.feel import brake_feel_index
+        from brakecalc.jsonable import clean
+
+        summary = self.summary()
         return {"config": self.config, "effects": list(self.effects),
                 "effects_not_applicable": list(self.effects_not_applicable),
-                "drive": self.drive.description, "summary": self.summary(),
+                "drive": self.drive.description, "summary": summary,
+                "brake_feel_index": clean(brake_feel_index(summary)),
                 "solver": self.solver.to_dict(), "notes": self.notes}
 
 
