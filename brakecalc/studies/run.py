@@ -44,9 +44,6 @@ from brakecalc.studies.spec import StudySpec
 #: one a checkpoint's worth of simulations
 STATIC_CHUNK_ROWS = 100_000
 DYNAMIC_CHUNK_ROWS = 25
-#: dynamic studies: output rate of each simulation [Hz] (the key figures come from every
-#: integration step whatever the rate, see brakecalc.dynamic.solver.simulate)
-DYNAMIC_RATE_HZ = 10.0
 STATUS = "status"
 OK = "ok"
 #: a Dask scheduler that does not answer within this is reported as unreachable [s]
@@ -102,17 +99,21 @@ def compute_chunk(task: ChunkTask, pool: ThreadPoolExecutor | None = None) -> pd
             for name in others:
                 result[name] = [number(r.get(name)) for r in rows]
     else:
-        from brakecalc.dynamic.solver import simulate
+        from brakecalc.dynamic import solver
         from brakecalc.studies.spec import parse_drive
 
         drive = parse_drive(spec.drive)
 
         def one(row: dict):
+            # simulate()'s summary without its output frame: the channels the summary reads,
+            # at every integration step, as simulate(...).summary() reads them
+            design = _row_params(params, row)
             try:
-                return simulate(_row_params(params, row), spec.config, drive,
-                                rate_hz=DYNAMIC_RATE_HZ).summary()
+                columns = solver.trajectory(design, spec.config, drive)
             except SolverError as exc:
                 return str(exc)
+            frame = pd.DataFrame({c: columns[c] for c in solver.SUMMARY_COLUMNS})
+            return solver.summarize(frame, design)
 
         runs = list((pool.map if pool is not None else map)(one, _records(table, paths)))
         for name in outputs:

@@ -153,14 +153,14 @@ def test_a_failed_simulation_is_a_row_with_its_message(monkeypatch):
     import brakecalc.dynamic.solver as solver
     from brakecalc.errors import SolverError
 
-    real = solver.simulate
+    real = solver.trajectory
 
     def failing(params, config, drive, **kw):
         if params.master_cylinder.bore > 21.0:
             raise SolverError("the dynamic model did not converge (test)")
         return real(params, config, drive, **kw)
 
-    monkeypatch.setattr(solver, "simulate", failing)
+    monkeypatch.setattr(solver, "trajectory", failing)
     result = run_study(parse_spec(DYNAMIC), default(), workers=2)
     table = result.to_frame()
     bad = table["master_cylinder.bore"] > 21.0
