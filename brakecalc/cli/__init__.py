@@ -44,6 +44,9 @@ COMMANDS = {
     "feel": ("brakecalc.cli.commands_feel:feel",
              "Pedal-feel report: forces and travels at 0.3/0.5/0.8 g, response time, "
              "hysteresis, Brake Feel Index and the three-quadrant diagram."),
+    "stop": ("brakecalc.cli.commands_stop:stop",
+             "Vehicle stop from a speed: stopping distance, MFDD and build-up time of the "
+             "dynamic model's deceleration, with the UN R13-H checks."),
     "study": ("brakecalc.cli.commands_study:study",
               "Run a design study (sweep, Monte Carlo, LHS or sensitivity) over the static or "
               "dynamic model, on the local cores or a Dask cluster."),
