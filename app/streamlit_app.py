@@ -15,6 +15,8 @@ pages = st.navigation([
     st.Page("app_pages/simulate.py", title="Simulate", icon=":material/timeline:"),
     st.Page("app_pages/compare.py", title="Compare", icon=":material/compare_arrows:"),
     st.Page("app_pages/diagnose.py", title="Diagnose", icon=":material/troubleshoot:"),
+    st.Page("app_pages/feel.py", title="Pedal feel", icon=":material/sports_motorsports:"),
+    st.Page("app_pages/studies.py", title="Studies", icon=":material/query_stats:"),
 ])
 st.sidebar.caption("brakecalc: hydraulic brake sizing and pedal feel. "
                    "The parameter set of the Design page is used on every page.")

@@ -23,7 +23,7 @@ __all__ = [
     "pressure_vs_pedal_travel", "deceleration_vs_pedal_travel", "pedal_force_vs_travel",
     "volume_budget", "time_series", "overlay", "metrics_by_region", "REGION_LABELS",
     "diagnosis_overlay", "diagnosis_scores", "three_quadrant", "feel_index", "study_tornado",
-    "study_histogram", "study_scatter",
+    "study_histogram", "study_scatter", "study_parallel",
 ]
 
 #: Colour of each source; further labels cycle through PALETTE.
@@ -382,3 +382,15 @@ def study_scatter(table: pd.DataFrame, x: str, y: str, x_unit: str, y_unit: str,
     fig.update_xaxes(title_text=f"{x} [{x_unit}]")
     fig.update_yaxes(title_text=f"{y} [{y_unit}]")
     return style(fig, title)
+
+
+def study_parallel(table: pd.DataFrame, columns: list[str], units: Mapping[str, str],
+                   color_by: str | None = None, title: str | None = None) -> go.Figure:
+    """Parallel coordinates of a study's runs: one axis per parameter or output (with its
+    unit), one line per run, coloured by ``color_by``."""
+    dims = [dict(label=f"{c} [{units.get(c, '-')}]", values=table[c]) for c in columns]
+    line = dict(color=table[color_by], colorscale="Viridis", showscale=True,
+                colorbar=dict(title=f"{color_by} [{units.get(color_by, '-')}]")) \
+        if color_by else dict(color=PALETTE[0])
+    fig = go.Figure(go.Parcoords(dimensions=dims, line=line))
+    return style(fig, title or "Runs in parallel coordinates", height=460)

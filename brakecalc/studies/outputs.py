@@ -117,3 +117,41 @@ def unit_of(name: str) -> str:
     if name.startswith("checks."):
         return next((c.unit for c in CRITERIA if f"checks.{c.id}" == name), "-")
     return unit_from_name(name)
+
+
+#: outputs that a criterion of brakecalc.checks limits, besides the checks' own values
+LIMITED_BY = {"deceleration_mps2_at_500N": "r13h_type0",
+              "degraded.booster_failed.deceleration_mps2_at_500N": "r13h_assistance_failure",
+              "degraded.primary_failed.deceleration_mps2_at_500N": "r13h_circuit_failure",
+              "degraded.secondary_failed.deceleration_mps2_at_500N": "r13h_circuit_failure",
+              "pedal_travel_mm_at_0_9g": "limpert_pedal_travel",
+              "knee_point.pressure_bar": "knee_point_pressure",
+              "boost_start_pedal_force_N": "booster_sensitivity"}
+
+
+def limits_of(name: str) -> dict[str, float]:
+    """The regulation or design limit an output is held to, as ``{label: value}`` (empty if
+    none), for histograms: ``UN R13-H ≥ 6.43 m/s²``."""
+    from brakecalc.checks import CRITERIA
+
+    cid = name[len("checks."):] if name.startswith("checks.") else LIMITED_BY.get(name)
+    criterion = next((c for c in CRITERIA if c.id == cid), None)
+    if criterion is None:
+        return {}
+    sign = "≥" if criterion.comparison == ">=" else "≤"
+    return {f"{criterion.document} {sign} {criterion.limit:g} {criterion.unit}": criterion.limit}
+
+
+def pass_share(values, name: str) -> float | None:
+    """Share of the runs [-] that meet the output's limit (None without a limit or values)."""
+    import numpy as np
+    from brakecalc.checks import CRITERIA
+
+    cid = name[len("checks."):] if name.startswith("checks.") else LIMITED_BY.get(name)
+    criterion = next((c for c in CRITERIA if c.id == cid), None)
+    x = np.asarray(values, float)
+    x = x[np.isfinite(x)]
+    if criterion is None or not len(x):
+        return None
+    ok = x >= criterion.limit if criterion.comparison == ">=" else x <= criterion.limit
+    return float(ok.mean())
