@@ -5,6 +5,7 @@ import streamlit as st
 
 from brakecalc import plots
 from brakecalc.feel import BFI_ITEMS, FeelTargets, feel_report
+from brakecalc.fileio.feel_io import feel_html
 from brakecalc.params import BrakeSystem, default
 from failures import error_text  # app/, next to the router
 from warm_up import warm_up_dynamic_model  # app/, next to the router
@@ -70,8 +71,6 @@ right.dataframe(rows, hide_index=True)
 right.dataframe([{"loop": k, "area": f.get(k)} for k in (
     "hysteresis_force_travel_J", "hysteresis_pressure_force_bar_N",
     "hysteresis_pressure_travel_bar_mm")], hide_index=True)
-
-from brakecalc.fileio.feel_io import feel_html  # noqa: E402 - only once there is a report
 
 st.download_button("Download the report (.html, works offline)", feel_html(report).encode(),
                    f"pedal_feel_{report.source}.html", "text/html")
