@@ -131,3 +131,23 @@ def test_cli_writes_one_offline_html_file_and_json(capsys, tmp_path):
     code = main(["feel", "--model", "static", "--out", str(tmp_path / "r.pdf")])
     _, err = capsys.readouterr()
     assert code == 2 and "use one of .html, .json" in err
+
+
+def test_simulate_and_compare_json_carry_the_index_of_their_features():
+    from brakecalc.compare import compare
+    from brakecalc.dynamic import force_ramp, simulate
+    from brakecalc.fileio.rigdata import read_rig_data
+    from brakecalc.synthetic import SAMPLE_RIG_DATA
+
+    doc = simulate(default(), "full", force_ramp(150.0, 10_000.0, 1.0)).to_dict()
+    expected = brake_feel_index(doc["summary"])
+    assert doc["brake_feel_index"]["index"] == pytest.approx(expected["index"])
+    assert [i["score"] for i in doc["brake_feel_index"]["items"]] == pytest.approx(
+        [i["score"] for i in expected["items"]])
+    assert doc["brake_feel_index"]["index"] is not None  # a step: every item has its measure
+    result = compare(read_rig_data(SAMPLE_RIG_DATA), default(), model="static")
+    cmp = result.to_dict()
+    assert set(cmp["brake_feel_index"]) == set(cmp["features"])
+    measured = cmp["brake_feel_index"]["measured"]
+    assert measured["points_scored"] == pytest.approx(
+        brake_feel_index(result.features["measured"])["points_scored"])

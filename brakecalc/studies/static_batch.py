@@ -211,15 +211,14 @@ class BatchStaticModel(StaticModel):
                                          self.mc_spring_force(p)), 0.0)
         return p
 
-    def knee(self) -> dict:
-        """Knee point arrays (:meth:`StaticModel.knee`); NaN where a design has no knee."""
+    def knee_pressure(self):
+        """Pushrod force [N] and line pressure [Pa] at the knee, and where a design has one
+        (:meth:`StaticModel.knee`'s fixed point, stopped once it no longer moves)."""
         n = np.shape(self.A_mc)
         if not self.boosted:
-            nan = np.full(n, np.nan)
-            return {"pushrod_force_N": nan, "pedal_force_N": nan, "pressure_bar": nan,
-                    "deceleration_mps2": nan}
+            return np.full(n, np.nan), np.full(n, np.nan), np.zeros(n, dtype=bool)
         p = 0.0
-        for _ in range(12):  # as StaticModel.knee, stopped once it no longer moves
+        for _ in range(12):
             F_in, p_new = knee_point(self.F_max, self.B, self.A_mc, self.eta,
                                      self.return_spring_force(p), self.mc_spring_force(p))
             p_new = np.maximum(p_new, 0.0)
@@ -229,8 +228,11 @@ class BatchStaticModel(StaticModel):
             if settled:
                 break
         has = np.isfinite(self.F_max) & (np.asarray(self.B) > 1.0)
-        p = np.where(has, p, 0.0)
-        F_in = np.maximum(F_in, self.F_th)
+        return np.maximum(F_in, self.F_th), np.where(has, p, 0.0), has
+
+    def knee(self) -> dict:
+        """Knee point arrays (:meth:`StaticModel.knee`); NaN where a design has no knee."""
+        F_in, p, has = self.knee_pressure()
         return {"pushrod_force_N": np.where(has, F_in, np.nan),
                 "pedal_force_N": np.where(has, self.pedal_force_for(p), np.nan),
                 "pressure_bar": np.where(has, p / BAR, np.nan),
@@ -267,11 +269,17 @@ class _Chunk:
         m = self.model(mode)
         # the knee, where it is known already, starts the bracket on the right piece
         knee = self._memo.get(("knee", m.mode))
-        kinks = () if knee is None else (knee["pressure_bar"] * BAR,)
+        kinks = () if knee is None else (np.where(knee[2], knee[1], np.nan),)
         return self.memo(("p_F", F_N, m.mode), lambda: self.full(m.pressure(F_N, kinks)))
 
-    def knee(self):
-        return self.memo(("knee", self.mode), self.model().knee)
+    def knee(self, key: str):
+        """One figure of the knee point; the pedal force and deceleration only when asked."""
+        m = self.model()
+        F_in, p, has = self.memo(("knee", self.mode), m.knee_pressure)
+        compute = {"pushrod_force_N": lambda: F_in, "pressure_bar": lambda: p / BAR,
+                   "pedal_force_N": lambda: m.pedal_force_for(p),
+                   "deceleration_mps2": lambda: m.deceleration(p)}[key]
+        return np.where(has, self.memo(("knee", key, self.mode), compute), np.nan)
 
 
 def _at_decel(a_g: float, what: str, mode=None):
@@ -292,7 +300,7 @@ def _at_500(what: str, mode=None):
 
 
 def _knee(key: str):
-    return lambda c: c.knee()[key]
+    return lambda c: c.knee(key)
 
 
 def _finite_or_nan(x):
@@ -356,7 +364,7 @@ def _travel_at_09g_or_max(c: _Chunk):
     (the check ``limpert_pedal_travel``)."""
     m = c.model()
     p_09 = c.p_at_decel(0.9 * G)
-    knee_force = np.nan_to_num(c.knee()["pedal_force_N"], nan=0.0)
+    knee_force = np.nan_to_num(c.knee("pedal_force_N"), nan=0.0)
     p_end = m.pressure(np.maximum(500.0, 1.3 * knee_force))
     return np.where(np.isfinite(p_09), m.travel(np.nan_to_num(p_09)), m.travel(p_end)) * 1e3
 
