@@ -22,6 +22,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -59,12 +60,21 @@ DYNAMIC_SPEC = {
 }
 
 
-def _process_time(args: list[str]) -> float:
+def _process_time(args: list[str]) -> tuple[float, float]:
+    """Wall time [s] and CPU time (user + system, all threads) [s] of one new process."""
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     subprocess.run([sys.executable, "-m", "brakecalc", *args], check=True, env=env,
                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=ROOT)
-    return time.perf_counter() - t0
+    wall = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+
+
+def _load() -> str:
+    one, five, _ = os.getloadavg()
+    return f"load average {one:.1f} (1 min), {five:.1f} (5 min) on {os.cpu_count()} cores"
 
 
 def bench_static(n: int, repeats: int) -> dict:
@@ -72,12 +82,17 @@ def bench_static(n: int, repeats: int) -> dict:
         spec = Path(tmp) / "static.json"
         spec.write_text(json.dumps({**STATIC_SPEC, "samples": n}))
         out = Path(tmp) / "runs.parquet"
-        calc, study = [], []
+        calc, study, calc_cpu, study_cpu = [], [], [], []
+        print(f"before: {_load()}")
         for _ in range(repeats):
-            calc.append(_process_time(["calc", "--json"]))
+            wall, cpu = _process_time(["calc", "--json"])
+            calc.append(wall)
+            calc_cpu.append(cpu)
             out.unlink(missing_ok=True)
-            study.append(_process_time(["study", "--spec", str(spec), "--out", str(out),
-                                        "--json"]))
+            wall, cpu = _process_time(["study", "--spec", str(spec), "--out", str(out),
+                                       "--json"])
+            study.append(wall)
+            study_cpu.append(cpu)
         import pandas as pd
 
         rows = pd.read_parquet(out)
@@ -89,7 +104,11 @@ def bench_static(n: int, repeats: int) -> dict:
     ratio = t_study / t_calc
     print(f"ratio study / calc:                           {ratio:7.2f}  (target ≤ 3: "
           f"{'met' if ratio <= 3 else 'NOT met'})")
-    return {"calc_s": t_calc, "study_s": t_study, "ratio": ratio}
+    c_calc, c_study = statistics.median(calc_cpu), statistics.median(study_cpu)
+    print(f"CPU time (all threads): calc {c_calc:.2f} s, study {c_study:.2f} s "
+          f"(medians); after: {_load()}")
+    return {"calc_s": t_calc, "study_s": t_study, "ratio": ratio, "calc_cpu_s": c_calc,
+            "study_cpu_s": c_study}
 
 
 def bench_dynamic(n: int) -> dict:
@@ -100,13 +119,19 @@ def bench_dynamic(n: int) -> dict:
     warm = parse_spec({**DYNAMIC_SPEC, "samples": 2})
     run_study(warm, default(), workers=1)  # the numba cache loaded, the first call made
     spec = parse_spec({**DYNAMIC_SPEC, "samples": n})
+    print(f"before: {_load()}")
+    cpu0 = time.process_time()
     result = run_study(spec, default())
+    cpu = time.process_time() - cpu0
     assert result.summary()["n_failed"] == 0
     t = result.wall_time_s
     print(f"{n} dynamic runs (8.0 s apply-hold-release), {default_workers()} threads: "
-          f"{t:7.2f} s = {t / n * 1e3:.1f} ms per run  (target ≤ 60 s: "
-          f"{'met' if t <= 60 else 'NOT met'})")
-    return {"dynamic_s": t, "per_run_ms": t / n * 1e3}
+          f"{t:7.2f} s = {t / n * 1e3:.1f} ms per run  (target for 1000 runs ≤ 60 s: "
+          f"{'met' if t / n * 1000 <= 60 else 'NOT met'})")
+    print(f"CPU time (all threads): {cpu:.1f} s = {cpu / n * 1e3:.1f} ms per run; on "
+          f"{default_workers()} otherwise idle cores at least {cpu / default_workers():.1f} s; "
+          f"after: {_load()}")
+    return {"dynamic_s": t, "per_run_ms": t / n * 1e3, "cpu_s": cpu}
 
 
 def main(argv=None) -> dict:
