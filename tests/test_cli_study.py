@@ -108,3 +108,36 @@ def test_outputs_are_listed_with_units(capsys):
     assert "pedal_force_N_at_0_9g  [N]" in out and "checks.r13h_type0  [m/s²]" in out
     code, out, _ = run(capsys, "study", "--list-outputs", "dynamic")
     assert "peak_pressure_bar  [bar]" in out and "hysteresis_force_travel_J  [J]" in out
+
+
+def test_dynamic_study_keeps_chunks_while_running_and_resumes(capsys, tmp_path, monkeypatch):
+    spec = tmp_path / "dyn.json"
+    spec.write_text(json.dumps({
+        "format": "brakecalc-study/1", "kind": "sweep", "model": "dynamic",
+        "drive": {"force_ramp": {"peak_N": 100, "rate_N_per_s": 200}, "hold_s": 0.1,
+                  "rest_s": 0.1},
+        "parameters": {"master_cylinder.bore": {"values": [19.05, 20.64, 22.22]}},
+        "outputs": ["peak_pressure_bar"]}))
+    out = tmp_path / "dyn.parquet"
+    import brakecalc.studies.run as run_module
+
+    monkeypatch.setattr(run_module, "DYNAMIC_CHUNK_ROWS", 1)
+    real = run_module.compute_chunk
+
+    def interrupted(task, pool=None):
+        if task.index == 2:
+            raise KeyboardInterrupt
+        return real(task, pool)
+
+    monkeypatch.setattr(run_module, "compute_chunk", interrupted)
+    assert main(["study", "--spec", str(spec), "--out", str(out)]) in (1, 130)  # Ctrl-C
+    capsys.readouterr()
+    parts = tmp_path / "dyn.parquet.parts"
+    assert len(list(parts.glob("chunk_*.parquet"))) == 2 and not out.exists()
+    monkeypatch.setattr(run_module, "compute_chunk", real)
+    assert main(["study", "--spec", str(spec), "--out", str(out), "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["chunks_resumed"] == 2 and doc["n_runs"] == 3
+    assert not parts.exists()
+    pressures = pd.read_parquet(out)["peak_pressure_bar"]
+    assert pressures.is_monotonic_decreasing  # a larger bore, less pressure for 100 N

@@ -59,8 +59,9 @@ def _text(summary: dict) -> str:
 @click.option("--scheduler", metavar="ADDRESS",
               help="Run on a Dask distributed cluster at this scheduler (tcp://host:port).")
 @click.option("--out", "out_file", type=click.Path(dir_okay=False),
-              help="Write the runs to RESULTS.parquet, .xlsx or .csv; a long study keeps its "
-                   "finished chunks in RESULTS.<suffix>.parts/ and resumes from them.")
+              help="Write the runs to RESULTS.parquet, .xlsx or .csv; a long study (dynamic, "
+                   "or from 2·10⁶ static designs) keeps its finished chunks in "
+                   "RESULTS.<suffix>.parts/ and resumes from them.")
 @click.option("--json", "as_json", is_flag=True,
               help="Print n_runs, backend, wall_time_s, per-output statistics (and the tornado "
                    "ranking) as JSON.")
@@ -109,7 +110,10 @@ def study(spec_file, params_file, workers, scheduler, out_file, as_json, list_ou
         from brakecalc.fileio.excel import refuse_overwrite
 
         refuse_overwrite(out, [p for p in (spec_path, params_file) if p])
-        checkpoint = out.with_name(out.name + ".parts")
+        from brakecalc.studies.run import wants_checkpoints
+
+        if wants_checkpoints(spec):
+            checkpoint = out.with_name(out.name + ".parts")
     if spec.model == "dynamic":
         from brakecalc.cli.common import announce_compilation
 
@@ -119,9 +123,10 @@ def study(spec_file, params_file, workers, scheduler, out_file, as_json, list_ou
     if out_file:
         write_study(out_file, result, refuse_overwrite_of=[p for p in (spec_path, params_file)
                                                             if p])
-        from brakecalc.studies.run import Checkpoints
+        if checkpoint is not None:
+            from brakecalc.studies.run import Checkpoints
 
-        Checkpoints.remove_dir(checkpoint)
+            Checkpoints.remove_dir(checkpoint)
     summary = result.summary()
     click.echo(json.dumps(summary, indent=2) if as_json else _text(summary))
 

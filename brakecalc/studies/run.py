@@ -44,10 +44,21 @@ from brakecalc.studies.spec import StudySpec
 #: one a checkpoint's worth of simulations
 STATIC_CHUNK_ROWS = 100_000
 DYNAMIC_CHUNK_ROWS = 25
+#: static studies are checkpointed from this many designs on: a chunk of 10⁵ computes in
+#: about 0.4 s and writing it costs a third of that, worth paying only where a study runs long
+STATIC_CHECKPOINT_RUNS = 2_000_000
 STATUS = "status"
 OK = "ok"
 #: a Dask scheduler that does not answer within this is reported as unreachable [s]
 DASK_CONNECT_TIMEOUT_S = 10
+
+
+def wants_checkpoints(spec: StudySpec) -> bool:
+    """Whether a study is long enough to keep its finished chunks: every dynamic one, a
+    static one from :data:`STATIC_CHECKPOINT_RUNS` designs on."""
+    from brakecalc.studies.sampling import run_count
+
+    return spec.model == "dynamic" or run_count(spec) >= STATIC_CHECKPOINT_RUNS
 
 
 def default_workers() -> int:
