@@ -6,9 +6,9 @@ wherever the study then runs:
 
 * ``sweep``: the full grid of every parameter's values (``values``, or ``n`` points from
   ``min`` to ``max``), the last parameter varying fastest;
-* ``monte_carlo``: ``samples`` independent draws (numpy's PCG64 seeded with ``seed``): a
-  distribution around the nominal value, uniform between ``min`` and ``max``, or one of the
-  ``values`` with equal chance;
+* ``monte_carlo``: ``samples`` independent draws (numpy's PCG64 seeded with ``seed``, one
+  parameter after the other in the spec's order): a distribution around the nominal value,
+  uniform between ``min`` and ``max``, or one of the ``values`` with equal chance;
 * ``lhs``: a Latin hypercube of ``samples`` points (:class:`scipy.stats.qmc.LatinHypercube`,
   seeded), mapped through each parameter's distribution as the Monte-Carlo draws are;
 * ``sensitivity``: one at a time: the nominal design first, then each parameter alone at each
@@ -82,6 +82,18 @@ def _from_unit(r: ParameterRange, u: np.ndarray, nominal: float) -> np.ndarray:
     return low + (high - low) * u
 
 
+def _draw(r: ParameterRange, rng: np.random.Generator, n: int, nominal: float) -> np.ndarray:
+    """``n`` Monte-Carlo draws of one parameter (the generator's own normal and uniform
+    variates: several times faster than the quantile of uniform numbers)."""
+    if r.distribution == "normal":
+        return nominal + abs(nominal) * r.tolerance / TOLERANCE_SIGMAS * rng.standard_normal(n)
+    if r.values is not None:
+        return np.asarray(r.values, dtype=float)[rng.integers(0, len(r.values), n)]
+    if r.distribution == "uniform":
+        return rng.uniform(nominal * (1 - r.tolerance), nominal * (1 + r.tolerance), n)
+    return rng.uniform(r.low, r.high, n)
+
+
 def designs(spec: StudySpec, params: BrakeSystem) -> pd.DataFrame:
     """The study's runs: one row each, a column per parameter path [engineering units]
     (and ``varied`` for a sensitivity study), index 0..n-1.
@@ -106,18 +118,19 @@ def designs(spec: StudySpec, params: BrakeSystem) -> pd.DataFrame:
                 varied.append(r.path)
         table = {p: np.array([row[p] for row in rows]) for p in paths}
         table[VARIED] = np.array(varied, dtype=object)
-    else:
-        n, d = int(spec.samples), len(paths)
-        if spec.kind == "lhs":
-            from scipy.stats import qmc
+    elif spec.kind == "lhs":
+        from scipy.stats import qmc
 
-            u = qmc.LatinHypercube(d=d, seed=np.random.default_rng(spec.seed)).random(n)
-        else:
-            u = np.random.default_rng(spec.seed).random((n, d))
+        n, d = int(spec.samples), len(paths)
+        u = qmc.LatinHypercube(d=d, seed=np.random.default_rng(spec.seed)).random(n)
         # (0, 1) open: the normal's quantile of an exact 0 would be -inf
         u = np.clip(u, np.finfo(float).tiny, 1 - np.finfo(float).eps)
-        table = {r.path: _from_unit(r, u[:, j], nominal[r.path])
+        table = {r.path: _from_unit(r, np.ascontiguousarray(u[:, j]), nominal[r.path])
                  for j, r in enumerate(spec.parameters)}
+    else:
+        rng = np.random.default_rng(spec.seed)
+        table = {r.path: _draw(r, rng, int(spec.samples), nominal[r.path])
+                 for r in spec.parameters}
     frame = pd.DataFrame(table)
     specs = field_specs()
     for path in paths:
