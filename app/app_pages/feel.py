@@ -5,6 +5,7 @@ import streamlit as st
 
 from brakecalc import plots
 from brakecalc.feel import BFI_ITEMS, FeelTargets, feel_report
+from brakecalc.features import FEATURES
 from brakecalc.fileio.feel_io import feel_html
 from brakecalc.params import BrakeSystem, default
 from failures import error_text  # app/, next to the router
@@ -57,7 +58,7 @@ d.metric("Response time [s]", fmt(f.get("response_time_s"), 3))
 for note in report.notes:
     st.caption(note)
 
-left, right = st.columns([3, 2])
+left, right = st.columns([1, 1])
 left.plotly_chart(plots.three_quadrant(report.curve), width="stretch")
 right.plotly_chart(plots.feel_index(bfi), width="stretch")
 st.dataframe([{k: i[k] for k in ("description", "value", "target", "weight", "penalty", "score")}
@@ -68,9 +69,9 @@ rows = [{"level [g]": g, "pedal force [N]": f.get(f"pedal_force_at_{str(g).repla
          "pedal travel [mm]": f.get(f"pedal_travel_at_{str(g).replace('.', '_')}g_mm")}
         for g in (0.3, 0.5, 0.8)]
 right.dataframe(rows, hide_index=True)
-right.dataframe([{"loop": k, "area": f.get(k)} for k in (
-    "hysteresis_force_travel_J", "hysteresis_pressure_force_bar_N",
-    "hysteresis_pressure_travel_bar_mm")], hide_index=True)
+right.dataframe([{"loop": FEATURES[k][1], "area": f.get(k), "unit": FEATURES[k][0]}
+                 for k in ("hysteresis_force_travel_J", "hysteresis_pressure_force_bar_N",
+                           "hysteresis_pressure_travel_bar_mm")], hide_index=True)
 
 st.download_button("Download the report (.html, works offline)", feel_html(report).encode(),
                    f"pedal_feel_{report.source}.html", "text/html")

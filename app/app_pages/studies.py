@@ -122,7 +122,7 @@ a, b, c, d = st.columns(4)
 a.metric("Runs", f"{summary['n_runs']:,}")
 b.metric("Failed", summary["n_failed"])
 c.metric("Wall time [s]", f"{summary['wall_time_s']:.2f}")
-d.metric("Backend", f"{summary['backend']} ({summary['workers']} workers)")
+d.metric("Backend", summary["backend"], help=f"{summary['workers']} workers")
 stats = pd.DataFrame([{"output": k, **v} for k, v in summary["outputs"].items()])
 stats["meets its limit [%]"] = [None if (s := pass_share(table[o], o)) is None else 100 * s
                                 for o in stats["output"]]
