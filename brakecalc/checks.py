@@ -1,4 +1,5 @@
-"""Regulation and design criteria, as data, evaluated on static characteristics.
+"""Regulation and design criteria, as data, evaluated on static characteristics and on
+simulated stops (:func:`stop_checks`).
 
 Each criterion names the document its limit comes from and how sure that limit is; see
 ``shared/reference/coefficients.md`` section 4. The static model takes the deceleration as
@@ -147,3 +148,38 @@ def run_checks(params: BrakeSystem, results: dict[str, StaticResult] | None = No
     if results is None:
         results = {mode: static_characteristics(params, mode) for mode in MODES}
     return results, evaluate(results)
+
+
+def stop_checks(v0_kmh: float, criterion_id: str, mfdd_mps2: float | None,
+                stopping_distance: float | None, peak_pedal_force_N: float) -> pd.DataFrame:
+    """A criterion's limits evaluated on a simulated stop (:mod:`brakecalc.stop`): the MFDD
+    against the criterion's deceleration, the stopping distance against 0.1·v + v²/(25.92·a)
+    at the stop's speed, and the pedal force against the 500 N the regulation allows.
+
+    A stop that did not end (no MFDD, no stopping distance) fails its distance check and
+    leaves the MFDD check open (``passed`` None). Columns as :func:`evaluate`'s.
+    """
+    criterion = next((c for c in CRITERIA if c.id == criterion_id), None)
+    if criterion is None:
+        raise KeyError(f"no criterion {criterion_id!r}")
+    limit_s = stopping_distance_m(v0_kmh, criterion.limit)
+    rows = [
+        (f"{criterion.id}_mfdd", f"{criterion.description} — MFDD of the simulated stop",
+         mfdd_mps2, criterion.limit, "m/s²", ">="),
+        (f"{criterion.id}_stopping_distance", f"Stopping distance from {v0_kmh:g} km/h "
+         f"(0.1·v + v²/(25.92·{criterion.limit:g}))", stopping_distance, limit_s, "m", "<="),
+        ("r13h_pedal_force", f"Largest pedal force of the stop (R13-H: at most "
+         f"{PEDAL_FORCE_LIMIT_N:g} N)", peak_pedal_force_N, PEDAL_FORCE_LIMIT_N, "N", "<="),
+    ]
+    out = []
+    for cid, text, value, limit, unit, comparison in rows:
+        if value is None:
+            passed, margin = (False if cid.endswith("distance") else None), None
+        else:
+            margin = value - limit if comparison == ">=" else limit - value
+            passed = bool(margin >= 0)
+        out.append({"id": cid, "description": text, "value": value, "limit": limit,
+                    "unit": unit, "comparison": comparison, "passed": passed, "margin": margin,
+                    "document": criterion.document, "source": criterion.source,
+                    "status": criterion.status})
+    return pd.DataFrame(out)

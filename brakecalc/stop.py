@@ -143,32 +143,11 @@ class StopResult:
         """The R13-H criterion of the configuration evaluated on the simulated stop: the MFDD
         and the stopping distance against their limits at this speed, and the pedal force
         the regulation allows (≤ 500 N)."""
-        from brakecalc.checks import CRITERIA, PEDAL_FORCE_LIMIT_N, stopping_distance_m
+        from brakecalc.checks import stop_checks
 
-        criterion = next(c for c in CRITERIA if c.id == CRITERION_OF.get(self.config, ""))
         f = self.figures
-        limit_s = stopping_distance_m(self.v0_kmh, criterion.limit)
-        rows = [
-            (f"{criterion.id}_mfdd", f"{criterion.description} — MFDD of the simulated stop",
-             f["mfdd_mps2"], criterion.limit, "m/s²", ">="),
-            (f"{criterion.id}_stopping_distance", f"Stopping distance from {self.v0_kmh:g} km/h "
-             f"(0.1·v + v²/(25.92·{criterion.limit:g}))", f["stopping_distance_m"], limit_s,
-             "m", "<="),
-            ("r13h_pedal_force", "Largest pedal force of the stop (R13-H: at most 500 N)",
-             f["peak_pedal_force_N"], PEDAL_FORCE_LIMIT_N, "N", "<="),
-        ]
-        out = []
-        for cid, text, value, limit, unit, comparison in rows:
-            if value is None:
-                passed, margin = False if cid.endswith("distance") else None, None
-            else:
-                margin = value - limit if comparison == ">=" else limit - value
-                passed = bool(margin >= 0)
-            out.append({"id": cid, "description": text, "value": value, "limit": limit,
-                        "unit": unit, "comparison": comparison, "passed": passed,
-                        "margin": margin, "document": criterion.document,
-                        "source": criterion.source, "status": criterion.status})
-        return pd.DataFrame(out)
+        return stop_checks(self.v0_kmh, CRITERION_OF[self.config], f["mfdd_mps2"],
+                           f["stopping_distance_m"], f["peak_pedal_force_N"])
 
     def to_dict(self) -> dict:
         from brakecalc.jsonable import clean, records
