@@ -17,6 +17,7 @@ pages = st.navigation([
     st.Page("app_pages/diagnose.py", title="Diagnose", icon=":material/troubleshoot:"),
     st.Page("app_pages/feel.py", title="Pedal feel", icon=":material/sports_motorsports:"),
     st.Page("app_pages/studies.py", title="Studies", icon=":material/query_stats:"),
+    st.Page("app_pages/validation.py", title="Validation", icon=":material/fact_check:"),
 ])
 st.sidebar.caption("brakecalc: hydraulic brake sizing and pedal feel. "
                    "The parameter set of the Design page is used on every page.")

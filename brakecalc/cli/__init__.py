@@ -50,6 +50,11 @@ COMMANDS = {
     "study": ("brakecalc.cli.commands_study:study",
               "Run a design study (sweep, Monte Carlo, LHS or sensitivity) over the static or "
               "dynamic model, on the local cores or a Dask cluster."),
+    "disc-law": ("brakecalc.cli.commands_disc:disc_law",
+                 "Fit the reaction disc's force-deformation law to a table (Excel or CSV)."),
+    "validate": ("brakecalc.cli.commands_validate:validate",
+                 "Run the thesis validation suite and print each result against the model, and "
+                 "the counts."),
     "app": ("brakecalc.cli.commands_app:app",
             "Open the brakecalc web app (Streamlit options such as --server.headless true pass "
             "through)."),

@@ -20,9 +20,18 @@ from brakecalc.effects import CATALOGUE, resolve
 from brakecalc.errors import ParameterError
 from brakecalc.features import APPLIED_PRESSURE_BAR, DECELERATION_LEVELS_G, TRAVEL_LEVELS_BAR
 from brakecalc.params import SI_FACTOR, BrakeSystem, field_specs
+from brakecalc.reaction_disc import band_of_jump_in, jump_in_band
 from brakecalc.static import (
-    BAR, G, StaticModel, brake_torque, knee_point, line_pressure,
-    pedal_deflection, pedal_travel, piston_area, plunger_stroke, spring_force, working_wheels)
+    BAR, G, StaticModel, brake_torque, knee_point, pedal_deflection, pedal_travel,
+    piston_area, spring_force, working_wheels)
+
+
+def _elementwise(fn, *args, outputs: int = 1):
+    """``fn`` of scalars, called once when every argument is a scalar, else design by design
+    over the broadcast arguments (for the few functions of the model that take scalars)."""
+    if all(np.ndim(a) == 0 for a in args):
+        return fn(*args)
+    return np.vectorize(fn, otypes=[float] * outputs)(*args)
 
 
 def _effect_of(path: str) -> str | None:
@@ -85,11 +94,19 @@ class BatchStaticModel(StaticModel):
         self.boosted = mode != "booster_failed"
         self.B = b.boost_ratio if self.boosted else 1.0
         self.F_th = b.threshold_force if self.boosted else 0.0
-        self.F_jump = b.jump_in_pressure * self.A_mc / self.eta if self.boosted else 0.0
+        # the reaction disc's jump-in (brakecalc.reaction_disc), design by design where its
+        # parameters are varied: those functions take scalars
+        start, full = _elementwise(lambda *a: jump_in_band(*a), b.reaction_disc_gap * 1e3,
+                                   b.reaction_disc_law, b.plunger_end,
+                                   b.plunger_rounding * 1e3, b.reaction_disc_bulge_ref * 1e3,
+                                   b.reaction_disc_exponent, outputs=2)
+        self.F_ji_rubber = full
+        self.F_band_rubber = _elementwise(band_of_jump_in, start, full, b.boost_ratio,
+                                          b.threshold_force)
+        self.F_jump = full if self.boosted else 0.0
+        self.F_band = self.F_band_rubber if self.boosted else 0.0
         self.F_max = b.max_assist_force if self.boosted else 0.0
         self.F_return = b.return_spring_preload
-        self.F_ji_rubber = b.jump_in_pressure * self.A_mc / self.eta
-        self.k_plunger = b.air_valve_spring_rate + b.plunger_stiffness
         self.free_stroke = {"primary_failed": mc.primary_stroke,
                             "secondary_failed": mc.secondary_stroke}.get(mode, 0.0)
         f, r, R = si.front, si.rear, si.vehicle.tyre_radius
@@ -198,18 +215,17 @@ class BatchStaticModel(StaticModel):
 
     def boost_start_pedal_force(self):
         """Pedal force [N] that starts the boost (:meth:`StaticModel.boost_start_pedal_force`)."""
-        b = self.si.booster
-        s_lap = (plunger_stroke(self.F_th, self.k_plunger, b.air_valve_clearance, self.F_th)
+        s_lap = (self.plunger_stroke(self.F_th)
                  + pedal_deflection(self.F_th, self.si.pedal.pushrod_stiffness))
         return self.F_th / self.L_p + spring_force(self.F_ps0, self.k_ps, self.L_p * s_lap)
 
     def jump_in_pressure(self):
-        """Line pressure [Pa] the jump-in reaches (:meth:`StaticModel.jump_in_pressure`)."""
-        p = 0.0
-        for _ in range(8):
-            p = np.maximum(line_pressure(self.F_jump, self.A_mc, self.eta,
-                                         self.mc_spring_force(p)), 0.0)
-        return p
+        """Line pressure [Pa] the jump-in reaches (:meth:`StaticModel.jump_in_pressure`: the
+        pressure :data:`~brakecalc.features.JUMP_WINDOW_N` past the threshold force)."""
+        from brakecalc.features import JUMP_WINDOW_N
+
+        F_th = self.pedal_force_for(np.full(np.shape(self.A_mc), APPLIED_PRESSURE_BAR * BAR))
+        return np.where(np.asarray(self.F_jump) > 0.0, self.pressure(F_th + JUMP_WINDOW_N), 0.0)
 
     def knee_pressure(self):
         """Pushrod force [N] and line pressure [Pa] at the knee, and where a design has one

@@ -10,7 +10,9 @@ contradicts itself. :func:`load_suite` reads and checks it, :func:`run` evaluate
     result.summary()                    # counts: within ±10 %, trends, expressible
     result.to_frame()                   # one row per suite row
 
-``python -m brakecalc.validation`` prints the table. The measure grammar is in
+:mod:`brakecalc.validation.counts` makes its tables (verdicts, counts per kind and chapter, the
+changes against the thesis's, the README block); ``brakecalc validate`` (or ``python -m
+brakecalc.validation``) prints them. The measure grammar is in
 :mod:`brakecalc.validation.measures`; the studies, the model's gaps and the counts are in
 ``docs/validation/thesis_studies.md``.
 
@@ -21,8 +23,8 @@ References
 """
 
 from brakecalc.validation.measures import Measure, MeasureError, Record, parse_measure
-from brakecalc.validation.runner import RowResult, ValidationResult, run
+from brakecalc.validation.runner import RowResult, ValidationResult, run, unevaluated
 from brakecalc.validation.suite import SUITE_PATH, Row, Suite, SuiteError, load_suite
 
-__all__ = ["load_suite", "run", "Suite", "Row", "SuiteError", "SUITE_PATH", "ValidationResult",
+__all__ = ["load_suite", "run", "unevaluated", "Suite", "Row", "SuiteError", "SUITE_PATH", "ValidationResult",
            "RowResult", "Measure", "MeasureError", "Record", "parse_measure"]

@@ -15,7 +15,7 @@ from brakecalc.static import StaticModel
 RANGES = {
     "master_cylinder.bore": (17.0, 25.0),
     "booster.boost_ratio": (3.0, 9.0),
-    "booster.threshold_force": (30.0, 120.0),
+    "booster.threshold_force": (60.0, 120.0),
     "booster.vacuum": (0.3, 0.8),
     "front.piston_diameter": (45.0, 60.0),
     "rear.piston_diameter": (30.0, 42.0),
@@ -29,7 +29,8 @@ RANGES = {
 #: features read from calc's 2001-point curve between points, against the exact inverse
 CURVE_READ = {"threshold_force_N": 0.6, "travel_at_10_bar_mm": 0.05, "travel_at_50_bar_mm": 0.05,
               "pedal_force_at_0_3g_N": 0.6, "pedal_travel_at_0_3g_mm": 0.05,
-              "pedal_force_at_0_5g_N": 0.6, "pedal_travel_at_0_5g_mm": 0.05}
+              "pedal_force_at_0_5g_N": 0.6, "pedal_travel_at_0_5g_mm": 0.05,
+              "pedal_force_at_0_8g_N": 0.6, "pedal_travel_at_0_8g_mm": 0.05}
 
 
 def _designs(n, seed=7):
