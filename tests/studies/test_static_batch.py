@@ -29,7 +29,8 @@ RANGES = {
 #: features read from calc's 2001-point curve between points, against the exact inverse
 CURVE_READ = {"threshold_force_N": 0.6, "travel_at_10_bar_mm": 0.05, "travel_at_50_bar_mm": 0.05,
               "pedal_force_at_0_3g_N": 0.6, "pedal_travel_at_0_3g_mm": 0.05,
-              "pedal_force_at_0_5g_N": 0.6, "pedal_travel_at_0_5g_mm": 0.05}
+              "pedal_force_at_0_5g_N": 0.6, "pedal_travel_at_0_5g_mm": 0.05,
+              "pedal_force_at_0_8g_N": 0.6, "pedal_travel_at_0_8g_mm": 0.05}
 
 
 def _designs(n, seed=7):
