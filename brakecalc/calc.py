@@ -10,6 +10,7 @@ from dataclasses import dataclass
 import pandas as pd
 
 from brakecalc.checks import run_checks
+from brakecalc.feel import brake_feel_index
 from brakecalc.params import BrakeSystem
 from brakecalc.plausible import result_notes
 from brakecalc.jsonable import clean, records
@@ -65,6 +66,7 @@ class CalcResult:
             "checks": records(self.checks),
             "degraded": self.degraded_summary(),
             "features": clean(self.normal.features),
+            "brake_feel_index": clean(brake_feel_index(self.normal.features)),
         }
 
 

@@ -44,6 +44,15 @@ COMMANDS = {
                   "rig record."),
     "diagnose": ("brakecalc.cli.commands_diagnose:diagnose",
                  "Find the catalogue effect the model is missing to explain a rig record."),
+    "feel": ("brakecalc.cli.commands_feel:feel",
+             "Pedal-feel report: forces and travels at 0.3/0.5/0.8 g, response time, "
+             "hysteresis, Brake Feel Index and the three-quadrant diagram."),
+    "stop": ("brakecalc.cli.commands_stop:stop",
+             "Vehicle stop from a speed: stopping distance, MFDD and build-up time of the "
+             "dynamic model's deceleration, with the UN R13-H checks."),
+    "study": ("brakecalc.cli.commands_study:study",
+              "Run a design study (sweep, Monte Carlo, LHS or sensitivity) over the static or "
+              "dynamic model, on the local cores or a Dask cluster."),
     "disc-law": ("brakecalc.cli.commands_disc:disc_law",
                  "Fit the reaction disc's force-deformation law to a table (Excel or CSV)."),
     "validate": ("brakecalc.cli.commands_validate:validate",
