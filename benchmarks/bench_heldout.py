@@ -85,7 +85,10 @@ def main(argv=None) -> int:
         rig, _ = make_record(case)
         t0 = time.perf_counter()
         try:
-            result = diagnose(rig, start_model(case), calibration=True, drive=case.drive,
+            # a travel case is driven as diagnose drives by default: by the travel, by the
+            # force where the model cannot follow it
+            drive = None if case.drive == "travel" else "force"
+            result = diagnose(rig, start_model(case), calibration=True, drive=drive,
                               workers=args.workers)
             row = score_case(case, result)
         except Exception as exc:  # a failure is a result of the suite, not its end

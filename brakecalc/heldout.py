@@ -58,7 +58,7 @@ class Case:
     base: dict = field(default_factory=dict)  # parameter path -> factor on its design value
     sensors: dict = field(default_factory=dict)  # channel -> {"offset", "gain", "delay_s"}
     rate_hz: float = 200.0
-    drive: str = "travel"
+    drive: str = "travel"  # "force": the case is driven by its force (--drive force)
     seed: int = 1
     peak_mm: float = 70.0
 

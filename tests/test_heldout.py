@@ -84,7 +84,8 @@ def _diagnosed(name: str):
 
     case = next(c for c in CASES if c.name == name)
     rig, _ = make_record(case)
-    result = diagnose(rig, start_model(case), calibration=True, drive=case.drive, workers=2)
+    drive = None if case.drive == "travel" else "force"
+    result = diagnose(rig, start_model(case), calibration=True, drive=drive, workers=2)
     return case, result
 
 
