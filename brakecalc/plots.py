@@ -100,7 +100,8 @@ def style(fig: go.Figure, title: str | None = None, height: int = 380) -> go.Fig
     own.pop("template", None)
     subplots = any(k.startswith(("xaxis", "yaxis")) and k[5:].isdigit() for k in own)
     # the legend at the foot takes height from the plot: give it back, a row per two entries
-    shown = [t for t in fig.data if t.showlegend is not False and t.name]
+    shown = [t for t in fig.data if getattr(t, "showlegend", None) is not False
+             and getattr(t, "name", None)]
     if own.get("showlegend", True) and len(shown) > 2:
         height += 22 * (math.ceil(len(shown) / 2) - 1)
     fig.layout = _base_layout()
