@@ -50,6 +50,8 @@ class Config:
         parts = {"master cylinder"}
         if self.front_wheels + self.rear_wheels > 0:
             parts.add("calipers")
+        if self.booster != "absent":
+            parts.add("booster valve")  # the plunger's valve chain, assisting or not
         if self.booster == "assisting":
             parts.add("booster assist")
         return frozenset(parts)
@@ -76,7 +78,8 @@ EFFECT_PARTS: dict[str, str] = {
     "line_compliance": "calipers",
     "booster_jump_in": "booster assist",
     "booster_knee": "booster assist",
-    "booster_hysteresis": "booster assist",
+    # the poppet spring's dead band also shapes a failed booster's plunger stroke
+    "booster_hysteresis": "booster valve",
 }
 
 

@@ -47,7 +47,9 @@ def test_loop_area_grows_with_seal_friction(params):
             "master_cylinder.primary_stiction": mc.primary_stiction * scale,
             "master_cylinder.primary_coulomb": mc.primary_coulomb * scale,
             "master_cylinder.secondary_stiction": mc.secondary_stiction * scale,
-            "master_cylinder.secondary_coulomb": mc.secondary_coulomb * scale})
+            "master_cylinder.secondary_coulomb": mc.secondary_coulomb * scale,
+            "master_cylinder.primary_friction_rate": mc.primary_friction_rate * scale,
+            "master_cylinder.secondary_friction_rate": mc.secondary_friction_rate * scale})
         areas.append(loop_area(quasi_static(p, "no_booster", drive, n_points=400).to_frame()))
     assert abs(areas[0]) < 0.05 * areas[1]  # no friction: no rate-independent loop
     assert areas[2] > 1.8 * areas[1]

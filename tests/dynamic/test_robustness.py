@@ -17,7 +17,9 @@ import pytest
 from brakecalc.dynamic import force_ramp, simulate, travel_ramp
 from brakecalc.effects import CATALOGUE, without
 
-DRIVES = [travel_ramp(60.0, 100.0, 0.5), force_ramp(150.0, 300.0, 0.5)]
+#: 50 mm: with the pads and the lines rigid (pad_clearance and line_compliance out) 60 mm
+#: would need 2.6 kN, more than the 2500 N a drive may use
+DRIVES = [travel_ramp(50.0, 100.0, 0.5), force_ramp(150.0, 300.0, 0.5)]
 #: a closed master cylinder is nearly rigid: 60 mm of pedal travel would need 13.5 kN, which
 #: the model refuses (more than the 2500 N pedal force limit); 8 mm needs about 1.7 kN
 MC_ONLY_DRIVES = [travel_ramp(8.0, 100.0, 0.5), force_ramp(150.0, 300.0, 0.5)]
