@@ -73,19 +73,20 @@ class FeelTargets:
     """Targets of the Brake Feel Index [N, mm, s]; see the module doc for the defaults."""
 
     preload_force_N: float = 22.0
-    low_decel_force_N: float = 52.0
-    low_decel_travel_mm: float = 35.0
+    low_decel_force_N: float = 51.0
+    low_decel_travel_mm: float = 33.0
     moderate_decel_force_N: float = 78.0
-    moderate_decel_travel_mm: float = 41.0
-    high_decel_force_N: float = 118.0
-    response_time_s: float = 0.055
+    moderate_decel_travel_mm: float = 39.0
+    high_decel_force_N: float = 117.0
+    response_time_s: float = 0.035
     sources: dict = field(default_factory=lambda: {
         "preload_force_N": "thesis §3.2.3: ≈ 22 N should start the boost (after Day & "
                            "Shilton 2008, Limpert 1999)",
         **{name: THESIS_CAR for name in ("low_decel_force_N", "low_decel_travel_mm",
                                          "moderate_decel_force_N", "moderate_decel_travel_mm",
                                          "high_decel_force_N")},
-        "response_time_s": "the thesis car's dynamic model on a 150 N step (10 kN/s): 55 ms",
+        "response_time_s": "the thesis car's dynamic model on a 150 N step (10 kN/s): 33 ms, "
+                           "rounded up to 35 ms",
     }, compare=False)
 
     @classmethod

@@ -13,10 +13,10 @@ from brakecalc.feel import BFI_ITEMS, INCH, LBF, FeelTargets, brake_feel_index, 
 from brakecalc.params import default
 from brakecalc.plots import three_quadrant
 
-ON_TARGET = {"threshold_force_N": 22.0, "pedal_force_at_0_3g_N": 52.0,
-             "pedal_travel_at_0_3g_mm": 35.0, "pedal_force_at_0_5g_N": 78.0,
-             "pedal_travel_at_0_5g_mm": 41.0, "pedal_force_at_0_8g_N": 118.0,
-             "response_time_s": 0.055}
+ON_TARGET = {"threshold_force_N": 22.0, "pedal_force_at_0_3g_N": 51.0,
+             "pedal_travel_at_0_3g_mm": 33.0, "pedal_force_at_0_5g_N": 78.0,
+             "pedal_travel_at_0_5g_mm": 39.0, "pedal_force_at_0_8g_N": 117.0,
+             "response_time_s": 0.035}  # the default targets
 
 
 def test_the_weights_are_table_a1_and_add_up_to_100():
@@ -28,14 +28,22 @@ def test_the_weights_are_table_a1_and_add_up_to_100():
 
 
 def test_index_by_hand():
+    t = FeelTargets()
+    assert ON_TARGET == {"threshold_force_N": t.preload_force_N,
+                         "pedal_force_at_0_3g_N": t.low_decel_force_N,
+                         "pedal_travel_at_0_3g_mm": t.low_decel_travel_mm,
+                         "pedal_force_at_0_5g_N": t.moderate_decel_force_N,
+                         "pedal_travel_at_0_5g_mm": t.moderate_decel_travel_mm,
+                         "pedal_force_at_0_8g_N": t.high_decel_force_N,
+                         "response_time_s": t.response_time_s}
     assert brake_feel_index(ON_TARGET)["index"] == pytest.approx(100.0)
     # below a target costs nothing
     assert brake_feel_index({**ON_TARGET, "pedal_force_at_0_8g_N": 90.0})["index"] == 100.0
     worse = {**ON_TARGET,
              "threshold_force_N": 22.0 + 2 * LBF,       # 2 lb over: 5 − 2 × 1.5 = 2
-             "pedal_travel_at_0_5g_mm": 41.0 + INCH,    # 1 in over, 1 point per 2 in: 9.5
-             "response_time_s": 0.055 + 0.04,           # 4 × 0.01 s over: 30 − 6 = 24
-             "pedal_force_at_0_8g_N": 118.0 + 30 * LBF}  # 30 lb over 20 points: 0, not −10
+             "pedal_travel_at_0_5g_mm": 39.0 + INCH,    # 1 in over, 1 point per 2 in: 9.5
+             "response_time_s": 0.035 + 0.04,           # 4 × 0.01 s over: 30 − 6 = 24
+             "pedal_force_at_0_8g_N": 117.0 + 30 * LBF}  # 30 lb over 20 points: 0, not −10
     bfi = brake_feel_index(worse)
     scores = {i["id"]: i["score"] for i in bfi["items"]}
     assert scores["preload_force"] == pytest.approx(2.0)
