@@ -76,6 +76,7 @@ def _calibrated(name: str):
     return _CACHE[name]
 
 
+@pytest.mark.heavy
 def test_a_base_parameter_beyond_its_tolerance_is_a_finding_and_the_offsets_come_back():
     res, _ = _calibrated("boost_low")
     boost = res.parameters["booster.boost_ratio"]
@@ -97,6 +98,7 @@ def test_a_base_parameter_beyond_its_tolerance_is_a_finding_and_the_offsets_come
             assert p.within_tolerance, p
 
 
+@pytest.mark.heavy
 def test_a_car_at_its_design_values_has_no_finding():
     res, _ = _calibrated("clean")
     assert res.findings() == []
@@ -107,6 +109,7 @@ def test_a_car_at_its_design_values_has_no_finding():
     assert "Outside tolerance" not in res.verdict
 
 
+@pytest.mark.heavy
 def test_a_sensor_lag_is_found_as_a_delay_and_a_gain_error_as_a_gain():
     res, _ = _calibrated("lag")
     for c in PRESSURES:
@@ -123,6 +126,7 @@ def test_a_sensor_lag_is_found_as_a_delay_and_a_gain_error_as_a_gain():
     assert "delay" in res.verdict
 
 
+@pytest.mark.heavy
 def test_terms_the_record_cannot_separate_are_a_group():
     res, _ = _calibrated("clean")
     members = [set(g["members"]) for g in res.groups]
@@ -133,6 +137,7 @@ def test_terms_the_record_cannot_separate_are_a_group():
     assert all(abs(g["correlation"]) >= 0.95 for g in res.groups)
 
 
+@pytest.mark.heavy
 def test_json_contract():
     res, _ = _calibrated("boost_low")
     doc = json.loads(json.dumps(res.to_dict()))
@@ -149,6 +154,7 @@ def test_json_contract():
     assert "Base parameters" in calibration_text(res)
 
 
+@pytest.mark.heavy
 def test_the_calibrated_file_reads_back_with_its_tolerances_and_sensors(tmp_path):
     res, rig = _calibrated("boost_low")
     for suffix in (".json", ".xlsx"):
@@ -242,6 +248,7 @@ def test_bad_input_is_a_brakecalc_error():
         calibrate(RigData(data=rig.data[["time_s", "pedal_travel_mm"]], meta={}), default())
 
 
+@pytest.mark.heavy
 def test_cli_calibrate_json_out_and_params_round_trip(tmp_path):
     from brakecalc.cli import main
     from brakecalc.fileio.rigtemplate import write_rig_data

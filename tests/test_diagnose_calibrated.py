@@ -45,6 +45,7 @@ def _case(name: str):
     return _CACHE[name]
 
 
+@pytest.mark.heavy
 def test_a_missing_effect_is_not_absorbed_by_the_calibration():
     res = _case("dead_travel")
     assert "dead_travel" in {res.steps[0].effect, *res.steps[0].alternatives}
@@ -58,6 +59,7 @@ def test_a_missing_effect_is_not_absorbed_by_the_calibration():
     assert "boost ratio" in res.verdict and "below its design value" in res.verdict
 
 
+@pytest.mark.heavy
 def test_base_parameters_off_add_no_effect_and_are_the_finding():
     res = _case("nothing_missing")
     assert res.found == []
@@ -79,6 +81,7 @@ def test_calibration_option_is_checked():
         diagnose(rig, start_params(LOW_PRESSURE), calibration={"frees": "x"})
 
 
+@pytest.mark.heavy
 def test_an_effect_the_model_has_too_much_of_is_reduced():
     from brakecalc.params import default
 
@@ -96,6 +99,7 @@ def test_an_effect_the_model_has_too_much_of_is_reduced():
     assert res.found == []  # nothing added
 
 
+@pytest.mark.heavy
 def test_a_record_the_model_cannot_follow_by_travel_is_driven_by_force_with_a_note():
     from diagnose_cases import robot_drive
 
@@ -118,6 +122,7 @@ def test_a_record_the_model_cannot_follow_by_travel_is_driven_by_force_with_a_no
         prepare_record(rig, "speed")
 
 
+@pytest.mark.heavy
 def test_the_report_workbook_carries_the_calibration(tmp_path):
     import openpyxl
 

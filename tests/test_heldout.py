@@ -89,6 +89,7 @@ def _diagnosed(name: str):
     return case, result
 
 
+@pytest.mark.heavy
 def test_sensor_errors_alone_add_no_effect():
     case, result = _diagnosed("offsets")
     graded = score_case(case, result)
@@ -99,6 +100,7 @@ def test_sensor_errors_alone_add_no_effect():
     assert sensors["pedal_travel_mm"].offset == pytest.approx(0.4, abs=0.05)
 
 
+@pytest.mark.heavy
 def test_a_clearance_over_a_pressure_band_is_named_with_its_look_alikes():
     """Taken up over 0-1 bar (the catalogue's clearance is taken at the threshold pressure):
     no catalogue law fits it to the noise, so the look-alikes that explain most of it are
