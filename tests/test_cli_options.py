@@ -4,12 +4,15 @@ named, before anything runs."""
 import click
 import pytest
 
-from brakecalc.cli import cli, main
+from brakecalc.cli import COMMANDS, cli, main
 from brakecalc.cli.common import FiniteFloatRange
 
 
 def _float_options():
-    return [(name, param) for name, command in cli.commands.items() for param in command.params
+    # every command, not only those an earlier test happened to load (the registry is lazy)
+    ctx = click.Context(cli)
+    commands = {name: cli.get_command(ctx, name) for name in COMMANDS}
+    return [(name, param) for name, command in commands.items() for param in command.params
             if isinstance(param.type, click.types.FloatParamType)]
 
 
