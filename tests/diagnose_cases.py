@@ -15,11 +15,11 @@ import pandas as pd
 from brakecalc.dynamic import inputs, simulate
 from brakecalc.effects import without
 from brakecalc.fileio.rigdata import RigData
+from brakecalc.heldout import NOISE as HELDOUT_NOISE
 from brakecalc.params import BrakeSystem, default
 
-#: Sensor noise (standard deviation) per channel, canonical units
-NOISE = {"pedal_travel_mm": 0.05, "pedal_force_N": 1.0, "pressure_primary_bar": 0.1,
-         "pressure_secondary_bar": 0.1}
+#: Sensor noise (standard deviation) per channel, canonical units: the held-out generator's
+NOISE = HELDOUT_NOISE
 
 #: Effects that leave similar marks on a record: removed together so that the diagnosis must
 #: choose among them

@@ -14,6 +14,23 @@ drive_option = click.option(
     help="Channel the model is driven with (default: the record's travel, and its force "
          "where the model cannot follow the travel, with a note).")
 
+def record_options(command):
+    """The rig record, its sheet, the parameter set and the configuration: the options
+    ``calibrate`` and ``diagnose`` share."""
+    for option in reversed((
+            click.option("--data", "data_file", required=True,
+                         type=click.Path(dir_okay=False),
+                         help="Rig record (.xlsx, .csv or .txt; see `brakecalc template`)."),
+            click.option("--sheet", default=None, help="Sheet of the workbook to read."),
+            params_option,
+            click.option("--config", "config", default=None,
+                         help="Rig or car configuration the record was measured in (default: "
+                              "the record's rig_configuration from its metadata sheet, else "
+                              "full).")),):
+        command = option(command)
+    return command
+
+
 free_option = click.option(
     "--free", "free", metavar="PATH[,PATH...]", default=None,
     help="Base parameters to calibrate (each needs a tolerance: the defaults or the parameter "
@@ -30,13 +47,7 @@ def load_tolerances(params_file: str | None) -> dict:
 
 
 @click.command("calibrate")
-@click.option("--data", "data_file", required=True, type=click.Path(dir_okay=False),
-              help="Rig record (.xlsx, .csv or .txt; see `brakecalc template`).")
-@click.option("--sheet", default=None, help="Sheet of the workbook to read.")
-@params_option
-@click.option("--config", "config", default=None,
-              help="Rig or car configuration the record was measured in (default: the "
-                   "record's rig_configuration from its metadata sheet, else full).")
+@record_options
 @without_option
 @free_option
 @drive_option

@@ -7,18 +7,13 @@ from pathlib import Path
 
 import click
 
-from brakecalc.cli.commands_calibrate import drive_option, free_option, load_tolerances
+from brakecalc.cli.commands_calibrate import (drive_option, free_option, load_tolerances,
+                                               record_options)
 from brakecalc.cli.common import announce_compilation, load_params, params_option, without_option
 
 
 @click.command("diagnose")
-@click.option("--data", "data_file", required=True, type=click.Path(dir_okay=False),
-              help="Rig record (.xlsx, .csv or .txt; see `brakecalc template`).")
-@click.option("--sheet", default=None, help="Sheet of the workbook to read.")
-@params_option
-@click.option("--config", "config", default=None,
-              help="Rig or car configuration the record was measured in (default: the "
-                   "record's rig_configuration from its metadata sheet, else full).")
+@record_options
 @without_option
 @free_option
 @drive_option
