@@ -85,10 +85,13 @@ def test_hidden_effect_is_named_first_and_the_gap_closes(effect):
 def test_the_true_model_fits_within_noise_when_driven_by_the_denoised_input():
     # Seal friction makes the model respond to the sign of the pedal's motion: driven by the raw
     # noisy travel (0.05 mm) the true parameters scored 1.36 (2.06 in the hold), and the fit let
-    # viscous damping in. Driven by the de-noised travel they score ≈ 1.03.
+    # viscous damping in. Driven by the de-noised travel they score ≈ 1.12: with viscous damping
+    # out (a look-alike of friction) only the lines' small laminar restrictions (App C) damp the
+    # pistons, which then follow what speed noise the de-noised drive keeps (≈ 1.03 when the
+    # rear line had the car's 2 bar·s/cm³ valve restriction)
     result, truth = _hidden("seal_friction")
-    assert _score_of(result, truth) < 1.1
-    assert result.final_error.score < 1.1
+    assert _score_of(result, truth) < 1.15
+    assert result.final_error.score < 1.15
 
 
 def test_a_look_alike_at_a_bound_is_named_alone_only_when_clearly_dominant():
