@@ -84,7 +84,10 @@ def start_model(case: Case):
     return without(default(), case.removed)
 
 
-def _robot(peak_mm: float, speeds=(50.0, 100.0), hold_s=0.8, rest_s=0.3):
+def robot_drive(peak_mm: float, speeds=(50.0, 100.0), hold_s=0.8, rest_s=0.3,
+                label: str = "held-out robot drive"):
+    """The brake robot's travel ramps at each speed [mm/s], each to ``peak_mm`` [mm] with a
+    hold of ``hold_s`` [s] and a rest of ``rest_s`` [s] before it, in one drive."""
     from brakecalc.dynamic import inputs
 
     t, s = [0.0], [0.0]
@@ -95,7 +98,7 @@ def _robot(peak_mm: float, speeds=(50.0, 100.0), hold_s=0.8, rest_s=0.3):
             s.append(value)
     t.append(t[-1] + rest_s)
     s.append(0.0)
-    return inputs.from_table(np.array(t), np.array(s), "travel", "held-out robot drive")
+    return inputs.from_table(np.array(t), np.array(s), "travel", label)
 
 
 def _volume_mm3(law: str, size: float, p_bar: np.ndarray, params) -> np.ndarray:
@@ -127,7 +130,7 @@ def make_record(case: Case):
     car = start_model(case)
     if case.base:
         car = car.with_values({p: car.get(p) * f for p, f in case.base.items()})
-    frame = simulate(car, "full", _robot(case.peak_mm), rate_hz=case.rate_hz).to_frame()
+    frame = simulate(car, "full", robot_drive(case.peak_mm), rate_hz=case.rate_hz).to_frame()
     t = frame["time_s"].to_numpy(float)
     s = frame["pedal_travel_mm"].to_numpy(float)
     F = frame["pedal_force_N"].to_numpy(float)

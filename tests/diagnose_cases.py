@@ -16,6 +16,7 @@ from brakecalc.dynamic import inputs, simulate
 from brakecalc.effects import without
 from brakecalc.fileio.rigdata import RigData
 from brakecalc.heldout import NOISE as HELDOUT_NOISE
+from brakecalc.heldout import robot_drive as heldout_robot_drive
 from brakecalc.params import BrakeSystem, default
 
 #: Sensor noise (standard deviation) per channel, canonical units: the held-out generator's
@@ -65,15 +66,7 @@ REALISTIC = {
 def robot_drive(peak_mm: float = 70.0, speeds=(50.0, 100.0), hold_s: float = 0.8,
                 rest_s: float = 0.3):
     """Travel ramps at each speed, each to ``peak_mm`` with a hold, in one record."""
-    t, s = [0.0], [0.0]
-    for v in speeds:
-        ramp = peak_mm / v
-        for dt, value in ((rest_s, 0.0), (ramp, peak_mm), (hold_s, peak_mm), (ramp, 0.0)):
-            t.append(t[-1] + dt)
-            s.append(value)
-    t.append(t[-1] + rest_s)
-    s.append(0.0)
-    return inputs.from_table(np.array(t), np.array(s), "travel", "robot travel ramps")
+    return heldout_robot_drive(peak_mm, speeds, hold_s, rest_s, "robot travel ramps")
 
 
 #: Peak pedal travel of the robot drive for a hidden effect, where not 70 mm. Line compliance
