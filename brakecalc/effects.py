@@ -267,7 +267,10 @@ CATALOGUE: dict[str, Effect] = {e.id: e for e in (
            "the vacuum valve re-opens (both valves closed in between), and the return spring "
            "force drops the output: the release branch lies below the apply branch.",
            ("hold", "release"),
-           (_p("booster.vacuum_valve_spring_preload", 0.0, 0.0, 150.0, 30.0),),
+           # fit bound below the 62.5 N the default threshold force allows (threshold less the
+           # valve springs over the clearance); a set with a lower threshold refuses the excess,
+           # which the fit scores as a failed model
+           (_p("booster.vacuum_valve_spring_preload", 0.0, 0.0, 60.0, 30.0),),
            ("booster.vacuum_valve_spring_preload",),
            size=_size_booster_hysteresis),
 )}

@@ -72,25 +72,34 @@ def test_workers_must_be_a_whole_number_of_at_least_one():
 
 
 def test_a_candidate_without_a_mark_up_to_its_upper_bound_is_not_fitted():
-    # a 10 mm pedal travel stays below the booster's threshold: the valve dead band (probed
-    # up to 9 mm) does not change the model; fitting it would cost a least-squares run of
-    # full simulations for nothing
+    # a 10 mm pedal travel ends at the booster's threshold (0.3 bar): a reaction-disc gap
+    # (probed up to 1.35 mm) does not change the model, since the rubber meets the plunger
+    # only once the booster assists; with the threshold force already refitted, fitting the
+    # gap would cost a least-squares run of full simulations for nothing
     off = ("booster_jump_in", "booster_hysteresis")
-    search, current = _search(rig(hidden_truth((), off=off), seed=1,
-                                  drive=robot_drive(peak_mm=10.0)), start_params(off))
+    search, _ = _search(rig(hidden_truth((), off=off), seed=1,
+                            drive=robot_drive(peak_mm=10.0)), start_params(off))
+    current = search.evaluate((), {"booster.threshold_force": 70.0})
     before = (search.ev.n_full, search.ev.n_qs)
-    _, trial, dead = search.probe(current, "booster_hysteresis",
-                                  fitting.start_points("booster_hysteresis")[0])
+    start, trial, dead = search.probe(current, "booster_jump_in",
+                                      fitting.start_points("booster_jump_in")[0])
     assert dead and fitting.mark_of(trial, current) < scoring.LIVE_CHI2
-    fit = search.fit_candidate(current, "booster_hysteresis", ())
-    assert search.inert(fit, "booster_hysteresis")
+    assert start["booster.reaction_disc_gap"] > 1.3  # moved three times towards 1.5 mm
+    fit = search.fit_candidate(current, "booster_jump_in", ())
+    assert search.inert(fit, "booster_jump_in")
     full, qs = search.ev.n_full - before[0], search.ev.n_qs - before[1]
     assert full <= 2 * 4 and qs == 0, (full, qs)  # two probes of ≤ 4 simulations
-    # a jump-in leaves no mark either (up to 36 bar), but it is fitted with the threshold
-    # force refitted, which may bring the threshold within the record: never dead
+    # with the threshold force not yet refitted the gap is never dead: the base-only refit
+    # may bring the threshold within the record
+    current = search.evaluate((), {})
     _, trial, dead = search.probe(current, "booster_jump_in",
                                   fitting.start_points("booster_jump_in")[0])
     assert fitting.mark_of(trial, current) < scoring.LIVE_CHI2 and not dead
+    # the poppet preload sets the force at which the plunger reaches its lap point
+    # (threshold less the preload), so it leaves its mark on the same short drive
+    _, trial, dead = search.probe(current, "booster_hysteresis",
+                                  fitting.start_points("booster_hysteresis")[0])
+    assert not dead and fitting.mark_of(trial, current) >= scoring.LIVE_CHI2
     # on the robot's 70 mm drive both leave their mark
     search, current = _search(rig(hidden_truth((), off=off), seed=1), start_params(off))
     for cand in off:

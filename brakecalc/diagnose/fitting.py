@@ -231,8 +231,12 @@ class Search:
         return params.with_values(updates) if updates else params
 
     def evaluate(self, effects, values) -> Fit:
-        params = self.params_for(effects, values)
         k = sum(len(CATALOGUE[e].fit) for e in effects) + len(base_in(values))
+        try:
+            params = self.params_for(effects, values)
+        except ParameterError:  # values outside a constraint between parameters
+            return Fit(tuple(effects), dict(values), {}, self.base, np.zeros(self.record.n),
+                       math.inf, k, {}, ok=False)
         try:
             prediction = self.ev.full(params)
         except SolverError:

@@ -143,7 +143,7 @@ def diagnosis_workbook(result):
         tables["calibrated_parameters"] = cal.parameters_frame()
         tables["sensors"] = cal.sensors_frame()
     summary = {**result.summary(), "removed": "; ".join(
-        f"{r['effect']} after step {r['after_step']}" for r in result.removed) or "-"}
+        f"{r.effect} after step {r.after_step}" for r in result.removed) or "-"}
     wb = build_workbook(tables, summary, result.final_params)
     charts = wb.create_sheet("charts", 1)
     ws = wb["overlay"]
