@@ -114,8 +114,11 @@ def test_full_simulation_effect_refits_its_base_parameter(effect, path, factor):
     own = step.parameters[own_path]
     assert own.value == pytest.approx(truth.get(own_path), rel=0.05), own
     assert own.stderr > 0
-    # judged against the model with the base parameter refitted alone: what the effect adds
-    assert step.delta_bic < step.candidates[0].delta_bic_vs_current
+    # judged against the better of the current model and the one with the base parameter
+    # refitted alone: what the effect adds (never more than against the current model)
+    assert step.delta_bic <= step.candidates[0].delta_bic_vs_current
     assert step.delta_bic > D.SIGNIFICANCE
-    assert result.final_error.score < 1.1
+    # the true model itself scores 1.14 on the seal-friction record (driven by the de-noised
+    # travel, the pistons follow its residual speed noise): 1.15 is "as good as the truth"
+    assert result.final_error.score < 1.15
     assert f"{path} 70 → {base.value:.3g} N" in result.verdict

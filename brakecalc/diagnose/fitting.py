@@ -170,6 +170,9 @@ class Fit:
     ok: bool = True
     #: candidate → :meth:`Search.inert` of this fit (a full simulation each: asked once)
     inert_of: dict = field(default_factory=dict, repr=False)
+    #: candidate → the model of :meth:`Search.inert`: this fit with the candidate switched
+    #: off (a reduction: back at the model's value), everything else as fitted
+    off_of: dict = field(default_factory=dict, repr=False)
     #: base paths → :meth:`Search.base_only` of this fit (a fit each: done once)
     base_only_of: dict = field(default_factory=dict, repr=False)
     #: :meth:`Search.qs_residual` of this fit
@@ -423,6 +426,7 @@ class Search:
             others = tuple(e for e in fit.effects if e != candidate)
             off = self.evaluate(others, {p: v for p, v in fit.values.items()
                                          if p not in CATALOGUE[candidate].fit})
+            fit.off_of[candidate] = off
             fit.inert_of[candidate] = bool(off.ok and mark_of(fit, off) < LIVE_CHI2)
         return fit.inert_of[candidate]
 
@@ -524,10 +528,15 @@ class Search:
         if not joint.ok or joint.chi2 > alone.chi2:
             return alone
         joint.stderr = {**alone.stderr, **joint.stderr}
-        if alone.chi2 - joint.chi2 < SIGNIFICANCE:
+        # the candidate's base parameters are refitted with it in full: the surrogate moved a
+        # primary spring preload 10 % off (77 N) to 74.9 N beside seal friction, where the
+        # full simulation's χ² is lower at 77 N (5221 against 5352)
+        again_free = own + added_base
+        if alone.chi2 - joint.chi2 < SIGNIFICANCE and not added_base:
             return joint
-        fixed = {p: v for p, v in joint.values.items() if p not in own}
-        again = self.fit(effects, own, [at(joint, own)], fixed, joint, use_full=True)
+        fixed = {p: v for p, v in joint.values.items() if p not in again_free}
+        again = self.fit(effects, again_free, [at(joint, again_free)], fixed, joint,
+                         use_full=True)
         if not again.ok or again.chi2 > joint.chi2:
             return joint
         again.stderr = {**joint.stderr, **again.stderr}

@@ -106,8 +106,11 @@ def _scores(search: Search, current: Fit, present: dict[str, Fit]
 
     Fairness: a candidate that refits base parameters is ranked by its BIC against the current
     model (its base parameters counted in k), but is significant only by its BIC decrease
-    against the current model with the same base parameters refitted alone (the base-only
-    refit), so that a base parameter cannot make an effect look significant.
+    against the best (by BIC) of the simpler models at hand: the current model, the current
+    model with the same base parameters refitted alone (the base-only refit), so that a base
+    parameter cannot make an effect look significant, and the fit with the candidate switched
+    off and the rest as fitted (:meth:`~.fitting.Search.inert`), so that what refitting the
+    earlier additions gains is not counted for the candidate.
     """
     n, nc = search.record.n, len(search.record.channels)
     new_base = {c: [p for p in base_in(f.values) if p not in current.values]
@@ -123,7 +126,16 @@ def _scores(search: Search, current: Fit, present: dict[str, Fit]
     for f in ranked:
         c = f.effects[-1]
         own = bic(f.chi2 / phi, f.k, n, effective)
-        reference = bic(refs[c].chi2 / phi, current.k + len(new_base[c]), n, effective)
+        # against the best (by BIC) of the simpler models at hand: the current one; the
+        # base-only refit; this fit with the candidate switched off and everything refitted
+        # with it kept (a reduction whose gain came from refitting an earlier addition or a
+        # base parameter is not significant for that gain)
+        reference = min(bic_current,
+                        bic(refs[c].chi2 / phi, current.k + len(new_base[c]), n, effective))
+        off = f.off_of.get(c)
+        if off is not None and off.ok:
+            reference = min(reference, bic(off.chi2 / phi, f.k - len(CATALOGUE[c].fit), n,
+                                           effective))
         scores[c] = Score(c, reference - own, bic_current - own, math.sqrt(f.chi2 / n),
                           constrained(f, c, search.limits))
     return ranked, scores
