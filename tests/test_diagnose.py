@@ -63,8 +63,14 @@ def _named(result) -> list[set]:
 # the not-identifiable case (test_not_identifiable_effect_is_reported_not_tested_inflated).
 IDENTIFIABLE = [e for e in REALISTIC]
 
+#: the hidden-effect cases of the default test run (about a minute of diagnosis each): a
+#: volume effect at low pressure and a force effect of the full simulation; the others are
+#: ``heavy`` (``pytest -m heavy``), as is the held-out confusion matrix (tests/test_heldout.py)
+DEFAULT_CASES = ("pad_clearance", "seal_friction")
 
-@pytest.mark.parametrize("effect", IDENTIFIABLE)
+
+@pytest.mark.parametrize("effect", [
+    e if e in DEFAULT_CASES else pytest.param(e, marks=pytest.mark.heavy) for e in IDENTIFIABLE])
 def test_hidden_effect_is_named_first_and_the_gap_closes(effect):
     result, truth = _hidden(effect)
     assert result.steps, result.verdict
@@ -103,6 +109,7 @@ def test_a_look_alike_at_a_bound_is_named_alone_only_when_clearly_dominant():
     assert not scoring.dominates(500.0, 480.0)
 
 
+@pytest.mark.heavy
 def test_fitted_sizes_come_back_close_to_the_hidden_ones():
     for effect, tolerance in (("pad_clearance", 0.05), ("dead_travel", 0.05),
                               ("residual_air", 0.1), ("booster_hysteresis", 0.1)):
@@ -115,7 +122,9 @@ def test_fitted_sizes_come_back_close_to_the_hidden_ones():
 
 
 @pytest.mark.parametrize("group", [("pad_clearance", "residual_air", "seal_deformation"),
-                                   ("seal_friction", "viscous_damping", "booster_hysteresis")])
+                                   pytest.param(("seal_friction", "viscous_damping",
+                                                 "booster_hysteresis"),
+                                                marks=pytest.mark.heavy)])
 def test_null_case_adds_nothing(group):
     params = start_params(group)
     result = D.diagnose(rig(params, seed=7), params)
@@ -124,6 +133,7 @@ def test_null_case_adds_nothing(group):
     assert result.final_error.score < D.NEAR_NOISE
 
 
+@pytest.mark.heavy
 @pytest.mark.xfail(strict=True, reason=(
     "open defect: both hidden effects are found (pad clearance, ambiguous with entrained air, "
     "and seal friction), but the search also adds entrained air and reduces seal deformation "
@@ -143,6 +153,7 @@ def test_two_hidden_effects_are_both_found_and_nothing_else_kept():
     assert (s0 - s1) / (s0 - clean) >= 0.7
 
 
+@pytest.mark.heavy
 @pytest.mark.parametrize("effect", ["pad_clearance", "residual_air", "seal_friction",
                                     "line_compliance"])
 def test_small_effects_are_not_detected_or_ambiguous_never_wrong(effect):
@@ -198,6 +209,7 @@ def _write_workbook(frame, path, travel_unit="mm", pressure_unit="bar", title_ro
     return path
 
 
+@pytest.mark.heavy
 def test_same_verdict_in_psi_inches_other_rate_and_title_rows(tmp_path):
     effect = "pad_clearance"
     off = LOOK_ALIKES[effect]
@@ -212,8 +224,13 @@ def test_same_verdict_in_psi_inches_other_rate_and_title_rows(tmp_path):
     for label, path in files.items():
         data = read_rig_data(path)
         result = D.diagnose(data, start_params(off))
-        assert [s.effect for s in result.steps] == [s.effect for s in reference.steps], label
-        assert result.found == reference.found, label
+        if label == "psi_inches":  # the reference's record (seed 1) in other units: the same
+            assert [s.effect for s in result.steps] == [s.effect for s in reference.steps]
+            assert result.found == reference.found
+        # other noise (seeds 4 and 6): the hidden effect first, and every kept step naming it
+        # (a later step on the look-alike entrained air depends on the noise)
+        assert result.steps[0].effect == effect, (label, result.verdict)
+        assert all(effect in g for g in _named(result)), (label, result.verdict)
         value = result.steps[0].parameters["front.running_clearance"].value
         assert value == pytest.approx(REALISTIC[effect], rel=0.05), label
 

@@ -100,6 +100,7 @@ FULL_SIMULATION_CASES = [("seal_friction", "master_cylinder.primary_spring_prelo
                          ("booster_jump_in", "booster.threshold_force", 1.10)]
 
 
+@pytest.mark.heavy
 @pytest.mark.parametrize("effect, path, factor", FULL_SIMULATION_CASES)
 def test_full_simulation_effect_refits_its_base_parameter(effect, path, factor):
     result, truth = _hidden_with_base(effect, path, factor)

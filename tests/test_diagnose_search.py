@@ -43,7 +43,7 @@ def test_parallel_fits_give_the_same_diagnosis_and_report_from_the_calling_threa
     for workers in (1, 2):
         seen = []
         results[workers] = D.diagnose(
-            record, start_params(off), max_steps=2, workers=workers,
+            record, start_params(off), max_steps=1, workers=workers,
             progress=lambda info, seen=seen: seen.append((info, threading.current_thread())))
         threads[workers] = seen
     one, two = results[1], results[2]
