@@ -478,16 +478,17 @@ class Search:
             nominal = {p: s for e in added if e not in self.full_only
                        for p, _, _, s in fit_parameters(e, self.limits)}
             starts.append({**nominal, **points[0]})
-        return self._polish(self.fit(effects, free, starts, fixed, current, use_full=False),
-                            candidate)
+        return self.fit(effects, free, starts, fixed, current, use_full=False)
 
-    def _polish(self, fit: Fit, candidate: str) -> Fit:
+    def polish(self, fit: Fit, candidate: str) -> Fit:
         """The candidate's own parameters refitted in the full simulation from the surrogate's
-        optimum, the rest held (a few simulations). The surrogate's correction is exact only
-        at the model it was centred on: a 0.2 mm pad clearance came back at 0.194 mm with a
-        score of 4.5, and the next step added entrained air to make up the difference."""
+        optimum, the rest held (8 + 6 k simulations at most). The surrogate's correction is
+        exact only at the model it was centred on: a 0.2 mm pad clearance came back at
+        0.194 mm with a score of 4.5, and the next step added entrained air to make up the
+        difference. A candidate fitted in full is returned as it is."""
         own = list(CATALOGUE[candidate].fit)
-        if not fit.ok or not all(p in fit.values for p in own):
+        if (candidate in self.full_only or not fit.ok
+                or not all(p in fit.values for p in own)):
             return fit
         fixed = {p: v for p, v in fit.values.items() if p not in own}
         polished = self.fit(fit.effects, own, [{p: fit.values[p] for p in own}], fixed, fit,

@@ -100,6 +100,10 @@ def estimate_noise(record, first: dict) -> None:
                 f"({span:.3g} {CHANNELS[c].unit}); allowed: at most {NOISE_SHARE_MAX:.0%}")
 
 
+#: candidates of a step polished in the full simulation (:meth:`~.fitting.Search.polish`)
+POLISHED = 3
+
+
 def _scores(search: Search, current: Fit, present: dict[str, Fit]
             ) -> tuple[list[Fit], dict[str, Score]]:
     """The candidates ranked, best first, and each one's :class:`~.scoring.Score`.
@@ -151,6 +155,15 @@ def _step(search: Search, state: _State, pool: list[str], step_no: int) -> str |
     present = {c: f for c, f in fits.items()
                if f.ok and (c in search.reductions or not at_neutral(f, c))
                and not search.inert(f, c)}
+    # the best few by the surrogate's χ² polished in the full simulation (the others cannot
+    # become the step's effect or its alternatives by it: a polish only lowers χ² a little)
+    for c in sorted(present, key=lambda c: present[c].chi2)[:POLISHED]:
+        polished = search.polish(present[c], c)
+        if polished is not present[c]:
+            if search.inert(polished, c):
+                del present[c]
+            else:
+                present[c] = polished
     if not present:
         return "not_significant"
     ranked, scores = _scores(search, current, present)
