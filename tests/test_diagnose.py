@@ -134,11 +134,6 @@ def test_null_case_adds_nothing(group):
 
 
 @pytest.mark.heavy
-@pytest.mark.xfail(strict=True, reason=(
-    "open defect: both hidden effects are found (pad clearance, ambiguous with entrained air, "
-    "and seal friction), but the search also adds entrained air and reduces seal deformation "
-    "since the quasi-static valve fix changed the surrogate and reductions came with the "
-    "calibration work; to be fixed in the search, not by loosening this test"))
 def test_two_hidden_effects_are_both_found_and_nothing_else_kept():
     off = ("pad_clearance", "residual_air", "seal_friction", "viscous_damping")
     truth = hidden_truth(("pad_clearance", "seal_friction"), off=off)
