@@ -235,16 +235,13 @@ class Search:
 
     def evaluate(self, effects, values) -> Fit:
         k = sum(len(CATALOGUE[e].fit) for e in effects) + len(base_in(values))
+        params = self.base
         try:
-            params = self.params_for(effects, values)
-        except ParameterError:  # values outside a constraint between parameters
-            return Fit(tuple(effects), dict(values), {}, self.base, np.zeros(self.record.n),
-                       math.inf, k, {}, ok=False)
-        try:
-            prediction = self.ev.full(params)
-        except SolverError:
+            params = self.params_for(effects, values)  # refuses values outside a constraint
+            prediction = self.ev.full(params)          # between parameters (ParameterError)
+        except (ParameterError, SolverError):
             return Fit(tuple(effects), dict(values), {}, params, np.zeros(self.record.n),
-                        math.inf, k, {}, ok=False)
+                       math.inf, k, {}, ok=False)
         r = self.ev.residual(prediction)
         return Fit(tuple(effects), dict(values), {}, params, r, float(r @ r), k, prediction)
 
