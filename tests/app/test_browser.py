@@ -5,6 +5,7 @@ Chromium (``apt-get install chromium``; Playwright cannot download its own brows
 it the test is skipped, except in CI (environment variable ``CI`` set), where it fails.
 """
 
+import contextlib
 import os
 import shutil
 import socket
@@ -32,6 +33,31 @@ def chromium_or_skip() -> str:
             pytest.fail(message)
         pytest.skip(message)
     return path
+
+
+@contextlib.contextmanager
+def open_page(url: str, height: int):
+    """Headless Chromium on ``url`` (1400 px wide, ``height`` px tall); closed afterwards."""
+    executable = chromium_or_skip()
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path=executable, args=CHROMIUM_ARGS)
+        try:
+            page = browser.new_page(viewport={"width": 1400, "height": height})
+            page.goto(url, timeout=PAGE_TIMEOUT_MS)
+            yield page
+        finally:
+            browser.close()
+
+
+def no_exception_and_screenshot(page, path: Path) -> None:
+    """No Streamlit exception on the page; a full-page screenshot once the charts are drawn."""
+    assert page.locator("[data-testid='stException']").count() == 0
+    page.wait_for_timeout(1500)  # let the charts finish drawing for the screenshot
+    page.screenshot(path=str(path), full_page=True)
+    assert path.stat().st_size > 10_000
+    print(f"screenshot: {path}")
 
 
 def free_port() -> int:
@@ -79,111 +105,75 @@ def app_url(tmp_path):
 
 @pytest.mark.browser
 def test_upload_a_rig_file_and_see_the_comparison(app_url, filled_template, tmp_path):
-    executable = chromium_or_skip()
-    from playwright.sync_api import expect, sync_playwright
+    from playwright.sync_api import expect
 
-    with sync_playwright() as pw:
-        browser = pw.chromium.launch(executable_path=executable, args=CHROMIUM_ARGS)
-        try:
-            page = browser.new_page(viewport={"width": 1400, "height": 1800})
-            page.goto(f"{app_url}/compare", timeout=PAGE_TIMEOUT_MS)
-            expect(page.get_by_text("Compare with measurement")).to_be_visible(
-                timeout=PAGE_TIMEOUT_MS)
-            page.locator("input[type=file]").first.set_input_files(str(filled_template))
-            expect(page.get_by_text(f"Read {filled_template.name}")).to_be_visible(
-                timeout=PAGE_TIMEOUT_MS)
-            expect(page.locator(".js-plotly-plot").first).to_be_visible(timeout=PAGE_TIMEOUT_MS)
-            expect(page.get_by_text("Errors by region")).to_be_visible(timeout=PAGE_TIMEOUT_MS)
-            # the errors and the features as static tables, every cell whole
-            expect(page.locator("[data-testid='stTable']").first).to_be_visible(
-                timeout=PAGE_TIMEOUT_MS)
-            expect(page.get_by_text("Download the report workbook (.xlsx)")).to_be_visible(
-                timeout=PAGE_TIMEOUT_MS)
-            # the workbook is written when the button is pressed
-            with page.expect_download(timeout=PAGE_TIMEOUT_MS) as download:
-                page.get_by_text("Download the report workbook (.xlsx)").click()
-            report = tmp_path / "report.xlsx"
-            download.value.save_as(report)
-            import openpyxl
+    with open_page(f"{app_url}/compare", 1800) as page:
+        expect(page.get_by_text("Compare with measurement")).to_be_visible(
+            timeout=PAGE_TIMEOUT_MS)
+        page.locator("input[type=file]").first.set_input_files(str(filled_template))
+        expect(page.get_by_text(f"Read {filled_template.name}")).to_be_visible(
+            timeout=PAGE_TIMEOUT_MS)
+        expect(page.locator(".js-plotly-plot").first).to_be_visible(timeout=PAGE_TIMEOUT_MS)
+        expect(page.get_by_text("Errors by region")).to_be_visible(timeout=PAGE_TIMEOUT_MS)
+        # the errors and the features as static tables, every cell whole
+        expect(page.locator("[data-testid='stTable']").first).to_be_visible(
+            timeout=PAGE_TIMEOUT_MS)
+        expect(page.get_by_text("Download the report workbook (.xlsx)")).to_be_visible(
+            timeout=PAGE_TIMEOUT_MS)
+        # the workbook is written when the button is pressed
+        with page.expect_download(timeout=PAGE_TIMEOUT_MS) as download:
+            page.get_by_text("Download the report workbook (.xlsx)").click()
+        report = tmp_path / "report.xlsx"
+        download.value.save_as(report)
+        import openpyxl
 
-            assert "metrics" in {s.lower() for s in openpyxl.load_workbook(report).sheetnames}
-            assert page.locator(".js-plotly-plot").count() >= 3
-            assert page.locator("[data-testid='stException']").count() == 0
-            page.wait_for_timeout(1500)  # let the charts finish drawing for the screenshot
-            shot = tmp_path / "compare_page.png"
-            page.screenshot(path=str(shot), full_page=True)
-            assert shot.stat().st_size > 10_000
-            print(f"screenshot: {shot}")
-        finally:
-            browser.close()
+        assert "metrics" in {s.lower() for s in openpyxl.load_workbook(report).sheetnames}
+        assert page.locator(".js-plotly-plot").count() >= 3
+        no_exception_and_screenshot(page, tmp_path / "compare_page.png")
 
 
 @pytest.mark.browser
 def test_upload_a_rig_file_and_run_the_diagnosis(app_url, filled_template, tmp_path):
-    executable = chromium_or_skip()
-    from playwright.sync_api import expect, sync_playwright
+    from playwright.sync_api import expect
 
-    with sync_playwright() as pw:
-        browser = pw.chromium.launch(executable_path=executable, args=CHROMIUM_ARGS)
-        try:
-            page = browser.new_page(viewport={"width": 1400, "height": 4000})
-            page.goto(f"{app_url}/diagnose", timeout=PAGE_TIMEOUT_MS)
-            page.locator("input[type=file]").first.set_input_files(str(filled_template))
-            expect(page.get_by_text(f"Read {filled_template.name}")).to_be_visible(
-                timeout=PAGE_TIMEOUT_MS)
-            # take entrained air out of the starting model, for the diagnosis to find it
-            page.locator("[data-testid='stMultiSelect']").first.locator("input").click()
-            page.get_by_role("option", name="residual_air").click()
-            page.keyboard.press("Escape")
-            run = page.get_by_role("button", name="Run diagnosis")
-            expect(run).to_be_enabled(timeout=PAGE_TIMEOUT_MS)
-            run.click()
-            expect(page.get_by_text("Verdict.")).to_be_visible(timeout=PAGE_TIMEOUT_MS)
-            expect(page.get_by_text("Step 1: + entrained air")).to_be_visible(
-                timeout=PAGE_TIMEOUT_MS)
-            expect(page.get_by_text("Download the result (.json)")).to_be_visible(
-                timeout=PAGE_TIMEOUT_MS)
-            expect(page.locator(".js-plotly-plot").nth(2)).to_be_visible(timeout=PAGE_TIMEOUT_MS)
-            assert page.locator("[data-testid='stException']").count() == 0
-            page.wait_for_timeout(1500)  # let the charts finish drawing for the screenshot
-            shot = tmp_path / "diagnose_page.png"
-            page.screenshot(path=str(shot), full_page=True)
-            assert shot.stat().st_size > 10_000
-            print(f"screenshot: {shot}")
-        finally:
-            browser.close()
+    with open_page(f"{app_url}/diagnose", 4000) as page:
+        page.locator("input[type=file]").first.set_input_files(str(filled_template))
+        expect(page.get_by_text(f"Read {filled_template.name}")).to_be_visible(
+            timeout=PAGE_TIMEOUT_MS)
+        # take entrained air out of the starting model, for the diagnosis to find it
+        page.locator("[data-testid='stMultiSelect']").first.locator("input").click()
+        page.get_by_role("option", name="residual_air").click()
+        page.keyboard.press("Escape")
+        run = page.get_by_role("button", name="Run diagnosis")
+        expect(run).to_be_enabled(timeout=PAGE_TIMEOUT_MS)
+        run.click()
+        expect(page.get_by_text("Verdict.")).to_be_visible(timeout=PAGE_TIMEOUT_MS)
+        expect(page.get_by_text("Step 1: + entrained air")).to_be_visible(
+            timeout=PAGE_TIMEOUT_MS)
+        expect(page.get_by_text("Download the result (.json)")).to_be_visible(
+            timeout=PAGE_TIMEOUT_MS)
+        expect(page.locator(".js-plotly-plot").nth(2)).to_be_visible(timeout=PAGE_TIMEOUT_MS)
+        no_exception_and_screenshot(page, tmp_path / "diagnose_page.png")
 
 
 @pytest.mark.browser
 def test_run_the_validation_suite_on_one_study(app_url, tmp_path):
-    executable = chromium_or_skip()
-    from playwright.sync_api import expect, sync_playwright
+    from playwright.sync_api import expect
 
-    with sync_playwright() as pw:
-        browser = pw.chromium.launch(executable_path=executable, args=CHROMIUM_ARGS)
-        try:
-            page = browser.new_page(viewport={"width": 1400, "height": 3000})
-            page.goto(f"{app_url}/validation", timeout=PAGE_TIMEOUT_MS)
-            run = page.get_by_role("button", name="Run the validation suite")
-            expect(run).to_be_visible(timeout=PAGE_TIMEOUT_MS)
-            studies = page.locator("[data-testid='stMultiSelect']").first.locator("input")
-            studies.click()
-            studies.fill("air_valve_spring")  # the list is long: filter it
-            page.get_by_role("option", name="air_valve_spring", exact=True).click()
-            page.keyboard.press("Escape")
-            run.click()
-            expect(page.get_by_text("Counts per kind of thesis result")).to_be_visible(
-                timeout=PAGE_TIMEOUT_MS)
-            expect(page.get_by_text("air_valve_spring: Pedal travel against pedal force")) \
-                .to_be_visible(timeout=PAGE_TIMEOUT_MS)
-            expect(page.get_by_text("Download the report workbook (.xlsx)")).to_be_visible(
-                timeout=PAGE_TIMEOUT_MS)
-            assert page.locator(".js-plotly-plot").count() >= 3  # counts, curves, points
-            assert page.locator("[data-testid='stException']").count() == 0
-            page.wait_for_timeout(1500)  # let the charts finish drawing for the screenshot
-            shot = tmp_path / "validation_page.png"
-            page.screenshot(path=str(shot), full_page=True)
-            assert shot.stat().st_size > 10_000
-            print(f"screenshot: {shot}")
-        finally:
-            browser.close()
+    with open_page(f"{app_url}/validation", 3000) as page:
+        run = page.get_by_role("button", name="Run the validation suite")
+        expect(run).to_be_visible(timeout=PAGE_TIMEOUT_MS)
+        studies = page.locator("[data-testid='stMultiSelect']").first.locator("input")
+        studies.click()
+        studies.fill("air_valve_spring")  # the list is long: filter it
+        page.get_by_role("option", name="air_valve_spring", exact=True).click()
+        page.keyboard.press("Escape")
+        run.click()
+        expect(page.get_by_text("Counts per kind of thesis result")).to_be_visible(
+            timeout=PAGE_TIMEOUT_MS)
+        expect(page.get_by_text("air_valve_spring: Pedal travel against pedal force")) \
+            .to_be_visible(timeout=PAGE_TIMEOUT_MS)
+        expect(page.get_by_text("Download the report workbook (.xlsx)")).to_be_visible(
+            timeout=PAGE_TIMEOUT_MS)
+        assert page.locator(".js-plotly-plot").count() >= 3  # counts, curves, points
+        no_exception_and_screenshot(page, tmp_path / "validation_page.png")
