@@ -265,6 +265,12 @@ def test_report_workbook_has_overlays_errors_and_native_charts(tmp_path):
     assert len(wb["charts"]._charts) >= 3
     with pytest.raises(BrakecalcError):
         write_report(result, tmp_path / "report.csv")
+    # an addition dropped on the backward pass is named in the summary
+    dropped = dataclasses.replace(
+        result, removed=[result_module.Removal("residual_air", 1, 12.0)])
+    wb = openpyxl.load_workbook(write_report(dropped, tmp_path / "dropped.xlsx"))
+    cells = {c.value for row in wb["summary"].iter_rows() for c in row}
+    assert "residual_air after step 1" in cells
 
 
 def test_separating_measurements_and_ambiguity_wording():

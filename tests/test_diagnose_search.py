@@ -71,6 +71,21 @@ def test_workers_must_be_a_whole_number_of_at_least_one():
     assert 1 <= evaluation.default_workers() <= evaluation.MAX_WORKERS
 
 
+def test_a_value_a_constraint_refuses_is_a_failed_model_not_an_error():
+    # a poppet preload of 100 N with the 70 N threshold force: the set is refused (at most
+    # 62.5 N); a fit probing there must see a failed model, as for a solver failure
+    off = ("booster_hysteresis",)
+    search, current = _search(rig(hidden_truth((), off=off), seed=1,
+                                  drive=robot_drive(peak_mm=10.0)), start_params(off))
+    with pytest.raises(ParameterError, match="vacuum_valve_spring_preload"):
+        start_params(off).with_values({"effects.booster_hysteresis": True,
+                                       "booster.vacuum_valve_spring_preload": 100.0})
+    refused = search.evaluate(("booster_hysteresis",),
+                              {"booster.vacuum_valve_spring_preload": 100.0})
+    assert not refused.ok and refused.chi2 == np.inf
+    assert current.ok
+
+
 def test_a_candidate_without_a_mark_up_to_its_upper_bound_is_not_fitted():
     # a 10 mm pedal travel ends at the booster's threshold (0.3 bar): a reaction-disc gap
     # (probed up to 1.35 mm) does not change the model, since the rubber meets the plunger
