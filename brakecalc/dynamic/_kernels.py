@@ -272,17 +272,20 @@ def _wheel_pressure(q, g, p_mc, pw_old, h):
     for _ in range(60):
         v, d = group_volume(q, g, pw)
         f = v + gam * pw - v_old - gam * p_mc
+        step = f / (d + gam)
+        if abs(step) < 1e-6:
+            # converged (the laws are piecewise linear: Newton lands on the root exactly);
+            # tested before the bracket update, or a zero residual would move the bracket's
+            # end onto pw and the guard below would bisect away from the root
+            pw -= step
+            break
         if f > 0.0:
             hi = pw
         else:
             lo = pw
-        step = f / (d + gam)
         new = pw - step
         if new <= lo or new >= hi:
             new = 0.5 * (lo + hi)
-        if abs(new - pw) < 1e-6:
-            pw = new
-            break
         pw = new
     v, d = group_volume(q, g, pw)
     return pw, gam / (d + gam)
