@@ -257,18 +257,32 @@ def group_volume(q, g, p):
 
 
 @_jit
-def _wheel_pressure(q, g, p_mc, pw_old, h):
+def _wheel_old_volume(q, g, pw_old, h):
+    """Volume [m³] group g held before the step, at its pressure pw_old [Pa], where
+    :func:`_wheel_pressure` needs it (a line restriction and h > 0), else 0."""
+    if q[group_index(g, G_R)] <= 0.0 or h <= 0.0:
+        return 0.0
+    v, _ = group_volume(q, g, pw_old)
+    return v
+
+
+@_jit
+def _wheel_pressure(q, g, p_mc, pw_old, v_old, h):
     """Backward-Euler pressure in group g behind its laminar line restriction R, for the MC
-    node at p_mc [Pa] (``V_g(p_w) - V_g(p_w,old) = h (p_mc - p_w) / R``), and d p_w / d p_mc.
-    Without a restriction, or quasi-statically (h = 0), the wheel is at the node pressure."""
+    node at p_mc [Pa] (``V_g(p_w) - V_g(p_w,old) = h (p_mc - p_w) / R``; ``v_old`` is
+    :func:`_wheel_old_volume`). Without a restriction, or quasi-statically (h = 0), the wheel
+    is at the node pressure.
+
+    Returns ``(p_w, dp_w/dp_mc, V_g(p_w), dV_g/dp_w)``."""
     b = group_index(g, 0)
     R = q[b + G_R]
     if R <= 0.0 or h <= 0.0:
-        return p_mc, 1.0
+        v, d = group_volume(q, g, p_mc)
+        return p_mc, 1.0, v, d
     gam = h / R
-    v_old, _ = group_volume(q, g, pw_old)
     lo, hi = 0.0, max(p_mc, pw_old)
     pw = min(max(pw_old, lo), hi)
+    v, d = 0.0, 0.0
     for _ in range(60):
         v, d = group_volume(q, g, pw)
         f = v + gam * pw - v_old - gam * p_mc
@@ -276,8 +290,10 @@ def _wheel_pressure(q, g, p_mc, pw_old, h):
         if abs(step) < 1e-6:
             # converged (the laws are piecewise linear: Newton lands on the root exactly);
             # tested before the bracket update, or a zero residual would move the bracket's
-            # end onto pw and the guard below would bisect away from the root
+            # end onto pw and the guard below would bisect away from the root. The volume
+            # and slope are those of the last iterate, moved along its piece
             pw -= step
+            v -= d * step
             break
         if f > 0.0:
             hi = pw
@@ -287,8 +303,7 @@ def _wheel_pressure(q, g, p_mc, pw_old, h):
         if new <= lo or new >= hi:
             new = 0.5 * (lo + hi)
         pw = new
-    v, d = group_volume(q, g, pw)
-    return pw, gam / (d + gam)
+    return pw, gam / (d + gam), v, d
 
 
 @_jit
@@ -297,26 +312,29 @@ def circuit_pressure(q, c, D, s, h, out):
 
     Solves V_node(p) + Σ V_group(p_w(p)) = D with p ≥ 0 (Newton with a bisection guard; all
     volume laws increase with pressure), the wheels starting from their pressures in the state
-    ``s``. Writes the wheel pressures [Pa] into ``out[OUT_PW + 2 c + k]`` and returns
-    ``(p, refill)``: ``refill`` > 0 is the volume [m³] the reservoir must add past the seal
-    lip when the piston retracts faster than the wheels give fluid back (p held at 0).
+    ``s`` and the node from its chamber's pressure there. Writes the wheel pressures [Pa] into
+    ``out[OUT_PW + 2 c + k]`` and returns ``(p, refill)``: ``refill`` > 0 is the volume [m³]
+    the reservoir must add past the seal lip when the piston retracts faster than the wheels
+    give fluid back (p held at 0).
     """
     g0 = 2 * c
+    v_old0 = _wheel_old_volume(q, g0, s[S_PW0 + g0], h)
+    v_old1 = _wheel_old_volume(q, g0 + 1, s[S_PW0 + g0 + 1], h)
     # volume taken at p = 0 (wheels draining through their restrictions)
     f0 = -D
     for k in range(2):
         g = g0 + k
         if q[group_index(g, G_ON)] > 0.0:
-            pw, _ = _wheel_pressure(q, g, 0.0, s[S_PW0 + g], h)
+            pw, _, v, _ = _wheel_pressure(q, g, 0.0, s[S_PW0 + g], v_old0 if k == 0 else v_old1,
+                                          h)
             out[OUT_PW + g] = pw
-            v, _ = group_volume(q, g, pw)
             f0 += v
         else:
             out[OUT_PW + g] = 0.0
     if f0 >= 0.0:
         return 0.0, f0
     lo, hi = 0.0, -1.0
-    p = 1e5
+    p = s[S_P1 + c] if s[S_P1 + c] > 0.0 else 1e5
     for _ in range(100):
         vn, dn = node_volume(q, c, p)
         f = vn - D
@@ -324,26 +342,27 @@ def circuit_pressure(q, c, D, s, h, out):
         for k in range(2):
             g = g0 + k
             if q[group_index(g, G_ON)] > 0.0:
-                pw, dpw = _wheel_pressure(q, g, p, s[S_PW0 + g], h)
+                pw, dpw, v, d = _wheel_pressure(q, g, p, s[S_PW0 + g],
+                                                v_old0 if k == 0 else v_old1, h)
                 out[OUT_PW + g] = pw
-                v, d = group_volume(q, g, pw)
                 f += v
                 dfdp += d * dpw
+        if abs(f) < 1e-16:
+            break
+        new = p - f / dfdp if dfdp > 0.0 else -1.0
+        if abs(new - p) < 1e-4:
+            # converged; tested before the guard (see _wheel_pressure)
+            p = new
+            break
         if f > 0.0:
             hi = p
         else:
             lo = p
-        if abs(f) < 1e-16:
-            break
-        new = p - f / dfdp if dfdp > 0.0 else -1.0
         if hi < 0.0:
             if new <= lo:
                 new = 2.0 * p
         elif new <= lo or new >= hi:
             new = 0.5 * (lo + hi)
-        if abs(new - p) < 1e-4:
-            p = new
-            break
         p = new
     return p, 0.0
 
@@ -1413,8 +1432,8 @@ def _update_fluid(q, s, s_new, ctx, z, out):
         for k in range(2):
             g = 2 * c + k
             if q[group_index(g, G_ON)] > 0.0:
-                p_w, _ = _wheel_pressure(q, g, 0.0, s[pw + k], h)
-                v, _ = group_volume(q, g, p_w)
+                p_w, _, v, _ = _wheel_pressure(q, g, 0.0, s[pw + k],
+                                               _wheel_old_volume(q, g, s[pw + k], h), h)
                 s_new[pw + k] = p_w
                 content += v
             else:
