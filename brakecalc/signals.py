@@ -134,25 +134,30 @@ def hold_runs(x, min_samples: int | None = None) -> list[tuple[int, int]]:
     >>> hold_runs(np.r_[np.zeros(20), np.linspace(0, 30, 31), np.full(30, 30.0)])
     [(0, 20), (50, 80)]
     """
-    filled, smooth, w, sigma, sigma_smooth = _smoothed(x)
+    return _hold_runs(_smoothed(x), min_samples)
+
+
+def _hold_runs(smoothed, min_samples: int | None) -> list[tuple[int, int]]:
+    """:func:`hold_runs` of a channel already through :func:`_smoothed`."""
+    filled, smooth, w, sigma, sigma_smooth = smoothed
     n = filled.size
     min_len = max(2, w if min_samples is None else int(min_samples))
     band = 2.0 * HOLD_BAND * sigma_smooth
+    # greedily from the start: the longest run from i within the band; a run long enough is
+    # kept (joined to one it touches) and the search goes on after it, else from i + 1
+    length = _band_lengths(smooth, band)
+    first = np.arange(n)
+    next_long = np.minimum.accumulate(np.where(length >= min_len, first, n)[::-1])[::-1]
     runs: list[list[int]] = []
     i = 0
-    while i < n:
-        j, lo, hi = i, smooth[i], smooth[i]
-        while j + 1 < n and max(hi, smooth[j + 1]) - min(lo, smooth[j + 1]) <= band:
-            j += 1
-            lo, hi = min(lo, smooth[j]), max(hi, smooth[j])
-        if j - i + 1 >= min_len:
-            if runs and runs[-1][1] + 1 >= i:
-                runs[-1][1] = j
-            else:
-                runs.append([i, j])
-            i = j + 1
+    while i < n and next_long[i] < n:
+        i = int(next_long[i])
+        j = i + int(length[i]) - 1
+        if runs and runs[-1][1] + 1 >= i:
+            runs[-1][1] = j
         else:
-            i += 1
+            runs.append([i, j])
+        i = j + 1
     held: list[tuple[int, int]] = []
     for a, b in runs:
         a, b = _corners(filled, a, b, w, sigma)
@@ -183,16 +188,47 @@ def _corner(d: np.ndarray, sigma: float) -> int:
     ``d = 0`` up to the corner ``c`` and ``m (i - c)`` after it, where ``d`` is the deviation
     from the plateau level from inside the plateau outwards [unit of x]. A hinge that does not
     beat the plateau alone by (5 σ)² is no corner: the plateau goes on to the last sample."""
-    i = np.arange(d.size, dtype=float)
+    n = d.size
     inside = np.cumsum(d ** 2)
-    best, best_sse = d.size - 1, inside[-1] - 25.0 * sigma ** 2
-    for c in range(d.size - 1):
-        k, after = i[c + 1:] - c, d[c + 1:]
-        m = float(k @ after) / float(k @ k)
-        sse = inside[c] + float(((after - m * k) ** 2).sum())
-        if sse < best_sse:
-            best, best_sse = c, sse
-    return best
+    if n < 2:
+        return n - 1
+    # row c: the ramp's abscissa i - c after the corner c (0 up to it), for every c at once
+    k = np.maximum(np.arange(n, dtype=float)[None, :] - np.arange(n - 1, dtype=float)[:, None],
+                   0.0)
+    m = (k @ d) / (k * k).sum(axis=1)
+    after = k > 0.0
+    sse = inside[:-1] + (np.where(after, d[None, :] - m[:, None] * k, 0.0) ** 2).sum(axis=1)
+    c = int(np.argmin(sse))  # the first of equal minima, as a scan keeping strict improvements
+    return c if sse[c] < inside[-1] - 25.0 * sigma ** 2 else n - 1
+
+
+def _band_lengths(x: np.ndarray, band: float) -> np.ndarray:
+    """For each sample i, the length of the longest run ``x[i:i + L]`` whose range (largest
+    less smallest value) is at most ``band``: binary lifting over a sparse table of the
+    running maxima and minima, O(n log n) and vectorised over i."""
+    n = x.size
+    if n == 0:
+        return np.zeros(0, dtype=np.int64)
+    levels = max(1, int(n).bit_length())  # 2**(levels - 1) <= n
+    hi = np.full((levels, n), -np.inf)
+    lo = np.full((levels, n), np.inf)
+    hi[0], lo[0] = x, x
+    for t in range(1, levels):  # level t: over x[i:i + 2**t], where that fits
+        half, width = 1 << (t - 1), n - (1 << t) + 1
+        hi[t, :width] = np.maximum(hi[t - 1, :width], hi[t - 1, half:half + width])
+        lo[t, :width] = np.minimum(lo[t - 1, :width], lo[t - 1, half:half + width])
+    start = np.arange(n)
+    length = np.ones(n, dtype=np.int64)
+    for t in range(levels - 1, -1, -1):
+        trial = length + (1 << t)
+        fits = start + trial <= n
+        span = np.where(fits, trial, 1)
+        level = (np.frexp(span)[1] - 1).astype(np.int64)  # floor(log2), exact
+        tail = start + span - (1 << level)
+        top = np.maximum(hi[level, start], hi[level, tail])
+        bottom = np.minimum(lo[level, start], lo[level, tail])
+        length = np.where(fits & (top - bottom <= band), trial, length)
+    return length
 
 
 def split_branches(x) -> np.ndarray:
@@ -224,11 +260,12 @@ def split_branches(x) -> np.ndarray:
     labels = np.full(x.shape, "apply", dtype=object)
     if x.size == 0 or not np.isfinite(x).any():
         return labels
-    filled, smooth, w, sigma, sigma_smooth = _smoothed(x)
+    smoothed = _smoothed(x)
+    filled, smooth, w, sigma, sigma_smooth = smoothed
     n = filled.size
     peak = int(np.argmax(smooth))
     start, end = peak + 1, peak  # no hold: the peak ends the apply branch
-    for a, b in hold_runs(filled):
+    for a, b in _hold_runs(smoothed, None):
         if a <= peak <= b or (a - w <= peak <= b + w and smooth[peak] - smooth[a:b + 1].max()
                               <= HOLD_BAND * sigma_smooth):
             start, end = a, b

@@ -161,3 +161,49 @@ def test_monotone_smooth_keeps_direction_and_range():
     y = monotone_smooth(x, 15)
     assert np.all(np.diff(y) >= -1e-12) and y.min() >= x.min() and y.max() <= x.max()
     np.testing.assert_array_equal(monotone_smooth(x, 1), x)
+
+
+def _longest_runs_by_scan(x, band):
+    """The definition of signals._band_lengths, sample by sample."""
+    lengths = []
+    for i in range(len(x)):
+        j = i
+        while j + 1 < len(x) and x[i:j + 2].max() - x[i:j + 2].min() <= band:
+            j += 1
+        lengths.append(j - i + 1)
+    return lengths
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_band_lengths_are_the_longest_runs_within_the_band(seed):
+    from brakecalc.signals import _band_lengths
+
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(1, 300))
+    x = np.cumsum(rng.choice([0.0, 0.0, 1.0, -1.0], n)) + rng.normal(0, 0.1, n)
+    band = float(rng.uniform(0.0, 4.0))
+    assert _band_lengths(x, band).tolist() == _longest_runs_by_scan(x, band)
+
+
+def _corner_by_scan(d, sigma):
+    """The definition of signals._corner, one candidate corner after the other."""
+    i = np.arange(d.size, dtype=float)
+    inside = np.cumsum(d ** 2)
+    best, best_sse = d.size - 1, inside[-1] - 25.0 * sigma ** 2
+    for c in range(d.size - 1):
+        k, after = i[c + 1:] - c, d[c + 1:]
+        sse = inside[c] + float(((after - float(k @ after) / float(k @ k) * k) ** 2).sum())
+        if sse < best_sse:
+            best, best_sse = c, sse
+    return best
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_corner_is_the_best_hinge(seed):
+    from brakecalc.signals import _corner
+
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(2, 60))
+    c = int(rng.integers(0, n))
+    d = rng.normal(0, 0.3, n) + np.maximum(np.arange(n) - c, 0) * rng.uniform(0.0, 2.0)
+    assert _corner(d, 0.3) == _corner_by_scan(d, 0.3)
