@@ -1013,7 +1013,7 @@ def clearance_loss(A_piston, n_pistons, clearance, p, p_threshold):
     0.383
     """
     p = np.maximum(p, 0.0)
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):  # min(inf, 1) = 1
         share = np.where(np.asarray(p_threshold) > 0, np.minimum(p / p_threshold, 1.0),
                          np.where(p > 0, 1.0, 0.0))
     return np.multiply(n_pistons, A_piston) * np.multiply(clearance, share)

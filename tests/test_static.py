@@ -246,6 +246,15 @@ def test_clearance_loss():
     assert clearance_loss(2551.76e-6, 1, 0.15e-3, 0.0, 0.75e5) == 0.0
 
 
+def test_clearance_loss_at_a_vanishing_threshold_is_the_whole_clearance_without_a_warning():
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # p / p_th overflowing to inf is min(inf, 1) = 1
+        v = clearance_loss(2551.76e-6, 1, 0.15e-3, np.array([200e5, 0.0]), 1e-310)
+    assert v.tolist() == pytest.approx([3.8276e-7, 0.0], rel=1e-4)
+
+
 def test_pedal_travel_eq_3_28_fig_6_2():
     # coefficients.md: 4.76 cm³ / 334.587 mm² = 14.226 mm of MC stroke; × 2.6 = 36.99 mm (Fig 6.2)
     assert pedal_travel(4.76e-6, A_MC, 0.0, 2.6) == pytest.approx(36.99e-3, rel=1e-3)
