@@ -300,8 +300,10 @@ def _wheel_pressure(q, g, p_mc, pw_old, v_old, h):
         else:
             lo = pw
         new = pw - step
-        if new <= lo or new >= hi:
+        if new < lo - 1e-6 or new > hi + 1e-6:
             new = 0.5 * (lo + hi)
+        else:  # the bounds are inclusive (a rigid group's root is p_mc, or 0): a step past
+            new = min(max(new, lo), hi)  # one by rounding only lands on it
         pw = new
     return pw, gam / (d + gam), v, d
 
@@ -361,7 +363,7 @@ def circuit_pressure(q, c, D, s, h, out):
         if hi < 0.0:
             if new <= lo:
                 new = 2.0 * p
-        elif new <= lo or new >= hi:
+        elif new < lo or new > hi:
             new = 0.5 * (lo + hi)
         p = new
     return p, 0.0
