@@ -161,13 +161,17 @@ def band_of_jump_in(start: float, full: float, B: float, F_th: float) -> float:
     jump-in force ``full`` [N]: a rounded plunger's ``full - start`` [N], at least
     :data:`CONTACT_BAND_SHARE` of the jump-in, and wide enough that the lap force rises slower
     than the input (``2 (full / B - F_th)``, boost ratio ``B`` [-], threshold ``F_th`` [N]) so
-    that the booster's characteristic is monotone.
+    that the booster's characteristic is monotone. Arrays of designs give an array, element
+    by element (a design study's batch).
 
     Examples
     --------
     >>> round(band_of_jump_in(494.0, 494.0, 6.4, 70.0), 6)
     49.4
+    >>> band_of_jump_in(494.0, np.array([494.0, 0.0]), np.array([6.4, 6.4]), 70.0).round(6)
+    array([49.4,  0. ])
     """
-    if full <= 0.0:
-        return 0.0
-    return max(full - start, CONTACT_BAND_SHARE * full, 2.0 * (full / B - F_th))
+    band = np.maximum(np.maximum(full - start, CONTACT_BAND_SHARE * full),
+                      2.0 * (full / B - F_th))
+    band = np.where(np.asarray(full) <= 0.0, 0.0, band)
+    return float(band) if band.ndim == 0 else band

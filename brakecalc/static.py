@@ -1459,11 +1459,11 @@ class StaticModel:
         the pressure (:meth:`total_volume`)."""
         si, w = self.si, self.wheels
         mc, f, r, lines, fluid = si.master_cylinder, si.front, si.rear, si.lines, si.fluid
-        A_f, A_r = float(piston_area(f.piston_diameter)), float(piston_area(r.piston_diameter))
+        A_f, A_r = piston_area(f.piston_diameter), piston_area(r.piston_diameter)
         n_f, n_r = w.front * f.pistons_per_caliper, w.rear * r.pistons_per_caliper
         share = (w.front + w.rear) / 4.0
         D_in = lines.pipe_outer_diameter - 2 * lines.pipe_wall
-        K_pipe = float(pipe_loss_coefficient(D_in, lines.pipe_wall, lines.pipe_modulus))
+        K_pipe = pipe_loss_coefficient(D_in, lines.pipe_wall, lines.pipe_modulus)
         return SimpleNamespace(
             fixed=mc.dead_stroke * self.A_mc + self.free_stroke * self.A_mc,
             linear=(mc.compliance + K_pipe * lines.pipe_length * share
@@ -1482,13 +1482,14 @@ class StaticModel:
     def total_volume(self, p):
         """The sum of :meth:`losses` [m³] at line pressure [Pa], with the constants gathered
         once (:meth:`_volume_terms`): the equations of :func:`volume_losses`, a few array
-        operations instead of some sixty, as the force chain needs it at every pressure."""
+        operations instead of some sixty, as the force chain needs it at every pressure.
+        The constants may be arrays over designs (a study's batch model)."""
         c = self._volume_terms
         p = np.asarray(p, dtype=float)
         p_pos = np.maximum(p, 0.0)
         V = c.fixed + c.linear * p
         for volume, p_threshold in c.clearances:
-            if volume:
+            if np.any(volume):
                 V = V + clearance_loss(1.0, 1.0, volume, p_pos, p_threshold)
         V = V + seal_deformation_loss(c.seal_initial, c.seal_rate, p_pos)
         return V + air_compression_loss(c.air, p_pos, c.p_atm)

@@ -101,8 +101,7 @@ class BatchStaticModel(StaticModel):
                                    b.plunger_rounding * 1e3, b.reaction_disc_bulge_ref * 1e3,
                                    b.reaction_disc_exponent, outputs=2)
         self.F_ji_rubber = full
-        self.F_band_rubber = _elementwise(band_of_jump_in, start, full, b.boost_ratio,
-                                          b.threshold_force)
+        self.F_band_rubber = band_of_jump_in(start, full, b.boost_ratio, b.threshold_force)
         self.F_jump = full if self.boosted else 0.0
         self.F_band = self.F_band_rubber if self.boosted else 0.0
         self.F_max = b.max_assist_force if self.boosted else 0.0
@@ -126,38 +125,36 @@ class BatchStaticModel(StaticModel):
             self.F_k0, self.k_k = mc.primary_spring_preload, mc.primary_spring_rate
             self.spring_share = 1.0 if mode == "secondary_failed" else 0.5
 
-    def losses(self, p) -> dict[str, np.ndarray]:
-        """The volume losses [m³] at line pressure [Pa] (:meth:`StaticModel.losses`), kept for
-        the last two pressure arrays: one pedal force evaluates them seven times."""
-        return self._cached(p)[0]
-
-    def _cached(self, p):
-        cache = self.__dict__.setdefault("_losses_cache", [])
+    def _volume(self, p):
+        """:meth:`StaticModel.total_volume` [m³] at line pressure [Pa], kept for the last two
+        pressure arrays: one evaluation of the force chain reads it three times."""
+        cache = self.__dict__.setdefault("_volume_cache", [])
         for entry in cache:
             if entry[0] is p:
-                return entry[1:]
-        value = super().losses(p)
-        entry = (p, value, sum(value.values()))
+                return entry[1]
+        entry = (p, self.total_volume(p))
         cache.insert(0, entry)
         del cache[2:]
-        return entry[1:]
+        return entry[1]
 
     def mc_stroke(self, p):
-        """:meth:`StaticModel.mc_stroke`, from the kept losses."""
-        return self._cached(p)[1] / self.A_mc
+        """:meth:`StaticModel.mc_stroke`, from the kept volume."""
+        return self._volume(p) / self.A_mc
 
     def pedal_force_for(self, p):
-        """:meth:`StaticModel.pedal_force_for`; where every pressure is at least the 1 Pa of
-        its p → 0+ limit, the travel is taken at the same array (one set of losses)."""
+        """:meth:`StaticModel.pedal_force_for`: the pushrod force and the travel from one
+        evaluation of the force chain where every pressure is at least the 1 Pa of the travel's
+        p → 0+ limit (the common case), else the travel from a second one at max(p, 1 Pa)."""
         p = np.asarray(p, dtype=float)
-        S_p = self.travel(p if np.all(p >= 1.0) else np.maximum(p, 1.0))
-        return self.pushrod_force_for(p) / self.L_p + spring_force(self.F_ps0, self.k_ps, S_p)
+        c = self.chain(p)
+        S_p = c.travel if np.all(p >= 1.0) else self.chain(np.maximum(p, 1.0)).travel
+        return c.pushrod / self.L_p + spring_force(self.F_ps0, self.k_ps, S_p)
 
     def travel(self, p):
-        """:meth:`StaticModel.travel`, from the kept losses."""
+        """:meth:`StaticModel.travel`, from the kept volume."""
         p = np.asarray(p, dtype=float)
         s = sum(self.strokes(p).values())
-        return pedal_travel(self._cached(p)[1], self.A_mc, s, self.L_p) * np.where(p > 0, 1.0, 0.0)
+        return pedal_travel(self._volume(p), self.A_mc, s, self.L_p) * np.where(p > 0, 1.0, 0.0)
 
     def pressure(self, F_pedal, kinks=()):
         """Line pressure [Pa] at pedal force [N]: the largest pressure whose pedal force
