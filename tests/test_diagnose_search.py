@@ -6,6 +6,7 @@ The hidden-effect cases themselves are in tests/test_diagnose.py.
 
 from __future__ import annotations
 
+import math
 import sys
 import threading
 from pathlib import Path
@@ -188,3 +189,66 @@ def test_an_interrupt_stops_the_running_fits_at_their_next_evaluation(monkeypatc
     # dozens; nothing is left running
     assert len(after) <= 1, after
     assert not [t for t in threading.enumerate() if t.name.startswith("brakecalc-diagnose")]
+
+
+def _fake_fit(effects, values, chi2, k, residual, off_of=None):
+    return fitting.Fit(effects=tuple(effects), values=dict(values), stderr={}, params=None,
+                       residual=residual, chi2=chi2, k=k, prediction={}, off_of=off_of or {})
+
+
+def test_scores_count_for_a_candidate_only_what_its_effect_adds():
+    # the significance rule of search._scores on hand-made fits (white residuals, so that
+    # every sample counts): a candidate is significant by its BIC decrease against the best
+    # of the simpler models at hand, never by what refitting a base parameter or an earlier
+    # addition gains
+    from types import SimpleNamespace
+
+    from brakecalc.diagnose.search import _scores
+
+    n = 2000
+    white = np.tile([1.0, -1.0], n // 2)
+    base = "booster.boost_ratio"
+    current = _fake_fit((), {}, 4000.0, 0, white)
+    # pad clearance alone: χ² 4000 -> 2000, one parameter
+    clearance = _fake_fit(("pad_clearance",), {"front.running_clearance": 0.2}, 2000.0, 1, white)
+    # seal friction with the boost ratio refitted: 4000 -> 2100, but the boost ratio refitted
+    # alone already gives 2110, so the friction adds almost nothing
+    friction = _fake_fit(("seal_friction",), {"master_cylinder.primary_coulomb": 40.0,
+                                              base: 6.1}, 2100.0, 2, white)
+    # damping: 4000 -> 2050, but switched off with the rest as fitted it is 2055 (the gain came
+    # from refitting the clearance found in an earlier step)
+    off = _fake_fit((), {}, 2055.0, 0, white)
+    damping = _fake_fit(("viscous_damping",), {"master_cylinder.damping": 200.0}, 2050.0, 1,
+                        white, off_of={"viscous_damping": off})
+    refits = []
+
+    def base_only(fit, paths):
+        refits.append(tuple(paths))
+        return _fake_fit((), {p: 6.1 for p in paths}, 2110.0 if paths else fit.chi2, len(paths),
+                         white)
+
+    search = SimpleNamespace(record=SimpleNamespace(n=n, channels=["pressure_bar"]),
+                             base_only=base_only, limits=None)
+    present = {"pad_clearance": clearance, "seal_friction": friction,
+               "viscous_damping": damping}
+    ranked, scores = _scores(search, current, present)
+    # ranked by χ² plus ln n per refitted base parameter: friction falls behind the clearance
+    # and the damping by its boost ratio
+    assert [f.effects[-1] for f in ranked] == ["pad_clearance", "viscous_damping",
+                                               "seal_friction"]
+    # the χ² are scaled by the best fit's χ² per degree of freedom (here just above 1)
+    phi = 2000.0 / (n - 1)
+    assert scores["pad_clearance"].significant
+    assert scores["pad_clearance"].delta_bic == pytest.approx(2000 / phi - math.log(n),
+                                                              rel=1e-9)
+    # friction beats the current model by far, but not the boost ratio refitted alone
+    assert scores["seal_friction"].delta_bic_vs_current > scoring.SIGNIFICANCE
+    assert not scores["seal_friction"].significant
+    assert scores["seal_friction"].delta_bic == pytest.approx(10 / phi - math.log(n),
+                                                              rel=1e-9)
+    # damping beats the current model, but not itself switched off with the rest kept
+    assert scores["viscous_damping"].delta_bic_vs_current > scoring.SIGNIFICANCE
+    assert not scores["viscous_damping"].significant
+    assert scores["viscous_damping"].delta_bic == pytest.approx(5 / phi - math.log(n),
+                                                                rel=1e-9)
+    assert (base,) in refits
