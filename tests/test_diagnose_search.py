@@ -191,7 +191,7 @@ def test_an_interrupt_stops_the_running_fits_at_their_next_evaluation(monkeypatc
     assert not [t for t in threading.enumerate() if t.name.startswith("brakecalc-diagnose")]
 
 
-def _fake_fit(effects, values, chi2, k, residual, off_of=None):
+def _hand_fit(effects, values, chi2, k, residual, off_of=None):
     return fitting.Fit(effects=tuple(effects), values=dict(values), stderr={}, params=None,
                        residual=residual, chi2=chi2, k=k, prediction={}, off_of=off_of or {})
 
@@ -208,23 +208,23 @@ def test_scores_count_for_a_candidate_only_what_its_effect_adds():
     n = 2000
     white = np.tile([1.0, -1.0], n // 2)
     base = "booster.boost_ratio"
-    current = _fake_fit((), {}, 4000.0, 0, white)
+    current = _hand_fit((), {}, 4000.0, 0, white)
     # pad clearance alone: χ² 4000 -> 2000, one parameter
-    clearance = _fake_fit(("pad_clearance",), {"front.running_clearance": 0.2}, 2000.0, 1, white)
+    clearance = _hand_fit(("pad_clearance",), {"front.running_clearance": 0.2}, 2000.0, 1, white)
     # seal friction with the boost ratio refitted: 4000 -> 2100, but the boost ratio refitted
     # alone already gives 2110, so the friction adds almost nothing
-    friction = _fake_fit(("seal_friction",), {"master_cylinder.primary_coulomb": 40.0,
+    friction = _hand_fit(("seal_friction",), {"master_cylinder.primary_coulomb": 40.0,
                                               base: 6.1}, 2100.0, 2, white)
     # damping: 4000 -> 2050, but switched off with the rest as fitted it is 2055 (the gain came
     # from refitting the clearance found in an earlier step)
-    off = _fake_fit((), {}, 2055.0, 0, white)
-    damping = _fake_fit(("viscous_damping",), {"master_cylinder.damping": 200.0}, 2050.0, 1,
+    off = _hand_fit((), {}, 2055.0, 0, white)
+    damping = _hand_fit(("viscous_damping",), {"master_cylinder.damping": 200.0}, 2050.0, 1,
                         white, off_of={"viscous_damping": off})
     refits = []
 
     def base_only(fit, paths):
         refits.append(tuple(paths))
-        return _fake_fit((), {p: 6.1 for p in paths}, 2110.0 if paths else fit.chi2, len(paths),
+        return _hand_fit((), {p: 6.1 for p in paths}, 2110.0 if paths else fit.chi2, len(paths),
                          white)
 
     search = SimpleNamespace(record=SimpleNamespace(n=n, channels=["pressure_bar"]),
