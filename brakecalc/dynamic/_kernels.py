@@ -115,9 +115,13 @@ NQ = PEDAL0 + PEDAL_LEN
 NS = 19
 
 # ---- the step's work arrays ---------------------------------------------------------------
-#: ctx: step [s] (0: quasi-static), drive value (pedal force [N] or travel [m]), drive kind
+#: ctx: step [s] (0: quasi-static), drive value (pedal force [N] or travel [m]), drive kind;
+#: then the last Newton Jacobian (3×3, row by row), whether it is held, and what it was taken
+#: for: the step [s] and the trial status (seal 1, seal 2, valve), see :func:`_newton`
 CTX_H, CTX_TARGET, CTX_DRIVE = range(3)
-NCTX = 3
+CTX_J = 3
+CTX_J_HELD, CTX_J_H, CTX_J_SEAL1, CTX_J_SEAL2, CTX_J_VALVE = range(CTX_J + 9, CTX_J + 14)
+NCTX = CTX_J + 14
 DRIVE_FORCE, DRIVE_TRAVEL = 0, 1
 #: trial (integers): the status of each seal and the booster valve's mode
 TRIAL_SEAL1, TRIAL_SEAL2, TRIAL_VALVE = range(3)
@@ -980,6 +984,11 @@ def _residual_norm(out):
 
 
 # ---- solving one trial status -------------------------------------------------------------
+#: a chord step (the held Jacobian) must shrink the residual norm to this share of itself,
+#: else the next iteration takes a fresh Jacobian [-]
+CHORD_CONTRACTION = 0.1
+
+
 @_jit
 def _solve3(J, r):
     """Solve J dz = -r (3×3, Gaussian elimination with partial pivoting); NaN if singular."""
@@ -1011,34 +1020,72 @@ def _solve3(J, r):
     return dz
 
 
+@_inline
+def _held_jacobian_fits(ctx, trial):
+    """Whether ctx holds a Jacobian taken at this step size (to rounding: a record's times
+    differ by their rounding) and trial status. Never in a quasi-static run: its points lie
+    far apart, across the kinks of the laws that a time step smooths, and a held Jacobian
+    there sends Newton more often to the slow fallback than it saves."""
+    return (ctx[CTX_H] > 0.0 and ctx[CTX_J_HELD] > 0.0
+            and abs(ctx[CTX_J_H] - ctx[CTX_H]) <= 1e-6 * ctx[CTX_H]
+            and ctx[CTX_J_SEAL1] == trial[TRIAL_SEAL1]
+            and ctx[CTX_J_SEAL2] == trial[TRIAL_SEAL2]
+            and ctx[CTX_J_VALVE] == trial[TRIAL_VALVE])
+
+
 @_jit
 def _newton(q, s, ctx, trial, z, out):
-    """Newton iterations on z with a finite-difference Jacobian: (iterations, converged)."""
+    """Newton iterations on z: (iterations, converged).
+
+    The Jacobian is taken by finite differences (three more residuals) and kept in ``ctx``
+    with the step size and trial status it belongs to; the next solve of the same kind
+    (usually the next step's: the laws change little in a millisecond) starts with it, a
+    chord step, and takes a fresh one as soon as that step needs backtracking or contracts the
+    residual by less than :data:`CHORD_CONTRACTION`. Only the path changes, not the solution:
+    the convergence test is the same."""
     J = np.empty((3, 3))
     r = np.empty(3)
     probe = np.empty(NOUT)
     steps = np.array([1e-9, 1e-9, 1.0])
     booster = q[B_ON] > 0.0
+    held = _held_jacobian_fits(ctx, trial)
     _residual(q, s, ctx, trial, z, out)
     for it in range(40):
         r[0], r[1], r[2] = out[OUT_R], out[OUT_R + 1], out[OUT_R + 2]
         norm = abs(r[0]) + abs(r[1]) + abs(r[2])
         if norm < 1e-7:
             return it, True
-        for j in range(3):
-            if j == Z_DP and not booster:  # the residual is Δp itself: a unit column
-                J[0, 2], J[1, 2], J[2, 2] = 0.0, 0.0, 1.0
-                continue
-            zj = z[j]
-            z[j] = zj + steps[j]
-            _residual(q, s, ctx, trial, z, probe)
-            z[j] = zj
+        if held:
             for i in range(3):
-                J[i, j] = (probe[OUT_R + i] - r[i]) / steps[j]
+                for j in range(3):
+                    J[i, j] = ctx[CTX_J + 3 * i + j]
+        else:
+            for j in range(3):
+                if j == Z_DP and not booster:  # the residual is Δp itself: a unit column
+                    J[0, 2], J[1, 2], J[2, 2] = 0.0, 0.0, 1.0
+                    continue
+                zj = z[j]
+                z[j] = zj + steps[j]
+                _residual(q, s, ctx, trial, z, probe)
+                z[j] = zj
+                for i in range(3):
+                    J[i, j] = (probe[OUT_R + i] - r[i]) / steps[j]
+            for i in range(3):
+                for j in range(3):
+                    ctx[CTX_J + 3 * i + j] = J[i, j]
+            ctx[CTX_J_HELD], ctx[CTX_J_H] = 1.0, ctx[CTX_H]
+            ctx[CTX_J_SEAL1], ctx[CTX_J_SEAL2] = trial[TRIAL_SEAL1], trial[TRIAL_SEAL2]
+            ctx[CTX_J_VALVE] = trial[TRIAL_VALVE]
         dz = _solve3(J, r)
         if not np.isfinite(dz[0]):
+            if held:  # a held Jacobian that no longer solves: take a fresh one
+                held = False
+                continue
             break
         if abs(dz[0]) < 1e-13 and abs(dz[1]) < 1e-13 and abs(dz[2]) < 1e-6:
+            if held:  # judged with the exact slope only
+                held = False
+                continue
             # at a kink (an end stop, a port edge) the residual may not fall below the
             # tolerance although the state no longer moves: that is converged
             z += dz
@@ -1053,6 +1100,8 @@ def _newton(q, s, ctx, trial, z, out):
             if _residual_norm(out) < norm or lam < 1e-3:
                 break
             lam *= 0.5
+        if held and (lam < 1.0 or _residual_norm(out) > CHORD_CONTRACTION * norm):
+            held = False
     _residual(q, s, ctx, trial, z, out)
     # Newton can cycle between the sides of several kinks at once (pistons at rest on their
     # stops); a force error of 0.01 N (3e-4 bar on the MC piston) is accepted there
@@ -1158,8 +1207,10 @@ def _mech_ok(code, out):
 
 @_jit
 def _lapping_assist(q, s, ctx, trial, z, out):
-    """The quasi-static assist pressure that laps an open valve, by bisection between the
-    pressure before the step and the end of the valve's range."""
+    """The quasi-static assist pressure that laps an open valve, by a bracketed secant
+    (Illinois) between the pressure before the step and the end of the valve's range, the
+    pistons solved at every trial; the residual is monotone in the pressure, and the bracket
+    is kept, so it converges where bisection would, in fewer trials (each a nested solve)."""
     if trial[TRIAL_VALVE] == VALVE_FILLING or trial[TRIAL_VALVE] == VALVE_FILLING_GAP:
         lo, hi = s[S_DP], q[B_DPMAX]
     else:
@@ -1174,13 +1225,27 @@ def _lapping_assist(q, s, ctx, trial, z, out):
     if r[0] * r[1] > 0.0:
         z[Z_DP] = lo if abs(r[0]) < abs(r[1]) else hi
         return
+    side = 0
     for _ in range(80):
-        z[Z_DP] = 0.5 * (lo + hi)
+        x = lo - r[0] * (hi - lo) / (r[1] - r[0]) if r[1] != r[0] else 0.5 * (lo + hi)
+        if not (lo < x < hi):
+            x = 0.5 * (lo + hi)
+        z[Z_DP] = x
         _solve_mechanics(q, s, ctx, trial, z, out)
-        if (out[OUT_R + Z_DP] < 0.0) == (r[0] < 0.0):
-            lo = z[Z_DP]
+        rx = out[OUT_R + Z_DP]
+        # a zero residual goes with the end it shares a sign class with, as in a bisection:
+        # where the residual is zero over a band (the valve lapped), the solve ends at the
+        # band's edge, not inside it (there the secant falls back to halving)
+        if (rx < 0.0) == (r[0] < 0.0):
+            lo, r[0] = x, rx
+            if side == -1:
+                r[1] *= 0.5
+            side = -1
         else:
-            hi = z[Z_DP]
+            hi, r[1] = x, rx
+            if side == 1:
+                r[0] *= 0.5
+            side = 1
         if hi - lo < 1e-4:
             break
 

@@ -198,3 +198,30 @@ def test_a_run_that_fails_at_1_ms_is_run_again_at_a_finer_step(params, monkeypat
     result = simulate(params, "full", force_ramp(100.0, 200.0, 0.1))
     assert calls == pytest.approx([1e-3, solver_module.RETRY_STEP_S])
     assert result.solver.step_s == pytest.approx(solver_module.RETRY_STEP_S)
+
+
+@pytest.mark.parametrize("config,drive", [
+    ("full", force_ramp(150.0, 100.0, 0.5)),
+    ("full", travel_ramp(55.0, 50.0, 0.3)),
+    ("no_booster", force_ramp(500.0, 500.0, 0.3)),
+], ids=["full-force", "full-robot", "no_booster-force"])
+def test_the_held_jacobian_changes_the_path_not_the_solution(params, config, drive):
+    # K.run keeps each Newton Jacobian for the next step (chord steps); K.step starts every
+    # step afresh (a finite-difference Jacobian at each iteration): the same states to the
+    # Newton tolerance, wherever the seals' status agrees (it may switch one step apart where
+    # a piston comes to rest, with the same forces on either side of the switch)
+    model = solver_module._prepare(params, config, drive)
+    times = solver_module._time_grid(drive.duration, 1e-3)
+    mode, targets = solver_module._targets(drive, times)
+    s0 = solver_module._rest_state(model, mode)
+    held = np.zeros((len(times), K.NS))
+    assert K.run(model.q, s0, times, mode, targets, False, held) == -1
+    fresh = np.zeros_like(held)
+    fresh[0] = s0
+    for i in range(1, len(times)):
+        assert K.step(model.q, fresh[i - 1], fresh[i], times[i] - times[i - 1], mode,
+                      targets[i]) >= 0, i
+    for col, tol in ((K.S_P1, 10.0), (K.S_P2, 10.0), (K.S_X1, 1e-8), (K.S_FIN, 1e-3)):
+        np.testing.assert_allclose(held[:, col], fresh[:, col], rtol=0, atol=tol,
+                                   err_msg=str(col))
+    assert np.mean(held[:, K.S_ST1] == fresh[:, K.S_ST1]) > 0.97
