@@ -593,7 +593,6 @@ def calibrate(rig, params: BrakeSystem, config: str | None = None, free=None,
     if prediction is None:  # cannot happen at a point the fit accepted, unless at u0
         raise BrakecalcError("the calibrated model cannot be simulated with this record's input")
     readings = problem.readings(prediction, offsets, gains, delays)
-    final_error = ErrorBlock.of(record, readings)
 
     # standard errors and groups
     from brakecalc.diagnose.scoring import n_eff
@@ -628,25 +627,35 @@ def calibrate(rig, params: BrakeSystem, config: str | None = None, free=None,
         sensors[c] = SensorTerms(c, float(offsets[j]), float(err[kb + j]), float(gains[j]),
                                  float(err[kb + nc + j]), float(delays[j]),
                                  float(err[kb + 2 * nc + j]), from_rest=bool(n_rest))
+    result = _result(record, params, config, table, first, readings, initial_error, problem,
+                     t_start, notes, fitted=problem.params_at(values), parameters=parameters,
+                     sensors=sensors, groups=groups)
+    say({"stage": "done", "message": result.verdict})
+    return result
+
+
+def _result(record, params, config, table, first, readings, initial_error, problem, t_start,
+            notes, *, fitted, parameters, sensors, groups) -> CalibrationResult:
+    """The CalibrationResult of a calibration, its verdict included: the model before
+    (``first``) and the readings of the calibrated one (``readings``) at the record's times."""
+    from brakecalc.diagnose.result import ErrorBlock
+
     result = CalibrationResult(
         config=config, input_channel=record.input_channel, record=record,
-        nominal_params=params, params=problem.params_at(values), parameters=parameters,
-        sensors=sensors, groups=groups, initial_error=initial_error, final_error=final_error,
-        noise=dict(record.sigma),
+        nominal_params=params, params=fitted, parameters=parameters, sensors=sensors,
+        groups=groups, initial_error=initial_error,
+        final_error=ErrorBlock.of(record, readings), noise=dict(record.sigma),
         initial_prediction=pd.DataFrame({"time_s": record.time, **first}),
         final_prediction=pd.DataFrame({"time_s": record.time, **readings}),
         tolerances=table, n_evaluations=problem.ev.n_evaluations + 1,
         wall_time_s=time.perf_counter() - t_start, notes=notes)
     result.verdict = calibration_verdict(result)
-    say({"stage": "done", "message": result.verdict})
     return result
 
 
 def _rest_only(record, params, config, table, first, u0, layout, driving, n_rest,
                initial_error, notes, t_start, problem) -> CalibrationResult:
     """The calibration that takes each channel's offset from the record's rest, fits nothing."""
-    from brakecalc.diagnose.result import ErrorBlock
-
     _, offsets, gains, delays = layout.split(u0)
     readings = problem.readings(first, offsets, gains, delays)
     sensors = {driving.channel: driving}
@@ -655,17 +664,8 @@ def _rest_only(record, params, config, table, first, u0, layout, driving, n_rest
         sensors[c] = SensorTerms(c, float(offsets[j]), err, from_rest=bool(n_rest))
     if not n_rest:
         notes.append("the record does not start at rest: no sensor offset was read")
-    result = CalibrationResult(
-        config=config, input_channel=record.input_channel, record=record,
-        nominal_params=params, params=params, parameters={}, sensors=sensors, groups=[],
-        initial_error=initial_error, final_error=ErrorBlock.of(record, readings),
-        noise=dict(record.sigma),
-        initial_prediction=pd.DataFrame({"time_s": record.time, **first}),
-        final_prediction=pd.DataFrame({"time_s": record.time, **readings}),
-        tolerances=table, n_evaluations=problem.ev.n_evaluations + 1,
-        wall_time_s=time.perf_counter() - t_start, notes=notes)
-    result.verdict = calibration_verdict(result)
-    return result
+    return _result(record, params, config, table, first, readings, initial_error, problem,
+                   t_start, notes, fitted=params, parameters={}, sensors=sensors, groups=[])
 
 
 def calibration_text(res: CalibrationResult) -> str:

@@ -275,3 +275,22 @@ def test_cli_calibrate_json_out_and_params_round_trip(tmp_path):
     with redirect_stdout(io.StringIO()), redirect_stderr(stderr := io.StringIO()):
         code = main(["calibrate", "--data", str(data), "--out", str(tmp_path / "x.txt")])
     assert code == 2 and ".xlsx or .json" in stderr.getvalue()
+
+
+def test_sensors_at_rest_read_each_offset_from_the_record_and_fit_nothing():
+    # the calibration the diagnosis falls back on (sensors="rest"): one simulation, the offsets
+    # taken from the samples before the drive starts, the base parameters left at design
+    offsets = {"pressure_primary_bar": 0.3, "pedal_force_N": 4.0}
+    rig = _record({}, offsets=offsets)
+    res = calibrate(rig, default(), sensors="rest")
+    assert res.parameters == {} and res.groups == []
+    assert res.params == default()
+    for channel, offset in offsets.items():
+        terms = res.sensors[channel]
+        # the standard error of a mean over the rest: noise / √(rest samples), a dozen or more
+        assert 0 < terms.offset_stderr < res.noise[channel] / np.sqrt(12), channel
+        assert terms.offset == pytest.approx(offset, abs=4 * terms.offset_stderr), channel
+    assert res.sensors["pressure_secondary_bar"].offset == pytest.approx(
+        0.0, abs=4 * res.sensors["pressure_secondary_bar"].offset_stderr)
+    assert res.final_error.score < res.initial_error.score
+    assert res.verdict and res.n_evaluations >= 1
