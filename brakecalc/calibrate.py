@@ -75,6 +75,9 @@ MIN_REST_ROWS = 10
 REST_SIGMAS = 5.0
 #: An offset or delay is reported as a finding beyond this many standard errors of zero [-]
 FINDING_SIGMAS = 3.0
+#: Where the start scan puts one base parameter, in tolerances from its nominal value [-]
+#: (clipped at the fit's bounds)
+SCAN_POINTS = (-2.5, -1.5, -0.75, 0.75, 1.5, 2.5)
 
 
 def rest_rows(x: np.ndarray, sigma: float) -> int:
@@ -406,6 +409,76 @@ class _Problem:
         return jac, prior
 
 
+def _sensor_fit(problem: _Problem, prediction: dict, u: np.ndarray, lo: np.ndarray,
+                hi: np.ndarray) -> tuple[float, np.ndarray]:
+    """The cost of a model prediction with each channel's offset and gain at their best for
+    it (delays kept, the gain's prior included), and the fit vector with those terms.
+
+    Per channel the reading ``g p + o`` is linear in (g, o): the minimum of
+    ``Σ ((g p + o - y) / σ)² + (2 (g - 1) / tol)²`` is a 2 × 2 linear solve.
+    """
+    layout, rec = problem.layout, problem.record
+    kb, nc = len(layout.base), len(layout.channels)
+    v = u.copy()
+    _, _, _, delays = layout.split(u)
+    t = rec.time
+    cost = 0.0
+    for j, (c, d) in enumerate(zip(layout.channels, delays)):
+        p = prediction[c] if d == 0.0 else np.interp(t - d, t, prediction[c])
+        y, s = rec.y[c], rec.sigma[c]
+        ok = np.isfinite(p) & np.isfinite(y)
+        p, y = p[ok] / s, y[ok] / s
+        w = (PRIOR_SIGMAS / SENSOR_GAIN_TOLERANCE) ** 2  # the gain's prior, per unit² of g
+        a = np.array([[p @ p + w, p.sum()], [p.sum(), float(p.size)]])
+        b = np.array([p @ y + w, y.sum()])
+        try:
+            g, o_scaled = np.linalg.solve(a, b)
+        except np.linalg.LinAlgError:
+            g, o_scaled = 1.0, float(np.mean(y - p))
+        ig, io = kb + nc + j, kb + j
+        v[ig] = np.clip((g - 1.0) / SENSOR_GAIN_TOLERANCE, lo[ig], hi[ig])
+        v[io] = np.clip(o_scaled * s / layout.offset_scale[j], lo[io], hi[io])
+    r = problem.residual(v)
+    return float(r @ r), v
+
+
+def _scan_start(problem: _Problem, u0: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """The start of the local fit: the nominal point, or the best point of a scan that moves
+    one base parameter at a time to each of :data:`SCAN_POINTS` (with the sensor offsets and
+    gains at their best for each, :func:`_sensor_fit`).
+
+    The calibration's χ² has more than one minimum: the boost ratio, the force sensor's gain
+    and offset and the threshold force trade off, and a local fit from the design values can
+    end at a worse one (a boost ratio 14 % low came back 7 % low, χ² 30 % above the noise,
+    where the truth is at the noise). One model run per scan point, in threads.
+    """
+    layout = problem.layout
+    kb = len(layout.base)
+    trials = [u0]
+    for i in range(kb):
+        for s in SCAN_POINTS:
+            v = u0.copy()
+            v[i] = float(np.clip(s, lo[i], hi[i]))
+            if v[i] != u0[i] and not any(np.array_equal(v, w) for w in trials):
+                trials.append(v)
+
+    def cost(v: np.ndarray) -> tuple[float, np.ndarray]:
+        values = layout.split(v)[0]
+        prediction = problem.model(values)
+        if prediction is None:
+            return math.inf, v
+        return _sensor_fit(problem, prediction, v, lo, hi)
+
+    if problem.workers > 1:
+        with ThreadPoolExecutor(max_workers=problem.workers,
+                                thread_name_prefix="brakecalc-calibrate") as pool:
+            scored = list(pool.map(cost, trials))
+    else:
+        scored = [cost(v) for v in trials]
+    best = min(range(len(scored)), key=lambda k: scored[k][0])
+    return scored[best][1] if best else u0
+
+
 def _bounds(layout: _Layout, record, span: float) -> tuple[np.ndarray, np.ndarray]:
     specs = field_specs()
     lo, hi = [], []
@@ -580,6 +653,9 @@ def calibrate(rig, params: BrakeSystem, config: str | None = None, free=None,
     if sensors == "rest":
         return _rest_only(record, params, config, table, first, u0, layout, driving, n_rest,
                           initial_error, notes, t_start, problem)
+    if kb:
+        say({"stage": "scan", "message": f"scanning {kb} base parameters for the start"})
+        u0 = _scan_start(problem, u0, lo, hi)
     jac, prior_rows = problem.jacobian_fn(hi)
     say({"stage": "fit", "message": f"fitting {kb} base parameters and the sensors of "
                                     f"{len(channels)} channels"})
