@@ -57,6 +57,9 @@ def test_a_missing_effect_is_not_absorbed_by_the_calibration():
     assert cal.sensors["pressure_primary_bar"].offset == pytest.approx(0.3, abs=0.05)
     assert res.final_error.score < 1.3
     assert "boost ratio" in res.verdict and "below its design value" in res.verdict
+    # the base parameters were tried before the model's seal friction could be reduced
+    assert res.stop_reason == "calibrated"
+    assert [s.direction for s in res.steps] == ["added"]
 
 
 @pytest.mark.heavy
@@ -72,6 +75,31 @@ def test_base_parameters_off_add_no_effect_and_are_the_finding():
     assert doc["calibration"]["format"] == "brakecalc-calibrate/1"
     assert doc["calibration"]["parameters"]["booster.boost_ratio"]["within_tolerance"] is False
     assert "Calibrated first" in diagnosis_text(res)
+
+
+def test_the_search_uses_the_noise_of_the_record_as_measured():
+    """The corrected record's sub-sample delays are linear interpolations, which average
+    neighbouring samples: the noise estimated on it would be low. The search uses the
+    calibration's, from the record as measured, divided by the gain."""
+    import numpy as np
+
+    from brakecalc.signals import noise_sigma
+
+    frame = rig_frame(start_params(LOW_PRESSURE), seed=3)
+    t = frame["time_s"].to_numpy()
+    frame["pedal_force_N"] = 1.04 * np.interp(t - 0.002, t, frame["pedal_force_N"])
+    rig = RigData(data=frame, meta={})
+    res = diagnose(rig, start_params(LOW_PRESSURE), calibration=True, workers=2, max_steps=0)
+    cal = res.calibration
+    force = cal.sensors["pedal_force_N"]
+    assert force.gain == pytest.approx(1.04, abs=0.01)
+    assert force.delay_s == pytest.approx(0.002, abs=0.0005)
+    for c in res.record.channels:
+        assert res.noise[c] == pytest.approx(cal.noise[c] / cal.sensors[c].gain, rel=1e-12)
+    # what the corrected record alone would have said: lower than the sensor's noise
+    corrected = cal.corrected(rig).data["pedal_force_N"].to_numpy()
+    assert noise_sigma(np.diff(corrected) / np.sqrt(2)) < 0.97 * noise_sigma(
+        np.diff(frame["pedal_force_N"].to_numpy()) / np.sqrt(2)) / force.gain
 
 
 def test_calibration_option_is_checked():

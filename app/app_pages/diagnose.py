@@ -32,6 +32,8 @@ STOP_REASONS = {
     "not_significant": "no remaining candidate improves the fit significantly",
     "max_steps": "the most steps allowed were taken",
     "no_candidates": "no candidate effect was left to try (every one searched is in the model)",
+    "calibrated": "a calibration of the base parameters and sensors with the effects found "
+                  "brought the residual close to the noise",
 }
 NUMBER = st.column_config.NumberColumn(format="%.3g")
 #: A column of sentences: wide, so that they are read, not cut

@@ -71,11 +71,22 @@ def _checked_options(max_steps, candidates, workers):
     return candidates, workers
 
 
-def _start(search: Search, first: dict) -> Fit:
+def _start(search: Search, first: dict, calibrated=None) -> Fit:
     """The starting model, after the sensor noise of each channel has been estimated from its
     residual to the model's ``first`` run (:func:`brakecalc.signals.noise_sigma`, against the
-    channel's full scale)."""
+    channel's full scale).
+
+    After a calibration the noise is the calibration's, estimated on the record as measured,
+    divided by each channel's gain: the corrected record's delays are sub-sample shifts by
+    linear interpolation, which average neighbouring samples, so its own estimate is low (a
+    0.4 ms shift at 200 Hz took the force noise from 1.04 to 0.90 N) and a fit that only
+    follows the noise would count as significant.
+    """
     estimate_noise(search.record, first)
+    if calibrated is not None:
+        for c in search.record.channels:
+            if c in calibrated.noise and c in calibrated.sensors:
+                search.record.sigma[c] = calibrated.noise[c] / calibrated.sensors[c].gain
     return search.evaluate((), {})
 
 
@@ -346,10 +357,15 @@ def diagnose(rig, params: BrakeSystem, config: str | None = None, max_steps: int
                              + (DRIVES[drive] if drive else rig.input_channel)})
     record, first, drive_notes = driven_record(rig, params, config, drive)
     notes += drive_notes
+    record_drive = "travel" if record.input_channel == "pedal_travel_mm" else "force"
+    # the search runs from the design values (not a calibrated model), with the calibration
+    # to be made again with the effects it finds
+    searched_design = calibrated is not None and not calibrated.parameters
+    between, between_for = None, None
     search = Search(record, params, config, progress, workers)
     reducible = search.allow_reductions(
         [e for e in active(params) if candidates is None or e in candidates])
-    initial = _start(search, first)
+    initial = _start(search, first, calibrated)
     state = _State(initial)
     stop_reason = "max_steps" if max_steps else "not_significant"
     for step_no in range(1, max_steps + 1):
@@ -362,8 +378,21 @@ def diagnose(rig, params: BrakeSystem, config: str | None = None, max_steps: int
         # nothing to add: perhaps the model has too much of an effect it has
         fewer = [e for e in reducible if e not in state.current.effects
                  and e not in state.excluded]
+        if stopped and fewer and searched_design and state.steps:
+            # before an effect of the model is reduced, the base parameters and sensors: a
+            # car off its drawings is the likelier account of what is left
+            between_for = state.current.params
+            between = _final_calibration(original, design, between_for, config, options,
+                                         workers, progress, record_drive)
+            calibration_runs += between.n_evaluations
+            if between.final_error.score is not None and between.final_error.score <= NEAR_NOISE:
+                calibrated, stop_reason, fewer = between, "calibrated", []
+                notes.append("calibrated with the effects found before any effect of the model "
+                             f"was reduced: score {between.final_error.score:.2f}")
         if stopped and fewer:
             stopped = _step(search, state, fewer, step_no)
+        if stop_reason == "calibrated":
+            break
         if stopped:
             stop_reason = stopped
             break
@@ -372,12 +401,15 @@ def diagnose(rig, params: BrakeSystem, config: str | None = None, max_steps: int
         if math.sqrt(state.current.chi2 / record.n) <= AT_NOISE:
             stop_reason = "at_noise"
     current = state.current
-    record_drive = "travel" if record.input_channel == "pedal_travel_mm" else "force"
-    recalibrated = calibrated is not None and not calibrated.parameters and bool(state.steps)
-    if recalibrated:
-        calibrated = _final_calibration(original, design, current.params, config, options,
-                                        workers, progress, record_drive)
-        calibration_runs += calibrated.n_evaluations
+    recalibrated = stop_reason == "calibrated" or (
+        calibrated is not None and not calibrated.parameters and bool(state.steps))
+    if recalibrated and stop_reason != "calibrated":
+        if between is not None and between_for is current.params:
+            calibrated = between  # nothing was reduced after it: the same calibration
+        else:
+            calibrated = _final_calibration(original, design, current.params, config, options,
+                                            workers, progress, record_drive)
+            calibration_runs += calibrated.n_evaluations
         notes.append("calibrated again with the effects found: the final error is the "
                      "calibrated model's, on the record as measured")
     elif calibrated is not None and not calibrated.parameters:
