@@ -170,6 +170,13 @@ def _size_booster_hysteresis(params: BrakeSystem, config: str) -> str:
             "re-opens, so the release branch lags the apply branch")
 
 
+def _size_pedal_friction(params: BrakeSystem, config: str) -> str:
+    return (f"a friction of {params.get('pedal.friction'):.3g} N + "
+            f"{params.get('pedal.friction_share'):.2g} × the pedal force at the pedal pad, "
+            "against its motion: the pedal force's hysteresis, with the pressure unchanged at a "
+            "given pedal travel")
+
+
 CATALOGUE: dict[str, Effect] = {e.id: e for e in (
     Effect("dead_travel", "master-cylinder dead stroke",
            "Stroke lost before the compensation port (standard tandem) or centre valve closes: "
@@ -273,6 +280,16 @@ CATALOGUE: dict[str, Effect] = {e.id: e for e in (
            (_p("booster.vacuum_valve_spring_preload", 0.0, 0.0, 60.0, 30.0),),
            ("booster.vacuum_valve_spring_preload",),
            size=_size_booster_hysteresis),
+    Effect("pedal_friction", "pedal friction",
+           "Friction between the pedal pad and its linkage (pivot bushing, booster input rod), "
+           "growing with the pedal force: the pedal force is higher on apply and lower on "
+           "release by the same amount, while the pressure at a given pedal travel is what it "
+           "would be without it (the master-cylinder seals' friction moves the pressure too).",
+           ("threshold_jump_in", "hold", "release"),
+           (_p("pedal.friction", 0.0, 0.0, 100.0, 10.0),
+            _p("pedal.friction_share", 0.0, 0.0, 0.3, 0.03)),
+           ("pedal.friction", "pedal.friction_share"),
+           size=_size_pedal_friction),
 )}
 
 #: every base parameter some effect interacts with
@@ -294,6 +311,12 @@ SEPARATING_MEASUREMENTS: tuple[tuple[frozenset, str], ...] = (
     (frozenset({"dead_travel", "pad_clearance", "residual_air", "seal_deformation"}),
      "data from 0-5 bar at fine pressure resolution (dead stroke, clearance, air and seal "
      "deformation take their volume at different pressures)"),
+    (frozenset({"pedal_friction", "seal_friction"}),
+     "the pressure against the pedal travel on apply and release (friction at the pedal leaves "
+     "it as it is, the master-cylinder seals' friction moves it by bars)"),
+    (frozenset({"pedal_friction", "booster_hysteresis"}),
+     "the apply branch (pedal friction raises it as much as it lowers the release, the booster "
+     "valve's dead band lowers only the release)"),
     (frozenset({"booster_hysteresis", "seal_friction"}),
      "a force-controlled apply with a hold (seal friction also offsets the apply branch, the "
      "booster valve dead band only the release)"),

@@ -10,7 +10,9 @@ catalogue's:
   smoothly over a 0-1 bar band, a compliance not linear in pressure (``V ∝ p^0.6``),
   air compressed adiabatically, a dead stroke taken with the first 0.05 bar;
 * a force at the pedal ``± (F0 + k p)`` against the motion: friction that grows with
-  pressure; ``c ṡ``: a damper;
+  pressure, at the pedal (the pressure at a given travel is unchanged, so its answer is the
+  catalogue's pedal friction: the master-cylinder seals' friction moves the pressure by bars
+  under the travel robot); ``c ṡ``: a damper at the pedal;
 * base parameters off their design values, within and beyond tolerance;
 * sensor zero offsets, gains and pure delays;
 * noise of 0.1 bar, 1 N and 0.05 mm at 100 Hz to 2 kHz.
@@ -40,13 +42,14 @@ _REMOVED = {
     "power_compliance": ("line_compliance", "residual_air", "seal_deformation"),
     "adiabatic_air": ("residual_air", "seal_deformation", "pad_clearance"),
     "dead_stroke": ("dead_travel", "pad_clearance", "residual_air"),
-    "pressure_friction": ("seal_friction", "viscous_damping", "booster_hysteresis"),
-    "damper": ("seal_friction", "viscous_damping", "booster_hysteresis"),
+    "pressure_friction": ("seal_friction", "viscous_damping", "booster_hysteresis",
+                          "pedal_friction"),
+    "damper": ("seal_friction", "viscous_damping", "booster_hysteresis", "pedal_friction"),
 }
 #: The catalogue effects that name each law correctly
 ANSWER = {"clearance_band": {"pad_clearance"}, "power_compliance": {"line_compliance"},
           "adiabatic_air": {"residual_air"}, "dead_stroke": {"dead_travel"},
-          "pressure_friction": {"seal_friction"}, "damper": {"viscous_damping"}}
+          "pressure_friction": {"pedal_friction"}, "damper": {"viscous_damping"}}
 
 
 @dataclass(frozen=True)

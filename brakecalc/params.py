@@ -111,6 +111,17 @@ class Pedal(Group):
                                  "Stiffness of pedal lever, pivot and pushrod, at the pushrod: "
                                  "its deflection under the pushrod force adds pedal travel",
                                  "assumed: 1 mm at 2 kN; the thesis gives no value")
+    friction: float = P(5.0, "N", 0, 200,
+                        "Coulomb friction at the pedal pad (pivot bushing, booster input), "
+                        "against the pad's motion; acts with the pedal_friction effect",
+                        "assumed: the thesis measured none (the effect is out of the default "
+                        "model); a few newtons for a polymer-bushed pivot")
+    friction_share: float = P(0.02, "-", 0, 0.5,
+                              "Pedal friction that grows with the pedal force, per newton of "
+                              "it (the pivot's pin load grows with the force); acts with the "
+                              "pedal_friction effect",
+                              "assumed: μ r_pin (1 + i) / L_pad with μ ≈ 0.1, r_pin ≈ 6 mm, "
+                              "i = 2.6, L_pad = 311.5 mm gives 0.007-0.03")
 
     @model_validator(mode="after")
     def _levers_make_a_lever(self) -> "Pedal":
@@ -420,6 +431,7 @@ class Fluid(Group):
 EFFECT_IDS: tuple[str, ...] = (
     "dead_travel", "pad_clearance", "seal_deformation", "residual_air", "line_compliance",
     "seal_friction", "viscous_damping", "booster_jump_in", "booster_knee", "booster_hysteresis",
+    "pedal_friction",
 )
 
 
@@ -446,6 +458,9 @@ class Effects(Group):
                                json_schema_extra={"unit": "-", "source": "catalogue default: on"})
     booster_hysteresis: bool = Field(True, description="Booster valve re-opening and return spring",
                                      json_schema_extra={"unit": "-", "source": "catalogue default: on"})
+    pedal_friction: bool = Field(False, description="Friction at the pedal pad (pivot, booster input)",
+                                 json_schema_extra={"unit": "-", "source": "catalogue default: off "
+                                                    "(the thesis measured no pedal friction)"})
 
 
 class BrakeSystem(BaseModel):

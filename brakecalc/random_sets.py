@@ -22,9 +22,9 @@ from collections import Counter
 
 import numpy as np
 
-from brakecalc.effects import without
+from brakecalc.effects import CATALOGUE, without
 from brakecalc.errors import BrakecalcError
-from brakecalc.params import GROUPS, BrakeSystem, field_specs, validate
+from brakecalc.params import GROUPS, BrakeSystem, default, field_specs, validate
 
 #: the effects a comparison of the three models takes out: the static model has no friction,
 #: damping or valve dead band
@@ -44,9 +44,15 @@ def _value(spec, rng: np.random.Generator):
     return float(rng.uniform(spec.ge, spec.le))
 
 
+#: fields of the effects out of the default model: they do not act in a drawn set
+_INERT = frozenset(par.path for e in CATALOGUE.values() if not getattr(default().effects, e.id)
+                   for par in e.parameters)
+
+
 def draw(rng: np.random.Generator) -> tuple[BrakeSystem, Counter]:
     """A parameter set with every numeric and choice field drawn uniformly in its allowed
-    range (the effect switches at their defaults: all in), and the refusals of each group.
+    range (the effect switches at their defaults; the fields of an effect out of the default
+    model, which act not, at their defaults too), and the refusals of each group.
 
     Each group is drawn until its cross-field rules accept it; ``refused[group]`` counts the
     draws they refused [-].
@@ -57,7 +63,7 @@ def draw(rng: np.random.Generator) -> tuple[BrakeSystem, Counter]:
     for group in GROUPS:
         if group == "effects":
             continue
-        fields = [s for s in specs.values() if s.group == group]
+        fields = [s for s in specs.values() if s.group == group and s.path not in _INERT]
         for _ in range(MAX_DRAWS):
             data[group] = {s.name: _value(s, rng) for s in fields}
             params, problems = validate({group: data[group]})

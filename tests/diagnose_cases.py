@@ -38,6 +38,7 @@ LOOK_ALIKES = {
     "booster_hysteresis": ("seal_friction", "viscous_damping", "booster_hysteresis"),
     "booster_jump_in": ("booster_jump_in", "booster_knee", "pad_clearance"),
     "booster_knee": ("booster_knee", "line_compliance", "booster_jump_in"),
+    "pedal_friction": ("pedal_friction", "seal_friction", "booster_hysteresis"),
 }
 
 #: Realistic size of each effect in the hidden-effect data: the value of its first fitted
@@ -60,6 +61,8 @@ REALISTIC = {
     "booster_hysteresis": 20.0,  # N poppet-spring preload: half the default 40 N, so that the
                                  # hidden size is none of the fit's starting points (30, 9 and
                                  # 90 N)
+    "pedal_friction": 10.0,     # N Coulomb friction at the pedal pad, with 0.04 × the pedal
+                                # force (the share scales with it from the default 5 N, 0.02)
 }
 
 

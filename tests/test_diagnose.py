@@ -315,8 +315,9 @@ def test_progress_reports_each_candidate():
     D.diagnose(rig(hidden_truth(("booster_hysteresis",), off=off)), start_params(off),
                max_steps=1, progress=messages.append)
     fits = [m for m in messages if m["stage"] == "fit"]
-    assert {m["candidate"] for m in fits} == set(off)
-    assert all(m["total"] == len(off) for m in fits)
+    pool = set(off) | {"pedal_friction"}  # every effect not in the model (pedal friction:
+    assert {m["candidate"] for m in fits} == pool  # out of the default one)
+    assert all(m["total"] == len(pool) for m in fits)
     assert messages[-1]["stage"] == "done"
 
 

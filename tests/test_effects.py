@@ -31,9 +31,10 @@ def _si_value(si, path):
 def test_catalogue_ids_match_params_effect_ids():
     assert tuple(CATALOGUE) == EFFECT_IDS
     assert all(CATALOGUE[i].id == i for i in CATALOGUE)
-    # and the parameter set has one on/off flag per effect, on by default
+    # and the parameter set has one on/off flag per effect, on by default except pedal
+    # friction, which the thesis did not measure
     assert {p.split(".")[1] for p in SPECS if p.startswith("effects.")} == set(EFFECT_IDS)
-    assert active(default()) == EFFECT_IDS
+    assert active(default()) == tuple(i for i in EFFECT_IDS if i != "pedal_friction")
 
 
 @pytest.mark.parametrize("effect_id, par", ALL_PARAMETERS, ids=PARAM_IDS)
@@ -86,7 +87,7 @@ def test_neutral_value_is_allowed_or_rigid(effect_id, par):
 
 
 def test_all_effects_on_resolve_equals_to_si():
-    p = default()
+    p = with_effects(default(), EFFECT_IDS)
     si, plain = resolve(p), p.to_si()
     for path in SPECS:
         assert _si_value(si, path) == _si_value(plain, path), path
@@ -94,7 +95,7 @@ def test_all_effects_on_resolve_equals_to_si():
 
 @pytest.mark.parametrize("effect_id", EFFECT_IDS)
 def test_resolve_neutralises_only_the_effect_that_is_off(effect_id):
-    p = default()
+    p = with_effects(default(), EFFECT_IDS)
     si, plain = resolve(without(p, effect_id)), p.to_si()
     owned = {par.path: par for par in CATALOGUE[effect_id].parameters}
     for path in SPECS:
@@ -134,7 +135,7 @@ def test_pipe_modulus_neutral_makes_the_pipe_rigid():
 
 
 def test_without_with_effects_round_trip():
-    p = default()
+    p = with_effects(default(), EFFECT_IDS)
     ids = ["pad_clearance", "residual_air", "booster_knee"]
     q = without(p, ids)
     assert active(q) == tuple(i for i in EFFECT_IDS if i not in ids)
@@ -147,7 +148,7 @@ def test_without_with_effects_round_trip():
 
 
 def test_without_all_and_back():
-    p = default()
+    p = with_effects(default(), EFFECT_IDS)
     q = without(p, EFFECT_IDS)
     assert active(q) == ()
     assert with_effects(q, EFFECT_IDS) == p

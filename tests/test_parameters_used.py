@@ -22,6 +22,9 @@ CONTEXT = {
     "booster.plunger_rounding": {"booster.plunger_end": "rounded"},
     # the load transfer shows where an axle's adhesion limits it: on a slippery road
     "vehicle.cg_height": {"vehicle.road_adhesion": 0.5},
+    # out of the default model (the thesis measured none)
+    "pedal.friction": {"effects.pedal_friction": True},
+    "pedal.friction_share": {"effects.pedal_friction": True},
 }
 
 F_PEDAL = np.linspace(0.0, 1500.0, 31)  # [N]

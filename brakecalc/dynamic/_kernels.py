@@ -101,9 +101,11 @@ BOOSTER0, BOOSTER_LEN = GRP0 + 4 * GRP_LEN, 30
 (B_ON, B_B, B_FTH, B_FJI, B_BAND, B_AD, B_DPMAX, B_KNEE, B_DPREF, B_FR0, B_KR, B_G0, B_KAPP,
  B_KAV, B_FPP, B_SVV, B_SAV, B_KC, B_TAUF, B_TAUE, B_SOPEN) = range(BOOSTER0, BOOSTER0 + 21)
 #: pedal: ratio, return spring preload and rate at the pad, pedal and pushrod stiffness, the
-#: mechanical efficiency of the force chain to the master-cylinder piston
+#: mechanical efficiency of the force chain to the master-cylinder piston; the friction at the
+#: pad and its share of the pedal force (applied by the solver around the kernel:
+#: :mod:`brakecalc.dynamic.pedal`)
 PEDAL0, PEDAL_LEN = BOOSTER0 + BOOSTER_LEN, 10
-L_P, FPS0, KPS, KPR, ETA = range(PEDAL0, PEDAL0 + 5)
+L_P, FPS0, KPS, KPR, ETA, PF0, PFMU = range(PEDAL0, PEDAL0 + 7)
 NQ = PEDAL0 + PEDAL_LEN
 
 # ---- the state vector s -------------------------------------------------------------------

@@ -179,6 +179,7 @@ def _pedal(q: np.ndarray, si: SimpleNamespace) -> None:
     # η (master_cylinder.efficiency) is "of pedal, booster and MC" (Eq. 3.18): the whole
     # force chain to the MC piston, kept with the pedal's force-chain constants
     q[K.ETA] = si.master_cylinder.efficiency
+    q[K.PF0], q[K.PFMU] = ped.friction, ped.friction_share
 
 
 def _booster(q: np.ndarray, si: SimpleNamespace, state: str, knee: bool) -> None:

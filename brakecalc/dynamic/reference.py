@@ -124,6 +124,9 @@ def simulate_reference(params, config="no_booster", drive: Drive | None = None,
     q = model.q
     if q[K.C1] <= 0 or q[K.C2] <= 0:
         raise ParameterError("the reference formulation needs viscous damping (dx/dt = N/c)")
+    if q[K.PF0] > 0 or q[K.PFMU] > 0:
+        raise ParameterError("the reference formulation has no pedal friction: take the "
+                             "pedal_friction effect out of the model (brakecalc.effects.without)")
     restriction = [K.group_index(g, K.G_R) for g in range(4)]
     if any(q[i] > 0 for i in restriction):
         q = q.copy()

@@ -32,6 +32,7 @@ from brakecalc.dynamic import _kernels as K
 from brakecalc.configs import Config, get_config, not_applicable
 from brakecalc.dynamic.inputs import MAX_PEDAL_FORCE_N, MAX_STEPS, Drive
 from brakecalc.dynamic.model import Model, build_model
+from brakecalc.dynamic.pedal import force_through_friction, friction_under_travel
 from brakecalc.errors import BrakecalcError, ParameterError, SolverError
 from brakecalc.params import BrakeSystem
 from brakecalc.plausible import result_notes
@@ -171,12 +172,24 @@ def _rest_state(model: Model, mode: int) -> np.ndarray:
     return s_new
 
 
+def _pedal_friction(model: Model) -> tuple[float, float] | None:
+    """The pedal friction's (F_0 [N], μ_p [-]), None where there is none."""
+    F_0, mu_p = float(model.q[K.PF0]), float(model.q[K.PFMU])
+    return (F_0, mu_p) if (F_0 > 0 or mu_p > 0) else None
+
+
 def _integrate(model: Model, drive: Drive, times: np.ndarray, quasi: bool):
+    """Run the kernel along the drive: (states, targets, wall time); the targets are the
+    drive's own (the pad force or travel), whatever the pedal friction lets through."""
     mode, targets = _targets(drive, times)
+    run_targets = targets
+    friction = _pedal_friction(model)
+    if friction is not None and mode == K.DRIVE_FORCE:
+        run_targets = force_through_friction(targets, *friction)
     s0 = _rest_state(model, mode)
     states = np.zeros((len(times), K.NS))
     t0 = time.perf_counter()
-    failed = K.run(model.q, s0, times, mode, targets, quasi, states)
+    failed = K.run(model.q, s0, times, mode, run_targets, quasi, states)
     wall = time.perf_counter() - t0
     if failed >= 0:
         raise SolverError(
@@ -209,6 +222,9 @@ def _columns(model: Model, states: np.ndarray, times: np.ndarray, targets,
         # the robot sets the pad travel and feels the pushrod plus the pedal return spring
         s_pedal = np.asarray(targets, dtype=float)
         F_pedal = F_in / L_p + q[K.FPS0] + q[K.KPS] * s_pedal
+        friction = _pedal_friction(model)
+        if friction is not None:
+            F_pedal = F_pedal + friction_under_travel(s_pedal, F_pedal, *friction)
     p1, p2 = states[:, K.S_P1], states[:, K.S_P2]
     pw = states[:, K.S_PW0:K.S_PW0 + 4]
     # the pressure at a front/rear transducer: the first circuit feeding that axle, else the

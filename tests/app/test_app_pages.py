@@ -210,8 +210,9 @@ def test_diagnose_page_with_the_sample_does_not_run_before_the_button():
     assert {"Effects to remove from the starting model",
             "Search only these effects (empty: all not in the model)"} <= set(labels(at.multiselect))
     assert "Configuration of the record" in labels(at.selectbox)
-    # every effect is in the default model: the page says there is nothing to search
-    assert any("nothing to search" in i.value for i in at.info)
+    # every effect but pedal friction (out of the default model) is in it: that one is searched
+    assert not any("nothing to search" in i.value for i in at.info)
+    assert any("pedal friction" in o.lower() for o in at.multiselect(key="diagnose_candidates").options)
     assert "diagnosis" not in at.session_state
     assert not at.get("plotly_chart")
 

@@ -9,7 +9,7 @@ import pytest
 from brakecalc.cli import main
 from brakecalc.dynamic import CONFIGS, force_ramp, simulate
 from brakecalc.configs import EFFECT_PARTS, not_applicable
-from brakecalc.effects import CATALOGUE, without
+from brakecalc.effects import CATALOGUE, active, without
 
 BOOSTER = ["booster_jump_in", "booster_knee", "booster_hysteresis"]
 LINES = ["pad_clearance", "line_compliance"]
@@ -30,7 +30,8 @@ def test_parts_are_known_effects():
 def test_the_result_splits_the_effects_by_configuration(params, config):
     result = simulate(params, config, force_ramp(200.0, 400.0, 0.1), rate_hz=100.0)
     assert sorted(result.effects_not_applicable) == sorted(EXPECTED[config])
-    assert set(result.effects) | set(result.effects_not_applicable) == set(CATALOGUE)
+    # the effects in the model (all but pedal friction, out of the default one), split
+    assert set(result.effects) | set(result.effects_not_applicable) == set(active(params))
     assert not set(result.effects) & set(result.effects_not_applicable)
     doc = result.to_dict()
     assert doc["effects"] == list(result.effects)
