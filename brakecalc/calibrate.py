@@ -28,6 +28,7 @@ The method and its figures are in ``docs/design/calibration.md``.
 from __future__ import annotations
 
 import math
+import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
@@ -78,6 +79,8 @@ FINDING_SIGMAS = 3.0
 #: Where the start scan puts one base parameter, in tolerances from its nominal value [-]
 #: (clipped at the fit's bounds)
 SCAN_POINTS = (-2.5, -1.5, -0.75, 0.75, 1.5, 2.5)
+#: Model runs a calibration keeps, by base values [-] (more than the start scan makes)
+CACHE_RUNS = 64
 
 
 def rest_rows(x: np.ndarray, sigma: float) -> int:
@@ -329,6 +332,7 @@ class _Problem:
         self.ev = Evaluator(record, config)
         self.workers = workers
         self._cache: dict[tuple, dict | None] = {}
+        self._lock = threading.Lock()
 
     def params_at(self, values: np.ndarray) -> BrakeSystem:
         if not self.layout.base:
@@ -338,14 +342,20 @@ class _Problem:
     def model(self, values: np.ndarray) -> dict | None:
         """The model's channels at the record's samples (None where it fails)."""
         key = tuple(np.round(values, 12))
-        if key not in self._cache:
-            try:
-                self._cache[key] = self.ev.full(self.params_at(values))
-            except (SolverError, ParameterError):
-                self._cache[key] = None
-            if len(self._cache) > 64:
+        with self._lock:
+            if key in self._cache:
+                return self._cache[key]
+        # outside the lock: the Jacobian's threads simulate in parallel (a key two threads
+        # ask for at once is simulated twice, with the same answer)
+        try:
+            prediction = self.ev.full(self.params_at(values))
+        except (SolverError, ParameterError):
+            prediction = None
+        with self._lock:
+            self._cache[key] = prediction
+            while len(self._cache) > CACHE_RUNS:
                 self._cache.pop(next(iter(self._cache)))
-        return self._cache[key]
+        return prediction
 
     def readings(self, prediction: dict, offsets, gains, delays) -> dict:
         """What the sensors would read of a model prediction."""
@@ -422,11 +432,12 @@ def _sensor_fit(problem: _Problem, prediction: dict, u: np.ndarray, lo: np.ndarr
     v = u.copy()
     _, _, _, delays = layout.split(u)
     t = rec.time
-    cost = 0.0
     for j, (c, d) in enumerate(zip(layout.channels, delays)):
         p = prediction[c] if d == 0.0 else np.interp(t - d, t, prediction[c])
         y, s = rec.y[c], rec.sigma[c]
         ok = np.isfinite(p) & np.isfinite(y)
+        if not ok.any():
+            continue  # nothing to fit: the channel keeps its terms
         p, y = p[ok] / s, y[ok] / s
         w = (PRIOR_SIGMAS / SENSOR_GAIN_TOLERANCE) ** 2  # the gain's prior, per unit² of g
         a = np.array([[p @ p + w, p.sum()], [p.sum(), float(p.size)]])
@@ -443,9 +454,9 @@ def _sensor_fit(problem: _Problem, prediction: dict, u: np.ndarray, lo: np.ndarr
 
 
 def _scan_start(problem: _Problem, u0: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
-    """The start of the local fit: the nominal point, or the best point of a scan that moves
-    one base parameter at a time to each of :data:`SCAN_POINTS` (with the sensor offsets and
-    gains at their best for each, :func:`_sensor_fit`).
+    """The start of the local fit: the best of the nominal point and of a scan that moves one
+    base parameter at a time to each of :data:`SCAN_POINTS`, each with the sensor offsets and
+    gains at their best for it (:func:`_sensor_fit`).
 
     The calibration's χ² has more than one minimum: the boost ratio, the force sensor's gain
     and offset and the threshold force trade off, and a local fit from the design values can
@@ -476,7 +487,7 @@ def _scan_start(problem: _Problem, u0: np.ndarray, lo: np.ndarray, hi: np.ndarra
     else:
         scored = [cost(v) for v in trials]
     best = min(range(len(scored)), key=lambda k: scored[k][0])
-    return scored[best][1] if best else u0
+    return scored[best][1]
 
 
 def _bounds(layout: _Layout, record, span: float) -> tuple[np.ndarray, np.ndarray]:

@@ -283,8 +283,9 @@ CATALOGUE: dict[str, Effect] = {e.id: e for e in (
     Effect("pedal_friction", "pedal friction",
            "Friction between the pedal pad and its linkage (pivot bushing, booster input rod), "
            "growing with the pedal force: the pedal force is higher on apply and lower on "
-           "release by the same amount, while the pressure at a given pedal travel is what it "
-           "would be without it (the master-cylinder seals' friction moves the pressure too).",
+           "release, by F_0 + μ_p × the pedal force on each, while the pressure at a given pedal "
+           "travel is what it would be without it (the master-cylinder seals' friction moves the "
+           "pressure too).",
            ("threshold_jump_in", "hold", "release"),
            (_p("pedal.friction", 0.0, 0.0, 100.0, 10.0),
             _p("pedal.friction_share", 0.0, 0.0, 0.3, 0.03)),

@@ -116,12 +116,14 @@ class Pedal(Group):
                         "against the pad's motion; acts with the pedal_friction effect",
                         "assumed: the thesis measured none (the effect is out of the default "
                         "model); a few newtons for a polymer-bushed pivot")
-    friction_share: float = P(0.02, "-", 0, 0.5,
+    friction_share: float = P(0.005, "-", 0, 0.5,
                               "Pedal friction that grows with the pedal force, per newton of "
                               "it (the pivot's pin load grows with the force); acts with the "
                               "pedal_friction effect",
-                              "assumed: μ r_pin (1 + i) / L_pad with μ ≈ 0.1, r_pin ≈ 6 mm, "
-                              "i = 2.6, L_pad = 311.5 mm gives 0.007-0.03")
+                              "assumed: μ r_pin (i - 1) / L_pad (pad and pushrod on the same "
+                              "side of the pivot: the pin carries (i - 1) × the pad force); "
+                              "μ 0.05-0.3, r_pin 5-10 mm, i = 2.6, L_pad = 311.5 mm give "
+                              "0.001-0.015")
 
     @model_validator(mode="after")
     def _levers_make_a_lever(self) -> "Pedal":

@@ -61,8 +61,8 @@ REALISTIC = {
     "booster_hysteresis": 20.0,  # N poppet-spring preload: half the default 40 N, so that the
                                  # hidden size is none of the fit's starting points (30, 9 and
                                  # 90 N)
-    "pedal_friction": 10.0,     # N Coulomb friction at the pedal pad, with 0.04 × the pedal
-                                # force (the share scales with it from the default 5 N, 0.02)
+    "pedal_friction": 10.0,     # N Coulomb friction at the pedal pad, with 0.01 × the pedal
+                                # force (the share scales with it from the default 5 N, 0.005)
 }
 
 

@@ -9,10 +9,12 @@ rate-independent operator on the drive, and needs no state in the kernel:
   does not move while the difference stays within it, :func:`force_through_friction`.
 
 The friction is ``f = F_0 + μ_p F_link``: a Coulomb part and a part that grows with the pedal
-force, because the pivot's load grows with it (pin load ≈ the pad force times (1 + the pedal
-ratio); friction torque μ r_pin times that load, over the pad lever: ``μ_p = μ r_pin (1 + i) /
-L_pad``, about 0.01-0.05 for a steel pin in a polymer bushing). The thesis measured no pedal
-friction: the parameters are assumed, and the effect is out of the default model.
+force, because the pivot's load grows with it. The pad and the pushrod are on the same side of
+the pivot (a lever of the second class), so the pin carries the pushrod force less the pad
+force, ``(i - 1) F``; the friction torque ``μ r_pin (i - 1) F`` over the pad lever gives
+``μ_p = μ r_pin (i - 1) / L_pad``: 0.001-0.015 for μ 0.05-0.3 and r_pin 5-10 mm on the thesis
+pedal (i = 2.6, L_pad = 311.5 mm). The thesis measured no pedal friction: the parameters are
+assumed, and the effect is out of the default model.
 
 Usage::
 
@@ -26,9 +28,9 @@ import numpy as np
 
 __all__ = ["friction_under_travel", "force_through_friction", "PRESLIDING_TRAVEL"]
 
-#: Pad travel over which the friction builds up after a reversal (pre-sliding displacement of
-#: the bushing's compliance) [m]; 0.2 mm, small against the 1-2 mm a pedal-feel measurement
-#: resolves
+#: Pad travel over which the friction builds up from zero to its sliding value (pre-sliding
+#: displacement of the bushing's compliance; a full reversal, +f to -f, takes twice it) [m];
+#: 0.2 mm, small against the 1-2 mm a pedal-feel measurement resolves
 PRESLIDING_TRAVEL = 2e-4
 
 
@@ -83,10 +85,16 @@ def force_through_friction(F_pad, F_0: float, mu_p: float) -> np.ndarray:
 
     The pad moves only when the pad force exceeds what the linkage pushes back with by the
     friction; in between it sticks and the linkage's force stays where it was (the rigid limit
-    of :func:`friction_under_travel`'s pre-sliding).
+    of :func:`friction_under_travel`'s pre-sliding). Sliding, the friction is that of the
+    linkage force reached, so each branch is solved in closed form and the result does not
+    depend on how finely the drive is sampled:
 
-    .. math:: F_{link,n} = \mathrm{clip}\left(F_{link,n-1}, F_{pad,n} - f_n, F_{pad,n} + f_n
-              \right), \qquad f_n = F_0 + \mu_p |F_{link,n-1}|
+    .. math:: F_{link} = \frac{F_{pad} - F_0}{1 + \mu_p} \text{ (apply)}, \qquad
+              F_{link} = \frac{F_{pad} + F_0}{1 - \mu_p} \text{ (release)}
+
+    Exact in the quasi-static limit: while the pad sticks the linkage's *force* is held, where
+    a stuck pad holds its *travel*; the two differ only while the booster or the damping are
+    still moving the linkage.
 
     Parameters
     ----------
@@ -95,7 +103,7 @@ def force_through_friction(F_pad, F_0: float, mu_p: float) -> np.ndarray:
     F_0 : float
         Coulomb friction at the pad [N]
     mu_p : float
-        Friction per newton of pedal force [-]
+        Friction per newton of pedal force [-], below 1
 
     Returns
     -------
@@ -104,14 +112,19 @@ def force_through_friction(F_pad, F_0: float, mu_p: float) -> np.ndarray:
 
     Examples
     --------
-    >>> force_through_friction([0.0, 5.0, 110.0, 110.0, 100.0, 0.0], 5.0, 0.0).tolist()
+    >>> np.round(force_through_friction([0.0, 5.0, 110.0, 110.0, 100.0, 0.0], 5.0, 0.0), 9).tolist()
     [0.0, 0.0, 105.0, 105.0, 105.0, 5.0]
     """
     x = np.asarray(F_pad, dtype=float).tolist()
     out = [0.0] * len(x)
     y = 0.0
     for n, x_n in enumerate(x):
-        f = F_0 + mu_p * abs(y)
-        y = max(min(max(y, x_n - f), x_n + f), 0.0)
+        applied = (x_n - F_0) / (1.0 + mu_p)
+        released = (x_n + F_0) / (1.0 - mu_p)
+        if applied > y:
+            y = applied
+        elif released < y:
+            y = released
+        y = max(y, 0.0)
         out[n] = y
     return np.array(out)

@@ -23,7 +23,8 @@ from scipy.integrate import solve_ivp
 from brakecalc.dynamic import _kernels as K
 from brakecalc.dynamic.inputs import Drive
 from brakecalc.dynamic.model import Model, build_model
-from brakecalc.dynamic.solver import DynamicResult, SolverInfo, _frame, _rest_state, _result
+from brakecalc.dynamic.solver import (DynamicResult, SolverInfo, _frame, _pedal_friction,
+                                      _rest_state, _result)
 from brakecalc.errors import ParameterError, SolverError
 
 
@@ -124,7 +125,7 @@ def simulate_reference(params, config="no_booster", drive: Drive | None = None,
     q = model.q
     if q[K.C1] <= 0 or q[K.C2] <= 0:
         raise ParameterError("the reference formulation needs viscous damping (dx/dt = N/c)")
-    if q[K.PF0] > 0 or q[K.PFMU] > 0:
+    if _pedal_friction(model) is not None:
         raise ParameterError("the reference formulation has no pedal friction: take the "
                              "pedal_friction effect out of the model (brakecalc.effects.without)")
     restriction = [K.group_index(g, K.G_R) for g in range(4)]

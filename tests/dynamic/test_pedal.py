@@ -43,13 +43,22 @@ def test_friction_under_travel_builds_over_the_presliding_travel_and_sticks_in_a
 
 def test_force_through_friction_is_the_play_operator_with_a_load_share():
     F_pad = np.array([0.0, 8.0, 100.0, 100.0, 90.0, 50.0, 0.0])
-    out = force_through_friction(F_pad, 5.0, 0.1)  # f = 5 N + 0.1 × the force before
-    assert out[:2].tolist() == pytest.approx([0.0, 3.0])  # 8 - 5
-    assert out[2] == pytest.approx(100.0 - (5.0 + 0.3))
-    # held and released to 90 N: f = 5 + 9.47 = 14.47 N, 90 N is within it: the pad sticks
-    assert out[3] == out[4] == pytest.approx(94.7)
-    assert out[5] == pytest.approx(50.0 + 14.47)  # sliding back: 50 N + f
-    assert out[6] == pytest.approx(5.0 + 6.447)  # 0 N on the pad: the friction holds it
+    out = force_through_friction(F_pad, 5.0, 0.1)  # f = 5 N + 0.1 × the linkage force
+    # sliding on apply: y = F_pad - (5 + 0.1 y), so y = (F_pad - 5) / 1.1
+    assert out[:3].tolist() == pytest.approx([0.0, 3.0 / 1.1, 95.0 / 1.1])
+    # held and released to 90 N: within 86.36 ± (5 + 8.64) N, the pad sticks
+    assert out[3] == out[4] == pytest.approx(95.0 / 1.1)
+    # sliding back: y = F_pad + (5 + 0.1 y), so y = (F_pad + 5) / 0.9; at 0 N the friction
+    # still holds the pad
+    assert out[5:].tolist() == pytest.approx([55.0 / 0.9, 5.0 / 0.9])
+
+
+def test_force_through_friction_does_not_depend_on_the_sampling():
+    for n in (2, 5, 5000):  # points per ramp, up to 400 N and back
+        F_pad = np.r_[np.linspace(0.0, 400.0, n), np.linspace(400.0, 0.0, n)]
+        out = force_through_friction(F_pad, 10.0, 0.1)
+        assert out.max() == pytest.approx(390.0 / 1.1)
+        assert out[-1] == pytest.approx(10.0 / 0.9)
 
 
 def test_under_the_travel_robot_the_pressure_is_unchanged_and_the_force_is_offset_by_f():
@@ -83,6 +92,27 @@ def test_under_a_force_drive_the_linkage_feels_the_pad_force_less_the_friction()
     peak = on["pressure_primary_bar"].max()
     assert peak < quasi_static(BASE, "full", drive, n_points=300).to_frame()[
         "pressure_primary_bar"].max() - 1.0  # friction costs pressure at the same pad force
+
+
+def test_under_a_force_drive_the_pad_sticks_while_the_force_falls_within_the_friction():
+    # 200 N, then down to 0: the linkage keeps (200 - 10) / 1.03 = 184.5 N until the pad force
+    # is below 184.5 (1 - 0.03) - 10 = 169.0 N, and the pressure with it
+    t = np.array([0.0, 1.0, 1.5, 3.5])
+    drive = inputs.from_table(t, np.array([0.0, 200.0, 200.0, 0.0]), "force", "apply-release")
+    frame = quasi_static(WITH, "full", drive, n_points=701).to_frame()
+    F, p = frame["pedal_force_N"].to_numpy(), frame["pressure_primary_bar"].to_numpy()
+    held = (frame["time_s"].to_numpy() >= 1.0) & (F > 169.5)
+    assert held.sum() > 20
+    assert np.ptp(p[held]) < 1e-6
+    sliding = (frame["time_s"].to_numpy() > 1.5) & (F < 160.0) & (F > 60.0)
+    assert np.all(np.diff(p[sliding]) < 0)  # then it slides back and the pressure falls
+    # at 0 N the friction still holds (10 / 0.97) N on the linkage: the pushrod's share and
+    # the pedal return spring's
+    ped = WITH.pedal
+    last = frame.iloc[-1]
+    F_link = (last["pushrod_force_N"] / ped.effective_ratio + ped.return_spring_preload
+              + ped.return_spring_rate * last["pedal_travel_mm"] * 1e-3)
+    assert F_link == pytest.approx(10.0 / 0.97, abs=0.01)
 
 
 def test_the_switch_and_the_quasi_static_model_agree():
