@@ -294,3 +294,35 @@ def test_sensors_at_rest_read_each_offset_from_the_record_and_fit_nothing():
         0.0, abs=4 * res.sensors["pressure_secondary_bar"].offset_stderr)
     assert res.final_error.score < res.initial_error.score
     assert res.verdict and res.n_evaluations >= 1
+
+
+def test_the_start_scans_sensor_fit_is_the_least_squares_gain_and_offset_with_the_prior():
+    """:func:`brakecalc.calibrate._sensor_fit` against a least-squares solve of the same
+    system: the reading g p + o, and the gain's prior row 2 (g - 1) / tolerance."""
+    from types import SimpleNamespace
+
+    from brakecalc.calibrate import PRIOR_SIGMAS, _Layout, _Problem, _sensor_fit
+    from brakecalc.tolerances import SENSOR_GAIN_TOLERANCE
+
+    c, sigma = "pressure_primary_bar", 0.1
+    t = np.linspace(0.0, 2.0, 400)
+    p = 60.0 * np.sin(1.5 * t) ** 2  # the model's pressure [bar]
+    y = 1.03 * p + 0.4 + np.random.default_rng(0).normal(0.0, sigma, t.size)
+    y[7] = np.nan  # a missing sample is left out
+    record = SimpleNamespace(time=t, y={c: y}, sigma={c: sigma}, channels=(c,), n=t.size)
+    layout = _Layout((), np.array([]), np.array([]), (c,), np.array([sigma]))
+    problem = _Problem(record, default(), "full", layout, workers=1)
+    problem._cache[()] = {c: p}  # the model run at the (empty) base values
+    bound = np.full(3, 1e3)
+    cost, u = _sensor_fit(problem, {c: p}, np.zeros(3), -bound, bound)
+
+    ok = np.isfinite(y)
+    w = PRIOR_SIGMAS / SENSOR_GAIN_TOLERANCE
+    A = np.r_[np.c_[p[ok], np.ones(ok.sum())] / sigma, [[w, 0.0]]]
+    b = np.r_[y[ok] / sigma, w]
+    (g, o), *_ = np.linalg.lstsq(A, b, rcond=None)
+    _, offsets, gains, _ = layout.split(u)
+    assert gains[0] == pytest.approx(g, rel=1e-10)
+    assert offsets[0] == pytest.approx(o, rel=1e-8)
+    assert 1.02 < g < 1.04 and 0.3 < o < 0.5  # and near what the record was made with
+    assert cost == pytest.approx(float(np.sum((A @ [g, o] - b) ** 2)), rel=1e-9)
