@@ -357,6 +357,16 @@ class _Problem:
                 self._cache.pop(next(iter(self._cache)))
         return prediction
 
+    def map(self, fn, items) -> list:
+        """``[fn(x) for x in items]``, in :attr:`workers` threads where there are several
+        items (each runs the model, and the kernels release the GIL)."""
+        items = list(items)
+        if self.workers > 1 and len(items) > 1:
+            with ThreadPoolExecutor(max_workers=self.workers,
+                                    thread_name_prefix="brakecalc-calibrate") as pool:
+                return list(pool.map(fn, items))
+        return [fn(x) for x in items]
+
     def readings(self, prediction: dict, offsets, gains, delays) -> dict:
         """What the sensors would read of a model prediction."""
         t = self.record.time
@@ -394,14 +404,7 @@ class _Problem:
             v[i] += steps[i]
             return (self.data_residual(v) - r0) / steps[i]
 
-        base_cols = []
-        if kb:
-            if self.workers > 1 and kb > 1:
-                with ThreadPoolExecutor(max_workers=self.workers,
-                                        thread_name_prefix="brakecalc-calibrate") as pool:
-                    base_cols = list(pool.map(column, range(kb)))
-            else:
-                base_cols = [column(i) for i in range(kb)]
+        base_cols = self.map(column, range(kb))
         sensor_cols = [column(i) for i in range(kb, len(u))]
         return np.column_stack(base_cols + sensor_cols)
 
@@ -432,6 +435,7 @@ def _sensor_fit(problem: _Problem, prediction: dict, u: np.ndarray, lo: np.ndarr
     v = u.copy()
     _, _, _, delays = layout.split(u)
     t = rec.time
+    w = (PRIOR_SIGMAS / SENSOR_GAIN_TOLERANCE) ** 2  # the gain's prior, per unit² of g
     for j, (c, d) in enumerate(zip(layout.channels, delays)):
         p = prediction[c] if d == 0.0 else np.interp(t - d, t, prediction[c])
         y, s = rec.y[c], rec.sigma[c]
@@ -439,7 +443,6 @@ def _sensor_fit(problem: _Problem, prediction: dict, u: np.ndarray, lo: np.ndarr
         if not ok.any():
             continue  # nothing to fit: the channel keeps its terms
         p, y = p[ok] / s, y[ok] / s
-        w = (PRIOR_SIGMAS / SENSOR_GAIN_TOLERANCE) ** 2  # the gain's prior, per unit² of g
         a = np.array([[p @ p + w, p.sum()], [p.sum(), float(p.size)]])
         b = np.array([p @ y + w, y.sum()])
         try:
@@ -461,7 +464,8 @@ def _scan_start(problem: _Problem, u0: np.ndarray, lo: np.ndarray, hi: np.ndarra
     The calibration's χ² has more than one minimum: the boost ratio, the force sensor's gain
     and offset and the threshold force trade off, and a local fit from the design values can
     end at a worse one (a boost ratio 14 % low came back 7 % low, χ² 30 % above the noise,
-    where the truth is at the noise). One model run per scan point, in threads.
+    where the truth is at the noise). One model run per scan point, in threads
+    (:meth:`_Problem.map`).
     """
     layout = problem.layout
     kb = len(layout.base)
@@ -480,12 +484,7 @@ def _scan_start(problem: _Problem, u0: np.ndarray, lo: np.ndarray, hi: np.ndarra
             return math.inf, v
         return _sensor_fit(problem, prediction, v, lo, hi)
 
-    if problem.workers > 1:
-        with ThreadPoolExecutor(max_workers=problem.workers,
-                                thread_name_prefix="brakecalc-calibrate") as pool:
-            scored = list(pool.map(cost, trials))
-    else:
-        scored = [cost(v) for v in trials]
+    scored = problem.map(cost, trials)
     best = min(range(len(scored)), key=lambda k: scored[k][0])
     return scored[best][1]
 
