@@ -170,6 +170,12 @@ def _size_booster_hysteresis(params: BrakeSystem, config: str) -> str:
             "re-opens, so the release branch lags the apply branch")
 
 
+def _size_pedal_damping(params: BrakeSystem, config: str) -> str:
+    c = params.get("pedal.damping")
+    return (f"{c:.3g} N·s/m at the pedal pad, {c * 0.1:.2g} N at 100 mm/s pedal speed, gone in a "
+            "hold")
+
+
 def _size_pedal_friction(params: BrakeSystem, config: str) -> str:
     return (f"a friction of {params.get('pedal.friction'):.3g} N + "
             f"{params.get('pedal.friction_share'):.2g} × the pedal force at the pedal pad, "
@@ -291,6 +297,17 @@ CATALOGUE: dict[str, Effect] = {e.id: e for e in (
             _p("pedal.friction_share", 0.0, 0.0, 0.3, 0.03)),
            ("pedal.friction", "pedal.friction_share"),
            size=_size_pedal_friction),
+    Effect("pedal_damping", "pedal damping",
+           "Force proportional to the pedal's speed between the pedal pad and its linkage "
+           "(booster input-rod seal, a pedal damper, a rig's compliant force-cell mount): it "
+           "grows with pedal speed and vanishes in a hold like the master cylinder's damping, "
+           "but it reaches the pedal in full where the master cylinder's reaches it divided by "
+           "the pedal ratio and the booster's multiplication, and the pressure at a given pedal "
+           "travel is what it would be without it.",
+           ("threshold_jump_in", "below_10_bar", "release"),
+           (_p("pedal.damping", 0.0, 0.0, 3000.0, 300.0),),
+           ("pedal.damping",),
+           size=_size_pedal_damping),
 )}
 
 #: every base parameter some effect interacts with
@@ -315,6 +332,14 @@ SEPARATING_MEASUREMENTS: tuple[tuple[frozenset, str], ...] = (
     (frozenset({"pedal_friction", "seal_friction"}),
      "the pressure against the pedal travel on apply and release (friction at the pedal leaves "
      "it as it is, the master-cylinder seals' friction moves it by bars)"),
+    (frozenset({"pedal_damping", "viscous_damping"}),
+     "an apply beyond the booster's knee point (above it the master cylinder's damping reaches "
+     "the pedal without the booster's multiplication, the pedal's own damping is unchanged)"),
+    (frozenset({"pedal_damping", "pedal_friction"}),
+     "applies at two pedal speeds (damping grows with speed, friction does not)"),
+    (frozenset({"pedal_damping", "booster_hysteresis"}),
+     "applies at two pedal speeds (damping grows with speed, the booster valve's dead band "
+     "does not)"),
     (frozenset({"pedal_friction", "booster_hysteresis"}),
      "the apply branch (pedal friction raises it as much as it lowers the release, the booster "
      "valve's dead band lowers only the release)"),

@@ -12,7 +12,10 @@ catalogue's:
 * a force at the pedal ``± (F0 + k p)`` against the motion: friction that grows with
   pressure, at the pedal (the pressure at a given travel is unchanged, so its answer is the
   catalogue's pedal friction: the master-cylinder seals' friction moves the pressure by bars
-  under the travel robot); ``c ṡ``: a damper at the pedal;
+  under the travel robot); ``c ṡ``: a damper at the pedal (the catalogue's pedal damping: the
+  master cylinder's damping reaches the pedal divided by the pedal ratio and the booster's
+  multiplication); ``k ṡ |ṡ|``: an orifice damper at the pedal, quadratic in speed, which no
+  catalogue law is;
 * base parameters off their design values, within and beyond tolerance;
 * sensor zero offsets, gains and pure delays;
 * noise of 0.1 bar, 1 N and 0.05 mm at 100 Hz to 2 kHz.
@@ -45,11 +48,14 @@ _REMOVED = {
     "pressure_friction": ("seal_friction", "viscous_damping", "booster_hysteresis",
                           "pedal_friction"),
     "damper": ("seal_friction", "viscous_damping", "booster_hysteresis", "pedal_friction"),
+    "orifice_damper": ("seal_friction", "viscous_damping", "booster_hysteresis",
+                       "pedal_friction"),
 }
 #: The catalogue effects that name each law correctly
 ANSWER = {"clearance_band": {"pad_clearance"}, "power_compliance": {"line_compliance"},
           "adiabatic_air": {"residual_air"}, "dead_stroke": {"dead_travel"},
-          "pressure_friction": {"pedal_friction"}, "damper": {"viscous_damping"}}
+          "pressure_friction": {"pedal_friction"}, "damper": {"pedal_damping"},
+          "orifice_damper": {"pedal_damping"}}
 
 
 @dataclass(frozen=True)
@@ -142,7 +148,7 @@ def make_record(case: Case):
     a_mc = math.pi / 4 * car.get("master_cylinder.bore") ** 2
     speed = np.gradient(s, t)  # [mm/s]
     for law, size in case.laws.items():
-        if law in ("pressure_friction", "damper"):
+        if law in ("pressure_friction", "damper", "orifice_damper"):
             continue
         s = s + ratio * _volume_mm3(law, size, p, car) / a_mc
     for law, size in case.laws.items():
@@ -150,6 +156,8 @@ def make_record(case: Case):
             F = F + np.tanh(speed / 2.0) * (size + size / 100.0 * np.clip(p, 0, None))
         elif law == "damper":  # size: N per mm/s at the pedal
             F = F + size * speed
+        elif law == "orifice_damper":  # size: N at 100 mm/s, quadratic in the speed
+            F = F + size * (speed / 100.0) * np.abs(speed / 100.0)
     out = {"time_s": t, "pedal_travel_mm": s, "pedal_force_N": F,
            "pressure_primary_bar": p,
            "pressure_secondary_bar": frame["pressure_secondary_bar"].to_numpy(float)}
@@ -212,7 +220,8 @@ def _cases() -> list[Case]:
             Case("sensors_all_1000Hz", sensors={**off, **delay}, rate_hz=1000.0, seed=12)]
     shapes = {"clearance_band": (0.1, 0.2), "power_compliance": (1200.0, 2400.0),
               "adiabatic_air": (300.0, 600.0), "dead_stroke": (1.5, 3.0),
-              "pressure_friction": (25.0, 50.0), "damper": (0.3, 0.6)}
+              "pressure_friction": (25.0, 50.0), "damper": (0.3, 0.6),
+              "orifice_damper": (20.0, 40.0)}
     peaks = {"power_compliance": 45.0}
     for law, sizes in shapes.items():
         for j, size in enumerate(sizes):

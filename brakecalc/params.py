@@ -124,6 +124,13 @@ class Pedal(Group):
                               "side of the pivot: the pin carries (i - 1) × the pad force); "
                               "μ 0.05-0.3, r_pin 5-10 mm, i = 2.6, L_pad = 311.5 mm give "
                               "0.001-0.015")
+    damping: float = P(300.0, "N·s/m", 0, 5000,
+                       "Viscous damping at the pedal pad, between pad and linkage (booster "
+                       "input-rod seal and air-valve silencer, a pedal damper, a rig's "
+                       "compliant force-cell mount); acts with the pedal_damping effect",
+                       "assumed: the thesis measured none at the pedal (its damping is at the "
+                       "master-cylinder pistons; the effect is out of the default model); "
+                       "300 N·s/m gives 15 N at the robot's 50 mm/s")
 
     @model_validator(mode="after")
     def _levers_make_a_lever(self) -> "Pedal":
@@ -433,7 +440,7 @@ class Fluid(Group):
 EFFECT_IDS: tuple[str, ...] = (
     "dead_travel", "pad_clearance", "seal_deformation", "residual_air", "line_compliance",
     "seal_friction", "viscous_damping", "booster_jump_in", "booster_knee", "booster_hysteresis",
-    "pedal_friction",
+    "pedal_friction", "pedal_damping",
 )
 
 
@@ -463,6 +470,9 @@ class Effects(Group):
     pedal_friction: bool = Field(False, description="Friction at the pedal pad (pivot, booster input)",
                                  json_schema_extra={"unit": "-", "source": "catalogue default: off "
                                                     "(the thesis measured no pedal friction)"})
+    pedal_damping: bool = Field(False, description="Viscous damping at the pedal pad",
+                                json_schema_extra={"unit": "-", "source": "catalogue default: off "
+                                                   "(the thesis measured no pedal damping)"})
 
 
 class BrakeSystem(BaseModel):

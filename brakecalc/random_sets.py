@@ -28,7 +28,8 @@ from brakecalc.params import GROUPS, BrakeSystem, default, field_specs, validate
 
 #: the effects a comparison of the three models takes out: the static model has no friction,
 #: damping or valve dead band
-HYSTERESIS = ("seal_friction", "viscous_damping", "booster_hysteresis", "pedal_friction")
+HYSTERESIS = ("seal_friction", "viscous_damping", "booster_hysteresis", "pedal_friction",
+              "pedal_damping")
 #: draws of one group before :func:`draw` gives up (a rule no draw can meet) [-]
 MAX_DRAWS = 10_000
 

@@ -39,6 +39,7 @@ LOOK_ALIKES = {
     "booster_jump_in": ("booster_jump_in", "booster_knee", "pad_clearance"),
     "booster_knee": ("booster_knee", "line_compliance", "booster_jump_in"),
     "pedal_friction": ("pedal_friction", "seal_friction", "booster_hysteresis"),
+    "pedal_damping": ("pedal_damping", "viscous_damping", "booster_hysteresis"),
 }
 
 #: Realistic size of each effect in the hidden-effect data: the value of its first fitted
@@ -63,6 +64,7 @@ REALISTIC = {
                                  # 90 N)
     "pedal_friction": 10.0,     # N Coulomb friction at the pedal pad, with 0.01 × the pedal
                                 # force (the share scales with it from the default 5 N, 0.005)
+    "pedal_damping": 400.0,     # N·s/m at the pedal pad: 20 N at the robot's 50 mm/s
 }
 
 

@@ -315,8 +315,9 @@ def test_progress_reports_each_candidate():
     D.diagnose(rig(hidden_truth(("booster_hysteresis",), off=off)), start_params(off),
                max_steps=1, progress=messages.append)
     fits = [m for m in messages if m["stage"] == "fit"]
-    pool = set(off) | {"pedal_friction"}  # every effect not in the model (pedal friction:
-    assert {m["candidate"] for m in fits} == pool  # out of the default one)
+    # every effect not in the model (pedal friction and damping: out of the default one)
+    pool = set(off) | {"pedal_friction", "pedal_damping"}
+    assert {m["candidate"] for m in fits} == pool
     assert all(m["total"] == len(pool) for m in fits)
     assert messages[-1]["stage"] == "done"
 

@@ -61,7 +61,7 @@ def test_parallel_fits_give_the_same_diagnosis_and_report_from_the_calling_threa
     fits = [(i["step"], i["candidate"]) for i, _ in threads[2] if i["stage"] == "fit"]
     assert fits == [(i["step"], i["candidate"]) for i, _ in threads[1] if i["stage"] == "fit"]
     assert len(fits) == len(set(fits))
-    assert {c for step, c in fits if step == 1} == set(off) | {"pedal_friction"}
+    assert {c for step, c in fits if step == 1} == set(off) | {"pedal_friction", "pedal_damping"}
 
 
 def test_workers_must_be_a_whole_number_of_at_least_one():

@@ -32,9 +32,10 @@ def test_catalogue_ids_match_params_effect_ids():
     assert tuple(CATALOGUE) == EFFECT_IDS
     assert all(CATALOGUE[i].id == i for i in CATALOGUE)
     # and the parameter set has one on/off flag per effect, on by default except pedal
-    # friction, which the thesis did not measure
+    # friction and damping, which the thesis did not measure
     assert {p.split(".")[1] for p in SPECS if p.startswith("effects.")} == set(EFFECT_IDS)
-    assert active(default()) == tuple(i for i in EFFECT_IDS if i != "pedal_friction")
+    assert active(default()) == tuple(i for i in EFFECT_IDS
+                                      if i not in ("pedal_friction", "pedal_damping"))
 
 
 @pytest.mark.parametrize("effect_id, par", ALL_PARAMETERS, ids=PARAM_IDS)

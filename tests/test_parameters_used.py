@@ -25,6 +25,7 @@ CONTEXT = {
     # out of the default model (the thesis measured none)
     "pedal.friction": {"effects.pedal_friction": True},
     "pedal.friction_share": {"effects.pedal_friction": True},
+    "pedal.damping": {"effects.pedal_damping": True},
 }
 
 F_PEDAL = np.linspace(0.0, 1500.0, 31)  # [N]

@@ -103,9 +103,10 @@ BOOSTER0, BOOSTER_LEN = GRP0 + 4 * GRP_LEN, 30
 #: pedal: ratio, return spring preload and rate at the pad, pedal and pushrod stiffness, the
 #: mechanical efficiency of the force chain to the master-cylinder piston; the friction at the
 #: pad and its share of the pedal force (applied by the solver around the kernel:
-#: :mod:`brakecalc.dynamic.pedal`)
+#: :mod:`brakecalc.dynamic.pedal`); the damping at the pad (in the kernel under force drive,
+#: added by the solver under travel drive)
 PEDAL0, PEDAL_LEN = BOOSTER0 + BOOSTER_LEN, 10
-L_P, FPS0, KPS, KPR, ETA, PF0, PFMU = range(PEDAL0, PEDAL0 + 7)
+L_P, FPS0, KPS, KPR, ETA, PF0, PFMU, CPD = range(PEDAL0, PEDAL0 + 8)
 NQ = PEDAL0 + PEDAL_LEN
 
 # ---- the state vector s -------------------------------------------------------------------
@@ -656,9 +657,12 @@ def pushrod_force(q, F_pedal, x_in):
 
 
 @_jit
-def _rod_residual(q, F_in, x1, D, mode, target):
+def _rod_residual(q, F_in, x1, D, mode, target, cd, x_old):
     """Residual of the pedal/pushrod chain for a trial pushrod force F_in [N], with the
-    plunger stroke and the pushrod position it gives."""
+    plunger stroke and the pushrod position it gives. ``cd`` is the pad damping over the
+    step, ``c_pd / h`` [N/m] (0 in the quasi-static limit), ``x_old`` the pushrod position
+    before the step [m]: under force drive the damper takes ``cd L_p (x_in - x_old)`` of the
+    pad force (backward Euler)."""
     x_rel = 0.0
     if q[B_ON] > 0.0:
         G = F_in - lap_input_force(q, F_in + D) + q[B_FTH]
@@ -666,28 +670,35 @@ def _rod_residual(q, F_in, x1, D, mode, target):
     x_in = x1 + x_rel + F_in / q[KPR]
     if mode == DRIVE_TRAVEL:  # the pedal-side pushrod end is at target / L_p
         return x_in - target / q[L_P], x_rel, x_in
-    return F_in - pushrod_force(q, target, x_in), x_rel, x_in
+    F_pad = target - cd * q[L_P] * (x_in - x_old)
+    return F_in - pushrod_force(q, F_pad, x_in), x_rel, x_in
 
 
 @_jit
-def rod_solve(q, x1, D, mode, target):
+def rod_solve(q, x1, D, mode, target, cd, x_old):
     """Pushrod force F_in [N], plunger stroke [m] and pushrod position [m] for the primary
     piston at x1 [m].
 
     ``D`` is the booster's force on the output rod besides F_in (:func:`booster_assist_force`)
     [N]; ``mode`` is DRIVE_FORCE (``target`` the pedal force [N]) or DRIVE_TRAVEL (the pedal
-    travel [m]). The residual increases with F_in, so a bracketed secant (Illinois) is safe.
+    travel [m]); ``cd`` and ``x_old``: the pad damper under force drive
+    (:func:`_rod_residual`). The residual increases with F_in, so a bracketed secant
+    (Illinois) is safe.
     """
+    # under force drive the damper acts as a spring cd from x_old: the pad force
+    # target + cd L x_old against the return spring's rate plus cd
+    T = target + cd * q[L_P] * x_old
+    k_s = q[KPS] + cd
     if q[B_ON] <= 0.0:
         # no booster: the chain is linear in F_in (closed form)
         L, kpr = q[L_P], q[KPR]
         if mode == DRIVE_TRAVEL:
             F = kpr * (target / L - x1)
         else:
-            F = L * (target - q[FPS0] - q[KPS] * L * x1) / (1.0 + L * L * q[KPS] / kpr)
+            F = L * (T - q[FPS0] - k_s * L * x1) / (1.0 + L * L * k_s / kpr)
         F = max(F, 0.0)
         return F, 0.0, x1 + F / kpr
-    r0, xr0, xi0 = _rod_residual(q, 0.0, x1, D, mode, target)
+    r0, xr0, xi0 = _rod_residual(q, 0.0, x1, D, mode, target, cd, x_old)
     if r0 >= 0.0:
         return 0.0, xr0, xi0
     lo, r_lo = 0.0, r0
@@ -695,11 +706,11 @@ def rod_solve(q, x1, D, mode, target):
     if mode == DRIVE_TRAVEL:
         hi = q[KPR] * (target / q[L_P] - x1) + 1.0
     else:
-        hi = q[L_P] * (target - q[FPS0] - q[KPS] * q[L_P] * min(x1, 0.0)) + 1.0
+        hi = q[L_P] * (T - q[FPS0] - k_s * q[L_P] * min(x1, 0.0)) + 1.0
     hi = max(hi, 1.0)
     r_hi = 0.0
     for _ in range(80):
-        r_hi, _, _ = _rod_residual(q, hi, x1, D, mode, target)
+        r_hi, _, _ = _rod_residual(q, hi, x1, D, mode, target, cd, x_old)
         if r_hi > 0.0:
             break
         lo, r_lo = hi, r_hi
@@ -711,7 +722,7 @@ def rod_solve(q, x1, D, mode, target):
         F = lo - r_lo * (hi - lo) / (r_hi - r_lo)
         if not (lo < F < hi) or (hi - lo) < 1e-9:
             F = 0.5 * (lo + hi)
-        r, _, _ = _rod_residual(q, F, x1, D, mode, target)
+        r, _, _ = _rod_residual(q, F, x1, D, mode, target, cd, x_old)
         if abs(r) < 1e-12 or (hi - lo) < 1e-10 * (1.0 + hi):
             break
         # Illinois: the end kept twice in a row has its residual halved, so that the secant
@@ -726,7 +737,7 @@ def rod_solve(q, x1, D, mode, target):
             if side == -1:
                 r_hi *= 0.5
             side = -1
-    r, x_rel, x_in = _rod_residual(q, F, x1, D, mode, target)
+    r, x_rel, x_in = _rod_residual(q, F, x1, D, mode, target, cd, x_old)
     return F, x_rel, x_in
 
 
@@ -895,7 +906,8 @@ def evaluate(q, s, ctx, z, out):
     x1, x2, dp = z[Z_X1], z[Z_X2], z[Z_DP]
     booster = q[B_ON] > 0.0
     D = booster_assist_force(q, x1, dp) if booster else 0.0
-    F_in, x_rel, x_in = rod_solve(q, x1, D, ctx[CTX_DRIVE], ctx[CTX_TARGET])
+    cd = q[CPD] / h if h > 0.0 else 0.0  # the pad damper over the step (force drive)
+    F_in, x_rel, x_in = rod_solve(q, x1, D, ctx[CTX_DRIVE], ctx[CTX_TARGET], cd, s[S_XIN])
     F_out = F_in + D
     s1, s2 = x1 - x2, x2
     F_mc = mc_piston_drive(q, F_out)

@@ -180,6 +180,7 @@ def _pedal(q: np.ndarray, si: SimpleNamespace) -> None:
     # force chain to the MC piston, kept with the pedal's force-chain constants
     q[K.ETA] = si.master_cylinder.efficiency
     q[K.PF0], q[K.PFMU] = ped.friction, ped.friction_share
+    q[K.CPD] = ped.damping
 
 
 def _booster(q: np.ndarray, si: SimpleNamespace, state: str, knee: bool) -> None:

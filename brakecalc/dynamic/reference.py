@@ -128,6 +128,9 @@ def simulate_reference(params, config="no_booster", drive: Drive | None = None,
     if _pedal_friction(model) is not None:
         raise ParameterError("the reference formulation has no pedal friction: take the "
                              "pedal_friction effect out of the model (brakecalc.effects.without)")
+    if q[K.CPD] > 0:
+        raise ParameterError("the reference formulation has no pedal damping: take the "
+                             "pedal_damping effect out of the model (brakecalc.effects.without)")
     restriction = [K.group_index(g, K.G_R) for g in range(4)]
     if any(q[i] > 0 for i in restriction):
         q = q.copy()

@@ -202,15 +202,26 @@ def _integrate(model: Model, drive: Drive, times: np.ndarray, quasi: bool):
     return states, targets, wall
 
 
-def _frame(model: Model, states: np.ndarray, times: np.ndarray, targets, kind: str):
+def _frame(model: Model, states: np.ndarray, times: np.ndarray, targets, kind: str,
+           quasi: bool = False):
     # no consolidating copy: long runs stay small
-    return pd.DataFrame(_columns(model, states, times, targets, kind), columns=list(COLUMNS),
-                        copy=False)
+    return pd.DataFrame(_columns(model, states, times, targets, kind, quasi),
+                        columns=list(COLUMNS), copy=False)
+
+
+def _pad_speed(s_pad: np.ndarray, times: np.ndarray) -> np.ndarray:
+    """The pad's speed [m/s] by backward differences, as the kernel's backward Euler step sees
+    it under force drive (0 at the first sample)."""
+    v = np.zeros_like(s_pad)
+    dt = np.diff(times)
+    np.divide(np.diff(s_pad), dt, out=v[1:], where=dt > 0)
+    return v
 
 
 def _columns(model: Model, states: np.ndarray, times: np.ndarray, targets,
-             kind: str) -> dict[str, np.ndarray]:
-    """The output channels (:data:`COLUMNS`) from the states, checked (:func:`_check`)."""
+             kind: str, quasi: bool = False) -> dict[str, np.ndarray]:
+    """The output channels (:data:`COLUMNS`) from the states, checked (:func:`_check`);
+    ``quasi``: the states are of the rate-independent limit (no damping)."""
     q = model.q
     L_p = q[K.L_P]
     x_in = states[:, K.S_XIN]
@@ -225,6 +236,9 @@ def _columns(model: Model, states: np.ndarray, times: np.ndarray, targets,
         friction = _pedal_friction(model)
         if friction is not None:
             F_pedal = F_pedal + friction_under_travel(s_pedal, F_pedal, *friction)
+        # the pad damper: under force drive it is in the kernel's pushrod chain
+        if q[K.CPD] > 0 and not quasi:
+            F_pedal = F_pedal + q[K.CPD] * _pad_speed(s_pedal, times)
     p1, p2 = states[:, K.S_P1], states[:, K.S_P2]
     pw = states[:, K.S_PW0:K.S_PW0 + 4]
     # the pressure at a front/rear transducer: the first circuit feeding that axle, else the
@@ -502,7 +516,7 @@ def trajectory(params: BrakeSystem | Model, config: str | Config | None = "full"
         times, states, targets, _ = _run_points(model, drive, n_points)
     else:
         _, times, states, targets, _ = _run_steps(model, drive, step_s)
-    columns = _columns(model, states, times, targets, drive.kind)
+    columns = _columns(model, states, times, targets, drive.kind, quasi)
     _end_stops(model, states, columns, drive.kind)
     return columns
 
@@ -574,7 +588,7 @@ def quasi_static(params: BrakeSystem | Model, config: str | Config | None = "ful
                     "lower rate_hz or shorten the drive")
     model = _prepare(params, config, drive)
     times, states, targets, wall = _run_points(model, drive, n_points)
-    points = _frame(model, states, times, targets, drive.kind)
+    points = _frame(model, states, times, targets, drive.kind, quasi=True)
     notes = _end_stops(model, states, points, drive.kind)
     frame = points
     if rate_hz:

@@ -30,7 +30,8 @@ def test_parts_are_known_effects():
 def test_the_result_splits_the_effects_by_configuration(params, config):
     result = simulate(params, config, force_ramp(200.0, 400.0, 0.1), rate_hz=100.0)
     assert sorted(result.effects_not_applicable) == sorted(EXPECTED[config])
-    # the effects in the model (all but pedal friction, out of the default one), split
+    # the effects in the model (all but the pedal's friction and damping, out of the default
+    # one), split
     assert set(result.effects) | set(result.effects_not_applicable) == set(active(params))
     assert not set(result.effects) & set(result.effects_not_applicable)
     doc = result.to_dict()

@@ -105,11 +105,11 @@ def test_damping_hysteresis_grows_with_speed_and_vanishes_in_a_hold(params):
 def test_every_effect_changes_the_full_system_response(params, effect):
     """Each catalogue effect is a term of the model: removing it changes the record."""
     drive = force_ramp(400.0, 400.0, 0.2)  # past the knee
-    on = with_effects(params, effect)  # pedal friction is out of the default model
+    on = with_effects(params, effect)  # the pedal's friction and damping: out of the default
     base = quasi_static(on, "full", drive, n_points=300).to_frame()
     other = quasi_static(without(params, effect), "full", drive, n_points=300).to_frame()
     cols = ["pressure_primary_bar", "pedal_travel_mm", "pressure_secondary_bar"]
-    if effect == "viscous_damping":  # rate-dependent: the quasi-static limit has none
+    if effect in ("viscous_damping", "pedal_damping"):  # the quasi-static limit has none
         base = simulate(on, "full", drive).to_frame()
         other = simulate(without(params, effect), "full", drive).to_frame()
     diff = max(float(np.max(np.abs(base[c].to_numpy() - other[c].to_numpy()))) for c in cols)

@@ -121,11 +121,19 @@ def test_the_pushrod_solve_satisfies_the_pedal_chain(params, config):
     for x1 in (0.0, 2e-3, 8e-3, 15e-3):
         for D in ((0.0,) if config == "no_booster" else (-200.0, 300.0, 1500.0)):
             for F_pedal in (60.0, 200.0, 700.0):
-                F_in, x_rel, x_in = K.rod_solve(q, x1, D, K.DRIVE_FORCE, F_pedal)
+                F_in, x_rel, x_in = K.rod_solve(q, x1, D, K.DRIVE_FORCE, F_pedal, 0.0, 0.0)
                 F_law = K.pushrod_force(q, F_pedal, x_in)
                 assert F_in == pytest.approx(F_law, rel=0.0, abs=1e-6)
                 assert x_in == pytest.approx(x1 + x_rel + F_in / q[K.KPR], rel=0.0, abs=1e-15)
+                # a pad damper (c / h = 4e4 N/m: 400 N·s/m over 10 ms) takes its force
+                # c L_p (x_in - x_old) / h from the pad force, whichever way the rod moves
+                for x_old in (x1 - 3e-3, x1 + 3e-3):
+                    cd = 4e4
+                    F_in, x_rel, x_in = K.rod_solve(q, x1, D, K.DRIVE_FORCE, F_pedal, cd, x_old)
+                    F_pad = F_pedal - cd * q[K.L_P] * (x_in - x_old)
+                    assert F_in == pytest.approx(max(K.pushrod_force(q, F_pad, x_in), 0.0),
+                                                 rel=0.0, abs=1e-6)
             s_pedal = 0.06
-            F_in, x_rel, x_in = K.rod_solve(q, x1, D, K.DRIVE_TRAVEL, s_pedal)
+            F_in, x_rel, x_in = K.rod_solve(q, x1, D, K.DRIVE_TRAVEL, s_pedal, 0.0, 0.0)
             assert F_in > 0
             assert x_in == pytest.approx(s_pedal / q[K.L_P], rel=0.0, abs=1e-12)

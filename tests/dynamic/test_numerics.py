@@ -164,7 +164,8 @@ def test_the_pushrod_solve_converges_superlinearly(params, monkeypatch):
     counts = []
     for x1_mm, D, target_mm in ((5.0, 800.0, 40.0), (10.0, 1500.0, 55.0), (2.0, 100.0, 20.0)):
         calls.clear()
-        F, _, x_in = solve(model.q, x1_mm * 1e-3, D, K.DRIVE_TRAVEL, target_mm * 1e-3)
+        F, _, x_in = solve(model.q, x1_mm * 1e-3, D, K.DRIVE_TRAVEL, target_mm * 1e-3,
+                         0.0, 0.0)
         assert F > 0.0
         assert x_in == pytest.approx(target_mm * 1e-3 / model.q[K.L_P], abs=1e-9)
         counts.append(len(calls))

@@ -1,9 +1,11 @@
-"""Tests of brakecalc.dynamic.pedal: friction at the pedal pad, in both drives and both models.
+"""Tests of the pedal's own effects: friction (brakecalc.dynamic.pedal) and damping at the
+pad, in both drives and both models.
 
 The checks are hand calculations of the operators and closed-form properties of a massless
 pedal: under the travel robot the linkage moves as without friction (the pressure is the
 same), and the robot feels ±(F_0 + μ_p F_link) on top; under a force drive the linkage feels
-the pad force less the friction.
+the pad force less the friction. A pad damper adds c ṡ under the robot; driven by the force
+that record needed, the model must give back its travel and pressure.
 """
 
 from __future__ import annotations
@@ -134,4 +136,64 @@ def test_the_reference_formulation_refuses_a_pedal_friction_it_does_not_have():
 
     with pytest.raises(ParameterError, match="no pedal friction"):
         simulate_reference(with_effects(default(), "pedal_friction"), "no_booster",
+                           inputs.force_ramp(100.0))
+
+
+# ---- damping at the pad ---------------------------------------------------------------------
+C_PD = 400.0  # N·s/m
+DAMPED = with_effects(BASE, "pedal_damping").with_values({"pedal.damping": C_PD})
+
+
+def _apply():
+    t = np.array([0.0, 0.3, 1.7, 2.5])
+    return inputs.from_table(t, np.array([0.0, 0.0, 70.0, 70.0]), "travel", "50 mm/s apply")
+
+
+def test_pad_damping_under_the_robot_adds_c_times_the_pad_speed_and_leaves_the_pressure():
+    drive = _apply()
+    plain = simulate(BASE, "full", drive, rate_hz=1000).to_frame()
+    damped = simulate(DAMPED, "full", drive, rate_hz=1000).to_frame()
+    dF = (damped["pedal_force_N"] - plain["pedal_force_N"]).to_numpy()
+    t = damped["time_s"].to_numpy()
+    ramp = (t > 0.31) & (t < 1.69)
+    assert dF[ramp] == pytest.approx(C_PD * 0.050, abs=1e-6)  # 400 N·s/m × 50 mm/s = 20 N
+    assert np.all(np.abs(dF[t > 1.71]) < 1e-9)  # gone in the hold
+    assert np.array_equal(damped["pressure_primary_bar"], plain["pressure_primary_bar"])
+
+
+def test_pad_damping_driven_by_force_gives_back_the_robots_travel_and_pressure():
+    """The force-drive damper is in the kernel's pushrod chain (backward Euler); the robot's
+    is added after the run. The same physics: the force the robot needed, used as the drive,
+    must move the pedal as the robot did (and the undamped model must not)."""
+    robot = simulate(DAMPED, "full", _apply(), rate_hz=1000).to_frame()
+    force = inputs.from_table(robot["time_s"].to_numpy(), robot["pedal_force_N"].to_numpy(),
+                              "force", "the robot's force")
+    damped = simulate(DAMPED, "full", force, rate_hz=1000).to_frame()
+    plain = simulate(BASE, "full", force, rate_hz=1000).to_frame()
+    loaded = robot["pedal_force_N"] > 20.0
+    for channel, tol in (("pedal_travel_mm", 0.01), ("pressure_primary_bar", 0.01)):
+        err = (damped[channel] - robot[channel])[loaded].abs().max()
+        assert err < tol, (channel, err)
+    # without the damper the same force runs ahead of the robot by millimetres
+    assert (plain["pedal_travel_mm"] - robot["pedal_travel_mm"])[loaded].max() > 5.0
+
+
+def test_pad_damping_is_out_of_the_quasi_static_limit_and_of_a_model_without_the_effect():
+    drive = _apply()
+    kept = BASE.with_values({"pedal.damping": C_PD})  # the effect off: the value acts not
+    assert np.array_equal(simulate(kept, "full", drive, rate_hz=100).to_frame()["pedal_force_N"],
+                          simulate(BASE, "full", drive, rate_hz=100).to_frame()["pedal_force_N"])
+    for kind, d in (("travel", drive), ("force", inputs.force_ramp(150.0))):
+        on = quasi_static(DAMPED, "full", d, n_points=200).to_frame()
+        off = quasi_static(BASE, "full", d, n_points=200).to_frame()
+        assert np.allclose(on["pedal_force_N"], off["pedal_force_N"]), kind
+        assert np.allclose(on["pedal_travel_mm"], off["pedal_travel_mm"]), kind
+
+
+def test_the_reference_formulation_refuses_a_pedal_damping_it_does_not_have():
+    from brakecalc.dynamic.reference import simulate_reference
+    from brakecalc.errors import ParameterError
+
+    with pytest.raises(ParameterError, match="no pedal damping"):
+        simulate_reference(with_effects(default(), "pedal_damping"), "no_booster",
                            inputs.force_ramp(100.0))
