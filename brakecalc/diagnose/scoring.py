@@ -14,13 +14,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["SIGNIFICANCE", "AMBIGUITY", "DOMINANCE", "AT_NOISE", "NEAR_NOISE", "BOUND_SIGMAS",
+__all__ = ["SIGNIFICANCE", "MIN_GAIN", "AMBIGUITY", "DOMINANCE", "AT_NOISE", "NEAR_NOISE", "BOUND_SIGMAS",
            "BOUND_TOLERANCE", "LIVE_CHI2", "Score", "rho", "n_eff", "bic", "dispersion",
            "mark", "dominates", "resolved_at", "alternatives_of", "misfit_alternatives",
            "region_fixed", "MISFIT_SCORE", "MOST"]
 
 #: BIC decrease an effect must bring to be added (and keep to stay) [-]
 SIGNIFICANCE = 30.0
+#: ... and the χ² per sample it must remove, in sensor-noise variances (a mark of a fifth of
+#: the noise, RMS): on a long record a BIC decrease of 30 takes far less, and a mark that
+#: small is below the lumped model's own form error (the true parameters of a record made by
+#: other laws score 1.1, i.e. χ²/n 1.2), so it cannot be told from a refit of that error [-]
+MIN_GAIN = 0.04
 #: Candidates whose BIC is within this of the best cannot be told apart [-]
 AMBIGUITY = 6.0
 #: A best candidate with a parameter at a fit bound is named alone only when its BIC decrease
@@ -55,14 +60,18 @@ class Score:
     delta_bic_vs_current: float
     score: float
     constrained: bool = False  # a fitted parameter ended at a fit bound
+    #: χ² per sample the effect removes against the same reference as ``delta_bic``, in
+    #: sensor-noise variances [-] (inf: not measured, the BIC alone decides)
+    gain: float = math.inf
 
     @property
     def significant(self) -> bool:
-        return self.delta_bic >= SIGNIFICANCE
+        return self.delta_bic >= SIGNIFICANCE and self.gain >= MIN_GAIN
 
     def to_dict(self) -> dict:
         return {"effect": self.effect, "delta_bic": self.delta_bic,
-                "delta_bic_vs_current": self.delta_bic_vs_current, "score": self.score}
+                "delta_bic_vs_current": self.delta_bic_vs_current, "score": self.score,
+                "gain": self.gain if math.isfinite(self.gain) else None}
 
 
 def rho(r: np.ndarray) -> float:

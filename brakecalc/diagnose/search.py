@@ -31,9 +31,8 @@ from .fitting import Fit, ProgressCallback, Search, at_neutral, base_in, constra
     parameter_block
 from .record import DRIVES, driven_record
 from .result import DiagnosisResult, ErrorBlock, Removal, Step, verdict
-from .scoring import AT_NOISE, NEAR_NOISE, SIGNIFICANCE, Score, alternatives_of, bic, dispersion, \
-    misfit_alternatives, n_eff, \
-    region_fixed
+from .scoring import AT_NOISE, MIN_GAIN, NEAR_NOISE, SIGNIFICANCE, Score, alternatives_of, \
+    bic, dispersion, misfit_alternatives, n_eff, region_fixed
 
 __all__ = ["diagnose", "estimate_noise", "NOISE_SHARE_MAX"]
 
@@ -145,14 +144,17 @@ def _scores(search: Search, current: Fit, present: dict[str, Fit]
         # base-only refit; this fit with the candidate switched off and everything refitted
         # with it kept (a reduction whose gain came from refitting an earlier addition or a
         # base parameter is not significant for that gain)
-        reference = min(bic_current,
-                        bic(refs[c].chi2 / phi, current.k + len(new_base[c]), n, effective))
+        references = [(bic_current, current.chi2),
+                      (bic(refs[c].chi2 / phi, current.k + len(new_base[c]), n, effective),
+                       refs[c].chi2)]
         off = f.off_of.get(c)
         if off is not None and off.ok:
-            reference = min(reference, bic(off.chi2 / phi, f.k - len(CATALOGUE[c].fit), n,
-                                           effective))
+            references.append((bic(off.chi2 / phi, f.k - len(CATALOGUE[c].fit), n, effective),
+                               off.chi2))
+        reference, chi2_reference = min(references)
         scores[c] = Score(c, reference - own, bic_current - own, math.sqrt(f.chi2 / n),
-                          constrained(f, c, search.limits))
+                          constrained(f, c, search.limits),
+                          gain=(chi2_reference - f.chi2) / n)
     return ranked, scores
 
 
@@ -221,7 +223,7 @@ def _backward_pass(search: Search, state: _State, step_no: int) -> None:
         phi = dispersion(current.chi2, n, current.k)
         delta = (bic(reduced.chi2 / phi, reduced.k, n, effective)
                  - bic(current.chi2 / phi, current.k, n, effective))
-        if delta < SIGNIFICANCE:
+        if delta < SIGNIFICANCE or (reduced.chi2 - current.chi2) / n < MIN_GAIN:
             state.removed.append(Removal(earlier, step_no, delta))
             state.excluded.add(earlier)
             state.current = reduced
