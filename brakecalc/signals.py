@@ -27,7 +27,7 @@ import pandas as pd
 
 __all__ = ["noise_sigma", "hold_runs", "split_branches", "cycles", "turning_points",
            "first_crossing", "loop_area", "denoise_input", "monotone_smooth", "RESOLUTION",
-           "HOLD_WINDOW", "SPEED_SIGMAS",
+           "HOLD_WINDOW", "SPEED_SIGMAS", "JUMP_SIGMAS",
            "HOLD_BAND", "MOTION_SIGMAS", "REVERSAL"]
 
 #: The noise of a channel is never taken below this share of its full scale: no sensor resolves
@@ -49,6 +49,10 @@ HOLD_MIN_S = 0.1
 #: sigmas (an isotonic fit alone is a staircase where the noise exceeds the motion per
 #: sample, and a model driven by a staircase sees no pedal speed) [-]
 SPEED_SIGMAS = 10.0
+#: ... but not across a step of the isotonic fit larger than this many sigmas from one sample
+#: to the next: that is the input's own (the force falling by the booster's dead band as the
+#: robot reverses, 35 N in 5 ms), and smoothed it would be spread over the window [-]
+JUMP_SIGMAS = 5.0
 
 
 def noise_sigma(x, full_scale: float | None = None) -> float:
@@ -382,7 +386,8 @@ def denoise_input(t, x) -> tuple[np.ndarray, float]:
     taken at its end) the drive is the isotonic (monotone least-squares) fit of the input,
     smoothed by a running mean (:func:`monotone_smooth`) over the samples in which the ramp
     moves :data:`SPEED_SIGMAS` σ, so that the drive keeps the record's speed (the isotonic fit
-    alone is a staircase where the noise exceeds the motion per sample). Ramps that move that
+    alone is a staircase where the noise exceeds the motion per sample), but not across a step
+    of more than :data:`JUMP_SIGMAS` σ from one sample to the next. Ramps that move that
     far in fewer than 3 samples keep their samples. A hold lasts at least :data:`HOLD_MIN_S`.
 
     Parameters
@@ -391,6 +396,7 @@ def denoise_input(t, x) -> tuple[np.ndarray, float]:
         Time [s], increasing
     x : array
         The input channel: pedal travel [mm] or pedal force [N]
+
 
     Returns
     -------
@@ -421,11 +427,24 @@ def denoise_input(t, x) -> tuple[np.ndarray, float]:
     for a, b in zip(turns[:-1], turns[1:]):
         moving = int(np.count_nonzero(~held[a:b + 1]))
         slope = abs(float(iso[b] - iso[a])) / max(moving, 1)
-        out[a:b + 1] = monotone_smooth(iso[a:b + 1], _speed_window(sigma, slope, moving))
+        out[a:b + 1] = _smooth_between_jumps(iso[a:b + 1], _speed_window(sigma, slope, moving),
+                                             JUMP_SIGMAS * sigma)
     # still where held: the smoothing rounds only the ramps' corners (and stays within the
     # hold's value, so the drive stays monotone)
     out[held] = iso[held]
     return np.clip(out, 0.0, None), sigma
+
+
+def _smooth_between_jumps(x: np.ndarray, w: int, jump: float) -> np.ndarray:
+    """:func:`monotone_smooth` of a monotone ``x`` over ``w`` samples, piece by piece between
+    the steps larger than ``jump`` (kept as they are). Each piece stays within its end values,
+    so the result is monotone like ``x``."""
+    if w <= 1 or x.size < 3:
+        return x.copy()
+    cuts = np.flatnonzero(np.abs(np.diff(x)) > jump) + 1
+    if not cuts.size:
+        return monotone_smooth(x, w)
+    return np.concatenate([monotone_smooth(piece, w) for piece in np.split(x, cuts)])
 
 
 def _speed_window(sigma: float, slope: float, samples: int) -> int:

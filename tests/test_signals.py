@@ -153,6 +153,24 @@ def test_denoised_drive_keeps_the_pedal_speed_at_any_rate(rate_hz):
     assert np.ptp(x_drive[hold]) < 1e-9
 
 
+def test_denoised_drive_keeps_a_step_of_the_input_sharp():
+    """A force ramp with the booster's release drop (35 N within one sample as the robot
+    reverses) at 1 N noise: the smoothing that gives the ramps their speed stops at the step,
+    so the drive falls by the step where the record does (smoothed across it, it was spread
+    over the window: up to 17 N off on a held-out record)."""
+    rng = np.random.default_rng(3)
+    t = np.arange(0.0, 3.0, 0.005)
+    truth = np.interp(t, [0, 0.3, 1.5, 1.8, 2.7, 3.0], [0, 0, 216, 216, 0, 0])
+    drop = (t > 1.8) & (t <= 2.7)
+    truth[drop] = np.minimum(truth[drop], 181.0 * (2.7 - t[drop]) / 0.9)
+    x = truth + rng.normal(0.0, 1.0, t.size)
+    x_drive, _ = denoise_input(t, x)
+    i = int(np.flatnonzero(t > 1.8)[0])  # the first sample after the step
+    assert x_drive[i - 1] - x_drive[i] > 25.0
+    assert np.max(np.abs(x_drive - truth)[(t > 0.4) & (t < 2.6)]) < 5.0
+    assert np.all(np.diff(x_drive[(t > 1.85) & (t < 2.65)]) <= 1e-12)
+
+
 def test_monotone_smooth_keeps_direction_and_range():
     from brakecalc.signals import monotone_smooth
 
