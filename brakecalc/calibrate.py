@@ -428,7 +428,8 @@ def _sensor_fit(problem: _Problem, prediction: dict, u: np.ndarray, lo: np.ndarr
     it (delays kept, the gain's prior included), and the fit vector with those terms.
 
     Per channel the reading ``g p + o`` is linear in (g, o): the minimum of
-    ``Σ ((g p + o - y) / σ)² + (2 (g - 1) / tol)²`` is a 2 × 2 linear solve.
+    ``Σ ((g p + o - y) / σ)² + (2 (g - 1) / tol)²`` is a 2 × 2 linear solve (σ per sample
+    under a force drive: :meth:`~brakecalc.diagnose.record.Record.scale`).
     """
     layout, rec = problem.layout, problem.record
     kb, nc = len(layout.base), len(layout.channels)
@@ -438,20 +439,22 @@ def _sensor_fit(problem: _Problem, prediction: dict, u: np.ndarray, lo: np.ndarr
     w = (PRIOR_SIGMAS / SENSOR_GAIN_TOLERANCE) ** 2  # the gain's prior, per unit² of g
     for j, (c, d) in enumerate(zip(layout.channels, delays)):
         p = prediction[c] if d == 0.0 else np.interp(t - d, t, prediction[c])
-        y, s = rec.y[c], rec.sigma[c]
+        y = rec.y[c]
+        s = np.broadcast_to(rec.scale(c), y.shape)
         ok = np.isfinite(p) & np.isfinite(y)
         if not ok.any():
             continue  # nothing to fit: the channel keeps its terms
-        p, y = p[ok] / s, y[ok] / s
-        a = np.array([[p @ p + w, p.sum()], [p.sum(), float(p.size)]])
-        b = np.array([p @ y + w, y.sum()])
+        q = 1.0 / s[ok]  # the offset's column, per sample
+        p, y = p[ok] * q, y[ok] * q
+        a = np.array([[p @ p + w, p @ q], [p @ q, q @ q]])
+        b = np.array([p @ y + w, q @ y])
         try:
-            g, o_scaled = np.linalg.solve(a, b)
+            g, o = np.linalg.solve(a, b)
         except np.linalg.LinAlgError:
-            g, o_scaled = 1.0, float(np.mean(y - p))
+            g, o = 1.0, float(np.sum((y - p) * q) / (q @ q))
         ig, io = kb + nc + j, kb + j
         v[ig] = np.clip((g - 1.0) / SENSOR_GAIN_TOLERANCE, lo[ig], hi[ig])
-        v[io] = np.clip(o_scaled * s / layout.offset_scale[j], lo[io], hi[io])
+        v[io] = np.clip(o / layout.offset_scale[j], lo[io], hi[io])
     r = problem.residual(v)
     return float(r @ r), v
 

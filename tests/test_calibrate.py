@@ -296,9 +296,12 @@ def test_sensors_at_rest_read_each_offset_from_the_record_and_fit_nothing():
     assert res.verdict and res.n_evaluations >= 1
 
 
-def test_the_start_scans_sensor_fit_is_the_least_squares_gain_and_offset_with_the_prior():
+@pytest.mark.parametrize("per_sample", [False, True], ids=["one_sigma", "effective_noise"])
+def test_the_start_scans_sensor_fit_is_the_least_squares_gain_and_offset_with_the_prior(
+        per_sample):
     """:func:`brakecalc.calibrate._sensor_fit` against a least-squares solve of the same
-    system: the reading g p + o, and the gain's prior row 2 (g - 1) / tolerance."""
+    system: the reading g p + o, and the gain's prior row 2 (g - 1) / tolerance; with one
+    noise per channel, and with a noise per sample (a force drive's effective noise)."""
     from types import SimpleNamespace
 
     from brakecalc.calibrate import PRIOR_SIGMAS, _Layout, _Problem, _sensor_fit
@@ -309,7 +312,9 @@ def test_the_start_scans_sensor_fit_is_the_least_squares_gain_and_offset_with_th
     p = 60.0 * np.sin(1.5 * t) ** 2  # the model's pressure [bar]
     y = 1.03 * p + 0.4 + np.random.default_rng(0).normal(0.0, sigma, t.size)
     y[7] = np.nan  # a missing sample is left out
-    record = SimpleNamespace(time=t, y={c: y}, sigma={c: sigma}, channels=(c,), n=t.size)
+    scale = sigma * (1.0 + 4.0 * np.cos(3.0 * t) ** 2) if per_sample else sigma
+    record = SimpleNamespace(time=t, y={c: y}, sigma={c: sigma}, channels=(c,), n=t.size,
+                             scale=lambda channel: scale)
     layout = _Layout((), np.array([]), np.array([]), (c,), np.array([sigma]))
     problem = _Problem(record, default(), "full", layout, workers=1)
     problem._cache[()] = {c: p}  # the model run at the (empty) base values
@@ -318,8 +323,9 @@ def test_the_start_scans_sensor_fit_is_the_least_squares_gain_and_offset_with_th
 
     ok = np.isfinite(y)
     w = PRIOR_SIGMAS / SENSOR_GAIN_TOLERANCE
-    A = np.r_[np.c_[p[ok], np.ones(ok.sum())] / sigma, [[w, 0.0]]]
-    b = np.r_[y[ok] / sigma, w]
+    s_ok = np.broadcast_to(scale, t.shape)[ok][:, None]
+    A = np.r_[np.c_[p[ok], np.ones(ok.sum())] / s_ok, [[w, 0.0]]]
+    b = np.r_[y[ok] / s_ok[:, 0], w]
     (g, o), *_ = np.linalg.lstsq(A, b, rcond=None)
     _, offsets, gains, _ = layout.split(u)
     assert gains[0] == pytest.approx(g, rel=1e-10)

@@ -107,11 +107,12 @@ class Evaluator:
         return self._at_record(columns)
 
     def residual(self, prediction: dict) -> np.ndarray:
-        """Normalised residual (predicted - measured) / noise, channels concatenated."""
+        """Normalised residual (predicted - measured) / noise (:meth:`Record.scale`), channels
+        concatenated."""
         rec = self.record
         parts = []
         for c in rec.channels:
-            r = (prediction[c] - rec.y[c]) / rec.sigma[c]
+            r = (prediction[c] - rec.y[c]) / rec.scale(c)
             parts.append(np.nan_to_num(r, nan=0.0))
         return np.concatenate(parts)
 

@@ -29,6 +29,10 @@ DRIVES = {"travel": "pedal_travel_mm", "force": "pedal_force_N"}
 QS_POINTS = 320
 #: Fewest usable rows of a record [-]
 MIN_ROWS = 20
+#: Window of the record's slopes against its input (:func:`input_slopes`) [s], at least
+#: :data:`SLOPE_MIN_SAMPLES` samples
+SLOPE_WINDOW_S = 0.05
+SLOPE_MIN_SAMPLES = 5
 
 
 @dataclass
@@ -47,6 +51,19 @@ class Record:
     rate_hz: float
     drive: object  # Drive from the record's input (every sample)
     qs_drive: object  # Drive at the surrogate's points
+    #: channel -> the record's slope against its input per sample (dy/dx; 0 in holds): the
+    #: input's noise reaches each channel through it (:meth:`scale`); None: not used
+    slopes: dict | None = None
+    input_sigma: float = 0.0  # noise of the input channel [its unit]
+
+    def scale(self, c: str):
+        """The residual scale of channel ``c``: its noise σ, or under a force drive the
+        effective noise ``√(σ² + (dy/dx σ_x)²)`` per sample (the input's noise σ_x reaches
+        the channel through the record's slope against it: Orear's effective variance)."""
+        sigma = self.sigma[c]
+        if not self.slopes or c not in self.slopes:
+            return sigma
+        return np.sqrt(sigma ** 2 + (self.slopes[c] * self.input_sigma) ** 2)
 
     @property
     def n(self) -> int:
@@ -131,16 +148,55 @@ def prepare_record(rig, drive: str | None = None) -> Record:
         feats = extract_features(data[rows].assign(branch=branch), input_channel)
         region[rows], window[rows] = classify_regions(branch, p_ref[rows],
                                                       feats.get("jump_in_pressure_bar"))
-    x_drive, _ = denoise_input(t, x)
+    x_drive, x_sigma = denoise_input(t, x)
     drive = from_frame(data.assign(time_s=t, **{input_channel: x_drive}), input_channel)
     idx, smooth = _qs_points(t, x_drive, QS_POINTS)
     qs_drive = from_table(t[idx], np.clip(smooth[idx], 0.0, None), drive.kind,
                           "surrogate points of the record")
     y = {c: data[c].to_numpy(float) for c in channels}
     sigma = {c: 1.0 for c in channels}  # replaced by the noise of the initial residual
+    slopes = (input_slopes(t, x_drive, y, rate, x_sigma)
+              if input_channel == "pedal_force_N" else None)
     return Record(data=data, input_channel=input_channel, channels=channels, time=t, y=y,
                   sigma=sigma, region=region, window=window, cycles=cycle, rate_hz=rate,
-                  drive=drive, qs_drive=qs_drive)
+                  drive=drive, qs_drive=qs_drive, slopes=slopes, input_sigma=x_sigma)
+
+
+def input_slopes(t: np.ndarray, x_drive: np.ndarray, y: dict, rate_hz: float,
+                 x_sigma: float) -> dict:
+    """Each channel's slope against the input, ``dy/dx``, per sample, from the record.
+
+    The model driven by a noisy input is off by the input's error times that slope: under a
+    force drive, 0.5 N of drive error is 0.3 bar of pressure on the thesis car (boost and
+    pedal ratio: 0.6 bar/N) and millimetres of travel where the pedal moves at almost constant
+    force (the booster's threshold); so the residual is scaled by the effective noise
+    (:meth:`Record.scale`). The slope is the ratio of the time derivatives of the
+    Savitzky-Golay smoothed channel and of the de-noised input over :data:`SLOPE_WINDOW_S`;
+    the input's speed is floored at its noise ``x_sigma`` per window (slower, the direction
+    of its motion is not known). So a channel that moves while the input holds (the pedal's
+    first millimetres against its weak return spring, 0.2 N/mm) has a large slope and a
+    small weight, and in a hold where nothing moves the slope is the channel's noise over the
+    floor (a weight of about 0.7 at 200 Hz). Used only for force drives: see
+    ``docs/design/diagnosis.md``.
+    """
+    from scipy.signal import savgol_filter
+
+    w = max(SLOPE_MIN_SAMPLES, int(round(SLOPE_WINDOW_S * rate_hz)))
+    w = w if w % 2 else w + 1
+    if len(t) <= w:
+        return {c: np.zeros(len(t)) for c in y}
+    dt = float(np.median(np.diff(t)))
+    dx = savgol_filter(x_drive, w, 2, deriv=1, delta=dt)
+    floor = max(x_sigma, 1e-12) / (w * dt)  # the input's noise per window
+    dx = np.where(np.abs(dx) < floor, floor, dx)  # (the slope's sign does not matter)
+    out = {}
+    for c, values in y.items():
+        v = pd.Series(values).interpolate(limit_direction="both").to_numpy(float)
+        if not np.isfinite(v).all():
+            out[c] = np.zeros(len(t))
+            continue
+        out[c] = savgol_filter(v, w, 2, deriv=1, delta=dt) / dx
+    return out
 
 
 def driven_record(rig, params, config: str, drive: str | None = None

@@ -56,9 +56,11 @@ class ErrorBlock:
             rmse, z2, n = {}, 0.0, 0
             for c in record.channels:
                 e = (prediction[c] - record.y[c])[mask]
-                e = e[np.isfinite(e)]
+                z = (e / (np.broadcast_to(record.scale(c), mask.shape)[mask]))
+                ok = np.isfinite(e)
+                e, z = e[ok], z[ok]
                 rmse[c] = float(np.sqrt(np.mean(e ** 2))) if e.size else None
-                z2 += float(np.sum((e / record.sigma[c]) ** 2))
+                z2 += float(np.sum(z ** 2))
                 n += e.size
             blocks[region] = RegionError(math.sqrt(z2 / n) if n else None, rmse)
         overall = blocks.pop("overall")
