@@ -147,6 +147,12 @@ def make_record(case: Case):
     ratio = car.pedal.effective_ratio
     a_mc = math.pi / 4 * car.get("master_cylinder.bore") ** 2
     speed = np.gradient(s, t)  # [mm/s]
+    if case.drive == "force":
+        # the robot model's force at zero travel is the linkage's preload (the booster's input
+        # springs, 8.7 N at the pad), which a rig does not read: the pad rests on its stop and
+        # nothing pushes it. Driven by its force, the record would show it as a force-sensor
+        # offset. (Driven by its travel, the model has the same preload, so those records keep it)
+        F = np.where(s > 0.0, F, 0.0)
     for law, size in case.laws.items():
         if law in ("pressure_friction", "damper", "orifice_damper"):
             continue

@@ -52,8 +52,8 @@ def _truth_scores(name: str, drive: str) -> tuple[float, float]:
 
 def test_a_force_driven_record_scores_its_true_car_near_the_noise():
     """force_clean: a robot record with nothing missing, driven by its force. With one noise
-    per channel the true car scored 7.3 (the pedal's first 10 mm take 2 N; 0.5 N of drive
-    error is 0.3 bar); with the effective noise 1.25."""
+    per channel the true car scored 7.2 (the pedal's first 10 mm take 2 N; 0.5 N of drive
+    error is 0.3 bar); with the effective noise 0.99."""
     scaled, plain = _truth_scores("force_clean", "force")
     assert plain > 5.0
     assert scaled < 1.5
