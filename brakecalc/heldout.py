@@ -164,6 +164,8 @@ def make_record(case: Case):
             F = F + size * speed
         elif law == "orifice_damper":  # size: N at 100 mm/s, quadratic in the speed
             F = F + size * (speed / 100.0) * np.abs(speed / 100.0)
+    # a foot's force sensor reads no pull: on a fast release against a damper the pad leaves it
+    F = np.maximum(F, 0.0)
     out = {"time_s": t, "pedal_travel_mm": s, "pedal_force_N": F,
            "pressure_primary_bar": p,
            "pressure_secondary_bar": frame["pressure_secondary_bar"].to_numpy(float)}

@@ -49,9 +49,10 @@ HOLD_MIN_S = 0.1
 #: sigmas (an isotonic fit alone is a staircase where the noise exceeds the motion per
 #: sample, and a model driven by a staircase sees no pedal speed) [-]
 SPEED_SIGMAS = 10.0
-#: ... but not across a step of the isotonic fit larger than this many sigmas from one sample
-#: to the next: that is the input's own (the force falling by the booster's dead band as the
-#: robot reverses, 35 N in 5 ms), and smoothed it would be spread over the window [-]
+#: ... but not across a step of the isotonic fit larger than this many sigmas (and ten times
+#: the ramp's median step) from one sample to the next: that is the input's own (the force
+#: falling by the booster's dead band as the robot reverses, 35 N in 5 ms), and smoothed it
+#: would be spread over the window [-]
 JUMP_SIGMAS = 5.0
 
 
@@ -397,7 +398,6 @@ def denoise_input(t, x) -> tuple[np.ndarray, float]:
     x : array
         The input channel: pedal travel [mm] or pedal force [N]
 
-
     Returns
     -------
     numpy.ndarray
@@ -426,13 +426,25 @@ def denoise_input(t, x) -> tuple[np.ndarray, float]:
     out = iso.copy()
     for a, b in zip(turns[:-1], turns[1:]):
         moving = int(np.count_nonzero(~held[a:b + 1]))
-        slope = abs(float(iso[b] - iso[a])) / max(moving, 1)
+        steps = np.abs(np.diff(iso[a:b + 1]))
+        jump = _jump(steps, sigma)
+        kept = float(steps[steps > jump].sum())  # the input's own steps: not smoothed
+        slope = max(abs(float(iso[b] - iso[a])) - kept, 0.0) / max(moving, 1)
         out[a:b + 1] = _smooth_between_jumps(iso[a:b + 1], _speed_window(sigma, slope, moving),
-                                             JUMP_SIGMAS * sigma)
+                                             jump)
     # still where held: the smoothing rounds only the ramps' corners (and stays within the
     # hold's value, so the drive stays monotone)
     out[held] = iso[held]
     return np.clip(out, 0.0, None), sigma
+
+
+def _jump(steps: np.ndarray, sigma: float) -> float:
+    """The smallest step of an isotonic fit that is the input's own [unit of the input]:
+    :data:`JUMP_SIGMAS` σ, and ten times the ramp's median step (a ramp that moves a few σ per
+    sample is not a row of steps)."""
+    moving = steps[steps > 0]
+    typical = float(np.median(moving)) if moving.size else 0.0
+    return max(JUMP_SIGMAS * sigma, 10.0 * typical)
 
 
 def _smooth_between_jumps(x: np.ndarray, w: int, jump: float) -> np.ndarray:

@@ -12,7 +12,7 @@ import streamlit as st
 
 from brakecalc import plots
 from brakecalc.channels import CHANNELS
-from brakecalc.diagnose import SIGNIFICANCE, diagnose
+from brakecalc.diagnose import MIN_GAIN, SIGNIFICANCE, diagnose
 from brakecalc.effects import CATALOGUE, active, without
 from brakecalc.fileio.reports import report_bytes
 from brakecalc.params import BrakeSystem, default, edited_name, field_specs
@@ -212,7 +212,9 @@ def show_verdict(result) -> None:
     s0, s1 = result.initial_error.score, result.final_error.score
     cols = st.columns(4)
     cols[0].metric("Error score, starting model", f"{s0:.2f}",
-                   help="RMS of the residual / sensor noise, all channels; 1 is at noise")
+                   help="RMS of the residual / sensor noise, all channels; 1 is at noise "
+                        "(driven by force: the effective noise, the force's noise through "
+                        "each channel's slope against it included)")
     change = round(s1 - s0, 2)  # a change that rounds to 0.00 is no change: no arrow
     cols[1].metric("Error score, final model", f"{s1:.2f}",
                    delta=f"{change:+.2f}" if change else None, delta_color="inverse")
@@ -238,7 +240,8 @@ def show_step(number: int, step) -> None:
         bound_caption(step.parameters)
         st.caption(f"Region it fixed most: **{plots.REGION_LABELS.get(step.region, step.region)}**"
                    f" · it lowered the BIC by {step.delta_bic:.1f} (an effect is added when it "
-                   f"lowers it by more than {SIGNIFICANCE:g})")
+                   f"lowers it by more than {SIGNIFICANCE:g} and removes at least {MIN_GAIN:g} "
+                   "of χ² per sample, in noise variances)")
         left, right = st.columns(2)
         left.dataframe(before_after_table(step), hide_index=True, width="stretch",
                        column_config={c: NUMBER for c in ("score before [-]", "score after [-]",
@@ -272,8 +275,9 @@ def show_result(entry: dict) -> None:
 
     st.subheader("Where the starting model disagrees")
     st.caption(f"The model is driven by the record's **{result.input_channel}**. Score: RMS of "
-               "the residual divided by the sensor noise over all channels (1 is at noise). "
-               "Sensor noise estimated from the record: "
+               "the residual divided by the sensor noise over all channels (1 is at noise; "
+               "driven by force, by the effective noise: the force's noise reaches each channel "
+               "through its slope against the force). Sensor noise estimated from the record: "
                + ", ".join(f"{channel_name(c)} {v:.3g} {CHANNELS[c].unit}"
                            for c, v in result.noise.items()) + ".")
     table = error_table(result.initial_error)

@@ -31,9 +31,9 @@ from .record import Record, prepare_record
 from .report import diagnosis_text
 from .result import (DiagnosisResult, ErrorBlock, FittedParameter, RegionError, Removal, Step,
                      Unidentifiable)
-from .scoring import AMBIGUITY, AT_NOISE, NEAR_NOISE, SIGNIFICANCE
+from .scoring import AMBIGUITY, AT_NOISE, MIN_GAIN, NEAR_NOISE, SIGNIFICANCE
 from .search import diagnose
 
 __all__ = ["diagnose", "DiagnosisResult", "Step", "ErrorBlock", "RegionError", "FittedParameter",
            "Removal", "Unidentifiable", "Record", "prepare_record", "effect_visibility",
-           "diagnosis_text", "SIGNIFICANCE", "AMBIGUITY", "AT_NOISE", "NEAR_NOISE"]
+           "diagnosis_text", "SIGNIFICANCE", "MIN_GAIN", "AMBIGUITY", "AT_NOISE", "NEAR_NOISE"]

@@ -123,8 +123,9 @@ def effect_visibility(params: BrakeSystem, effect_id: str, values: dict, config:
 
     The model with the effect at ``values`` and without it, noise-free, driven by ``drive``;
     the squared difference of every channel in ``noise``, normalised by that channel's noise,
-    summed. Below about ``SIGNIFICANCE + k ln n`` the effect cannot be resolved from such a
-    record whatever the fit does (plan a test with it).
+    summed. Below about ``SIGNIFICANCE + k ln n``, or below ``MIN_GAIN n`` (n samples of all
+    channels), the effect cannot be resolved from such a record whatever the fit does (plan a
+    test with it).
 
     Parameters
     ----------

@@ -27,7 +27,7 @@ from brakecalc.params import BrakeSystem, field_specs
 
 from .evaluation import Evaluator
 from .result import FittedParameter, Unidentifiable
-from .scoring import LIVE_CHI2, SIGNIFICANCE, mark, n_eff, resolved_at
+from .scoring import LIVE_CHI2, MIN_GAIN, SIGNIFICANCE, mark, n_eff, resolved_at
 
 __all__ = ["Fit", "Search", "effect_values", "fit_parameters", "reduction_limits", "start_points",
            "parameter_block", "constrained", "at_neutral", "ProgressCallback"]
@@ -35,7 +35,7 @@ __all__ = ["Fit", "Search", "effect_values", "fit_parameters", "reduction_limits
 ProgressCallback = Callable[[dict], None]
 
 #: Effects the quasi-static path cannot see (rate-dependent): fitted with the full simulation
-RATE_DEPENDENT = frozenset({"viscous_damping"})
+RATE_DEPENDENT = frozenset({"viscous_damping", "pedal_damping"})
 #: A candidate is fitted with the full simulation when the surrogate's change of the residual
 #: differs from the full model's by more than this share of it [-]
 SURROGATE_TOLERANCE = 0.5
@@ -393,8 +393,9 @@ class Search:
         The mark is the χ² between the model with the effect at its catalogue start value
         (the size the catalogue takes as typical: jump-in 10 bar, clearance 0.1 mm, ...) and
         without it, against the record's noise, measured when the effect was first a
-        candidate (or on the final model). Below ``SIGNIFICANCE + k ln n`` no fit could add
-        it, so its absence from the diagnosis says nothing about the car.
+        candidate (or on the final model). Below ``SIGNIFICANCE + k ln n``, or below the
+        ``MIN_GAIN n`` an addition must remove, no fit could add it, so its absence from the
+        diagnosis says nothing about the car.
         """
         out = []
         for e in effect_ids:
@@ -403,7 +404,7 @@ class Search:
                                       {**current.values, **start_points(e)[0]})
                 self.visibility[e] = mark_of(trial, current)
             k = len(CATALOGUE[e].fit)
-            needed = SIGNIFICANCE + k * math.log(self.record.n)
+            needed = max(SIGNIFICANCE + k * math.log(self.record.n), MIN_GAIN * self.record.n)
             seen = self.visibility[e]
             if math.isfinite(seen) and seen < needed:
                 specs = field_specs()

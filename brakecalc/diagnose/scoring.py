@@ -14,15 +14,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["SIGNIFICANCE", "MIN_GAIN", "AMBIGUITY", "DOMINANCE", "AT_NOISE", "NEAR_NOISE", "BOUND_SIGMAS",
+__all__ = ["SIGNIFICANCE", "MIN_GAIN", "AMBIGUITY", "DOMINANCE", "AT_NOISE", "NEAR_NOISE",
+           "BOUND_SIGMAS",
            "BOUND_TOLERANCE", "LIVE_CHI2", "Score", "rho", "n_eff", "bic", "dispersion",
            "mark", "dominates", "resolved_at", "alternatives_of", "misfit_alternatives",
            "region_fixed", "MISFIT_SCORE", "MOST"]
 
 #: BIC decrease an effect must bring to be added (and keep to stay) [-]
 SIGNIFICANCE = 30.0
-#: ... and the χ² per sample it must remove, in sensor-noise variances (a mark of a fifth of
-#: the noise, RMS): on a long record a BIC decrease of 30 takes far less, and a mark that
+#: ... and the χ² per sample it must remove, in noise variances (the sensor noise; under a
+#: force drive the effective noise, ``Record.scale``; a mark of a fifth of it, RMS): on a long record a BIC decrease of 30 takes far less, and a mark that
 #: small is below the lumped model's own form error (the true parameters of a record made by
 #: other laws score 1.1, i.e. χ²/n 1.2), so it cannot be told from a refit of that error [-]
 MIN_GAIN = 0.04
@@ -61,7 +62,7 @@ class Score:
     score: float
     constrained: bool = False  # a fitted parameter ended at a fit bound
     #: χ² per sample the effect removes against the same reference as ``delta_bic``, in
-    #: sensor-noise variances [-] (inf: not measured, the BIC alone decides)
+    #: noise variances [-] (inf: not measured, the BIC alone decides)
     gain: float = math.inf
 
     @property

@@ -702,11 +702,12 @@ def rod_solve(q, x1, D, mode, target, cd, x_old):
     if r0 >= 0.0:
         return 0.0, xr0, xi0
     lo, r_lo = 0.0, r0
-    # an upper bound from the chain without the plunger (its stroke only adds travel)
+    # an upper bound from the chain without the plunger (its stroke, never negative, only
+    # adds travel: x_in >= x1)
     if mode == DRIVE_TRAVEL:
         hi = q[KPR] * (target / q[L_P] - x1) + 1.0
     else:
-        hi = q[L_P] * (T - q[FPS0] - k_s * q[L_P] * min(x1, 0.0)) + 1.0
+        hi = q[L_P] * (T - q[FPS0] - k_s * q[L_P] * x1) + 1.0
     hi = max(hi, 1.0)
     r_hi = 0.0
     for _ in range(80):

@@ -239,6 +239,10 @@ def _columns(model: Model, states: np.ndarray, times: np.ndarray, targets,
         # the pad damper: under force drive it is in the kernel's pushrod chain
         if q[K.CPD] > 0 and not quasi:
             F_pedal = F_pedal + q[K.CPD] * _pad_speed(s_pedal, times)
+        if friction is not None or q[K.CPD] > 0:
+            # a fast release against the pedal's damping or friction would need the robot to
+            # pull: the pad leaves its foot instead, whose force sensor reads nought
+            F_pedal = np.maximum(F_pedal, 0.0)
     p1, p2 = states[:, K.S_P1], states[:, K.S_P2]
     pw = states[:, K.S_PW0:K.S_PW0 + 4]
     # the pressure at a front/rear transducer: the first circuit feeding that axle, else the
