@@ -252,3 +252,30 @@ def test_scores_count_for_a_candidate_only_what_its_effect_adds():
     assert scores["viscous_damping"].delta_bic == pytest.approx(5 / phi - math.log(n),
                                                                 rel=1e-9)
     assert (base,) in refits
+    # the gain is the χ² per sample against the same reference: 1.0 for the clearance
+    assert scores["pad_clearance"].gain == pytest.approx(2000.0 / n)
+    assert scores["viscous_damping"].gain == pytest.approx(5.0 / n)
+
+
+def test_a_significant_bic_decrease_needs_a_gain_of_a_fifth_of_the_noise():
+    """On a long record ΔBIC 30 takes a mark far below the noise: 20 000 samples, the model's
+    χ² 1.2 per sample (its form error), a candidate removing 0.02 per sample (400 in all:
+    ΔBIC over 300) is not significant, one removing 0.05 per sample is."""
+    from types import SimpleNamespace
+
+    from brakecalc.diagnose.search import _scores
+
+    n = 20_000
+    white = np.tile([1.0, -1.0], n // 2)
+    current = _hand_fit((), {}, 1.2 * n, 0, white)
+    tiny = _hand_fit(("pedal_friction",), {"pedal.friction": 0.25}, 1.18 * n, 1, white)
+    real = _hand_fit(("seal_deformation",), {"master_cylinder.seal_volume_initial": 8.0},
+                     1.15 * n, 1, white)
+    search = SimpleNamespace(record=SimpleNamespace(n=n, channels=["pressure_bar"]),
+                             base_only=lambda fit, paths: fit, limits=None)
+    for fit, significant in ((tiny, False), (real, True)):
+        _, scores = _scores(search, current, {fit.effects[-1]: fit})
+        score = scores[fit.effects[-1]]
+        assert score.delta_bic > 10 * scoring.SIGNIFICANCE
+        assert score.gain == pytest.approx((current.chi2 - fit.chi2) / n)
+        assert score.significant is significant
