@@ -51,8 +51,8 @@ class Record:
     rate_hz: float
     drive: object  # Drive from the record's input (every sample)
     qs_drive: object  # Drive at the surrogate's points
-    #: channel -> the record's slope against its input per sample (dy/dx; 0 in holds): the
-    #: input's noise reaches each channel through it (:meth:`scale`); None: not used
+    #: channel -> the record's slope against its input per sample (dy/dx, :func:`input_slopes`):
+    #: the input's noise reaches each channel through it (:meth:`scale`); None: not used
     slopes: dict | None = None
     input_sigma: float = 0.0  # noise of the input channel [its unit]
 
@@ -175,8 +175,8 @@ def input_slopes(t: np.ndarray, x_drive: np.ndarray, y: dict, rate_hz: float,
     the input's speed is floored at its noise ``x_sigma`` per window (slower, the direction
     of its motion is not known). So a channel that moves while the input holds (the pedal's
     first millimetres against its weak return spring, 0.2 N/mm) has a large slope and a
-    small weight, and in a hold where nothing moves the slope is the channel's noise over the
-    floor (a weight of about 0.7 at 200 Hz). Used only for force drives: see
+    small weight, and in a hold where nothing moves the slope is only the derivative of the
+    channel's noise over the floor, so the weight stays near 1. Used only for force drives: see
     ``docs/design/diagnosis.md``.
     """
     from scipy.signal import savgol_filter
