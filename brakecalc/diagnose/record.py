@@ -175,8 +175,10 @@ def input_slopes(t: np.ndarray, x_drive: np.ndarray, y: dict, rate_hz: float,
     the input's speed is floored at its noise ``x_sigma`` per window (slower, the direction
     of its motion is not known). So a channel that moves while the input holds (the pedal's
     first millimetres against its weak return spring, 0.2 N/mm) has a large slope and a
-    small weight, and in a hold where nothing moves the slope is only the derivative of the
-    channel's noise over the floor, so the weight stays near 1. Used only for force drives: see
+    small weight, and in a hold the slope is only the derivative of the channel's noise (and of
+    what still settles) over the floor: in the holds of the held-out force_clean record at
+    200 Hz the weight σ / scale has a median of 0.8 (10th percentile 0.45). Used only for force
+    drives: see
     ``docs/design/diagnosis.md``.
     """
     from scipy.signal import savgol_filter
