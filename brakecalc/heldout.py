@@ -39,17 +39,17 @@ __all__ = ["Case", "CASES", "make_record", "score_case", "start_model", "NOISE"]
 NOISE = {"pedal_travel_mm": 0.05, "pedal_force_N": 1.0, "pressure_primary_bar": 0.1,
          "pressure_secondary_bar": 0.1}
 
+#: The laws that act as a force at the pedal (the others take a volume), and the effects a
+#: starting model for any of them lacks: the hysteresis and rate effects of the catalogue
+_FORCE_LAWS = ("pressure_friction", "damper", "orifice_damper")
+_FORCE_LOOK_ALIKES = ("seal_friction", "viscous_damping", "booster_hysteresis", "pedal_friction")
 #: The effects a starting model lacks for each law, with its look-alikes (as the tests do)
 _REMOVED = {
     "clearance_band": ("pad_clearance", "residual_air", "seal_deformation"),
     "power_compliance": ("line_compliance", "residual_air", "seal_deformation"),
     "adiabatic_air": ("residual_air", "seal_deformation", "pad_clearance"),
     "dead_stroke": ("dead_travel", "pad_clearance", "residual_air"),
-    "pressure_friction": ("seal_friction", "viscous_damping", "booster_hysteresis",
-                          "pedal_friction"),
-    "damper": ("seal_friction", "viscous_damping", "booster_hysteresis", "pedal_friction"),
-    "orifice_damper": ("seal_friction", "viscous_damping", "booster_hysteresis",
-                       "pedal_friction"),
+    **{law: _FORCE_LOOK_ALIKES for law in _FORCE_LAWS},
 }
 #: The catalogue effects that name each law correctly
 ANSWER = {"clearance_band": {"pad_clearance"}, "power_compliance": {"line_compliance"},
@@ -154,7 +154,7 @@ def make_record(case: Case):
         # offset. (Driven by its travel, the model has the same preload, so those records keep it)
         F = np.where(s > 0.0, F, 0.0)
     for law, size in case.laws.items():
-        if law in ("pressure_friction", "damper", "orifice_damper"):
+        if law in _FORCE_LAWS:
             continue
         s = s + ratio * _volume_mm3(law, size, p, car) / a_mc
     for law, size in case.laws.items():
