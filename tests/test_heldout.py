@@ -58,6 +58,17 @@ def test_a_volume_law_adds_its_pedal_travel_at_pressure():
     assert d["pedal_travel_mm"].max() - 70.0 == pytest.approx(expected, rel=0.05)
 
 
+def test_a_force_driven_record_reads_nought_at_rest():
+    """The robot model's force at zero travel is the linkage's preload (8.7 N at the pad); a
+    force-driven record reads what a rig reads there: nothing, to its noise. A travel-driven
+    record keeps the model's preload, which the model driven by it shares."""
+    force, _ = make_record(Case("f", drive="force", seed=3))
+    travel, _ = make_record(Case("t", seed=3))
+    rest = force.data["time_s"] < 0.25
+    assert abs(force.data["pedal_force_N"][rest].mean()) < 0.5
+    assert travel.data["pedal_force_N"][rest].mean() > 5.0
+
+
 def test_grades():
     case = Case("c", laws={"clearance_band": 0.1})
     null = Case("n")

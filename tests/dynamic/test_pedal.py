@@ -197,3 +197,15 @@ def test_the_reference_formulation_refuses_a_pedal_damping_it_does_not_have():
     with pytest.raises(ParameterError, match="no pedal damping"):
         simulate_reference(with_effects(default(), "pedal_damping"), "no_booster",
                            inputs.force_ramp(100.0))
+
+
+def test_the_robot_never_pulls_the_pad_against_its_damping():
+    """A 100 mm/s release against 400 N·s/m would need 40 N of pull near the rest: the pad leaves
+    the robot's foot, whose force reads nought (without the floor it went to -29.6 N)."""
+    t = np.array([0.0, 0.2, 0.9, 1.2, 1.9, 2.2])
+    release = inputs.from_table(t, np.array([0.0, 0.0, 70.0, 70.0, 0.0, 0.0]), "travel", "robot")
+    frame = simulate(DAMPED, "full", release, rate_hz=1000).to_frame()
+    F = frame["pedal_force_N"].to_numpy()
+    late = (frame["time_s"] > 1.2).to_numpy() & (frame["pedal_travel_mm"] > 0).to_numpy()
+    assert F.min() == 0.0
+    assert np.count_nonzero(F[late] == 0.0) > 10  # floored on the release, not only at rest
